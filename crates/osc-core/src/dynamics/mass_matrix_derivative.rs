@@ -1,0 +1,1 @@
+//! Christoffel symbols (placeholder, being written).

@@ -1,0 +1,32 @@
+//! Chapter 3 of the notes: joint-space dynamics, A(q) q̈ + b(q, q̇) + g(q) = Γ (eq. 3.13).
+//!
+//! One algorithm per file:
+//! * [`rnea`]: inverse dynamics, b(q, q̇), b + g (recursive Newton–Euler).
+//! * [`crba`]: the kinetic energy matrix A(q) (composite rigid body algorithm).
+//! * [`aba`]: forward dynamics q̈ (articulated body algorithm).
+//! * [`gravity`]: g(q) of eq. 3.22 (composite centres of mass, one backward pass).
+//! * [`ltdl`]: Featherstone's branch-induced sparse LᵀDL factorisation of A and its solves.
+//! * [`energy`]: kinetic and potential energy (eq. 3.5, 3.21).
+//! * [`mass_matrix_sum`]: A(q) by eq. 3.12, Σ m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi (test oracle).
+//! * [`mass_matrix_derivative`] and [`christoffel`]: ∂A/∂q, the Christoffel symbols b_i,jk
+//!   (eq. 3.15) and the B and C matrices (eq. 3.16–3.20, 4.12–4.15).
+//!
+//! Rotor inertia (the link-side G² J_m of each joint, [`crate::model::Joint::armature`]) enters
+//! A_ii in CRBA, the joint torque in RNEA and the articulated inertia D_i in ABA consistently.
+
+pub mod aba;
+pub mod christoffel;
+pub mod crba;
+pub mod energy;
+pub mod gravity;
+pub mod ltdl;
+pub mod mass_matrix_derivative;
+pub mod mass_matrix_sum;
+pub mod rnea;
+
+pub use aba::forward_dynamics;
+pub use crba::mass_matrix;
+pub use energy::{kinetic_energy, potential_energy};
+pub use gravity::gravity_torques;
+pub use ltdl::{ltdl_factor, ltdl_solve, ltdl_solve_columns};
+pub use rnea::{coriolis_centrifugal, inverse_dynamics, nonlinear_effects};

@@ -1,0 +1,1 @@
+//! x = G(q) (placeholder, being written).

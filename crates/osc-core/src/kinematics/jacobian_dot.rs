@@ -1,0 +1,39 @@
+use nalgebra::Vector6;
+
+use super::forward::update_body_poses;
+use super::velocity::forward_velocities;
+use crate::error::check_vector;
+use crate::spatial::SpatialMotion;
+use crate::{Data, FrameId, Model, Result};
+
+/// h(q, q̇) = J̇(q, q̇) q̇ of eq. 4.8 for the origin of frame `frame`: [classical linear
+/// acceleration; angular acceleration] of the frame when q̈ = 0, in the base frame.
+///
+/// Computed by the forward velocity/acceleration recursion with q̈ = 0 and no gravity (one
+/// O(n) pass), then the classical acceleration of the point: a_p = a_lin + ω̇ × r + ω × v_p.
+pub fn frame_jacobian_dot_qdot(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    qd: &[f64],
+    frame: FrameId,
+) -> Result<Vector6<f64>> {
+    let f = model.frame(frame)?;
+    model.check_data(data)?;
+    check_vector("q", q, model.dof())?;
+    check_vector("qd", qd, model.dof())?;
+    let Some(body) = f.body else {
+        return Ok(Vector6::zeros());
+    };
+    update_body_poses(model, data, q);
+    forward_velocities(model, data, qd, None, &SpatialMotion::zeros());
+    let v = &data.velocities[body];
+    let a = &data.accelerations[body];
+    let r = &f.placement.translation;
+    let v_point = v.linear + v.angular.cross(r);
+    let a_point = a.linear + a.angular.cross(r) + v.angular.cross(&v_point);
+    let rot = &data.body_poses[body].rotation;
+    let lin = rot * a_point;
+    let ang = rot * a.angular;
+    Ok(Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z))
+}

@@ -1,0 +1,28 @@
+//! Chapter 2 of the notes: manipulator kinematics.
+//!
+//! * [`forward_kinematics`] / [`frame_pose`]: T_0i(q) of every body and frame (eq. 1.12).
+//! * [`frame_jacobian`] / [`point_jacobian`]: the basic Jacobian J0 of eq. 2.9 / 2.14.
+//! * [`frame_jacobian_dot_qdot`]: h = J̇(q, q̇) q̇ of eq. 4.8.
+//! * [`com_jacobians`]: J_vi, J_ωi of eq. 3.10–3.11.
+//! * [`geometric_model`]: x = G(q) in a chosen representation (eq. 1.14–1.15) and J = E J0
+//!   (eq. 2.16).
+//! * [`generalized_inverse`]: rank, consistency (Theorem 1), pseudo-inverse, null space, the
+//!   resolved motion-rate step (eq. 2.46, 3.2–3.3).
+
+mod com_jacobian;
+pub(crate) mod forward;
+pub mod generalized_inverse;
+pub mod geometric_model;
+pub(crate) mod jacobian;
+mod jacobian_derivative;
+mod jacobian_dot;
+mod velocity;
+
+pub use com_jacobian::com_jacobians;
+pub use forward::{forward_kinematics, frame_pose};
+pub use jacobian::{
+    express_jacobian, frame_jacobian, frame_jacobian_from_kinematics, point_jacobian,
+};
+pub use jacobian_derivative::point_jacobian_derivatives;
+pub use jacobian_dot::frame_jacobian_dot_qdot;
+pub(crate) use velocity::{forward_velocities, joint_force_component};

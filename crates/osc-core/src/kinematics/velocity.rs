@@ -1,0 +1,47 @@
+use crate::model::Joint;
+use crate::spatial::SpatialMotion;
+use crate::{Data, Model};
+
+/// The forward pass shared by RNEA and J̇q̇: body spatial velocities v_i and accelerations a_i
+/// in body coordinates,
+///
+/// v_i = X_i⁻¹ v_λ(i) + S_i q̇_i,   a_i = X_i⁻¹ a_λ(i) + S_i q̈_i + v_i × S_i q̇_i,
+///
+/// with a_0 = `base_acceleration` (−g for inverse dynamics: the fictitious upward acceleration
+/// that accounts for gravity) and q̈ = 0 when `qdd` is `None`. Uses `data.joint_transforms`.
+#[inline]
+pub(crate) fn forward_velocities(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    qdd: Option<&[f64]>,
+    base_acceleration: &SpatialMotion,
+) {
+    for i in 0..model.dof() {
+        let x = &data.joint_transforms[i];
+        let (v_parent, a_parent) = match model.parents[i] {
+            Some(p) => (data.velocities[p], data.accelerations[p]),
+            None => (SpatialMotion::zeros(), *base_acceleration),
+        };
+        let joint = &model.joints[i];
+        let s = joint.motion_subspace();
+        let vj = s * qd[i];
+        let v = x.act_inv_motion(&v_parent) + vj;
+        let mut a = x.act_inv_motion(&a_parent) + v.cross_motion(&vj);
+        if let Some(qdd) = qdd {
+            a = a + s * qdd[i];
+        }
+        data.velocities[i] = v;
+        data.accelerations[i] = a;
+    }
+}
+
+/// `S · f`: the component of a body wrench along the joint's motion subspace.
+#[inline]
+pub(crate) fn joint_force_component(joint: &Joint, f: &crate::spatial::SpatialForce) -> f64 {
+    let axis = joint.axis.vector();
+    match joint.kind {
+        crate::model::JointKind::Revolute => axis.dot(&f.angular),
+        crate::model::JointKind::Prismatic => axis.dot(&f.linear),
+    }
+}

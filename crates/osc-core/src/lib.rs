@@ -1,0 +1,25 @@
+//! # osc-core
+//!
+//! The core of `osc`, an implementation of Khatib's operational space framework following the
+//! CS327A lecture notes. Modules follow the chapters of the notes:
+//!
+//! * [`spatial`]: chapter 1, spatial descriptions and representations.
+//! * [`model`]: §1.2, the immutable robot [`Model`] (URDF and modified-DH builders) and the
+//!   preallocated [`Data`] workspace.
+//! * [`kinematics`]: chapter 2, forward kinematics, the basic Jacobian J0, J̇q̇, generalized
+//!   inverses.
+//! * [`dynamics`]: chapter 3, joint-space dynamics A(q), b(q, q̇), g(q), Christoffel symbols,
+//!   RNEA / CRBA / ABA and the sparse LᵀDL factorisation.
+//! * [`control`]: §3.1.3 and §3.3, joint-space PID and computed-torque control.
+//!
+//! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
+
+pub mod control;
+pub mod dynamics;
+mod error;
+pub mod kinematics;
+pub mod model;
+pub mod spatial;
+
+pub use error::{OscError, Result};
+pub use model::{Data, FrameId, Model};

@@ -1,0 +1,1 @@
+//! Modified DH builder (placeholder, being written).
