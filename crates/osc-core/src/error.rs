@@ -63,6 +63,14 @@ pub enum OscError {
     #[error("{what} is singular or not positive definite")]
     SingularMatrix { what: &'static str },
 
+    /// An iterative algorithm (inverse kinematics, SVD) stopped before meeting its tolerance.
+    #[error("{what} did not converge in {iterations} iterations (residual {residual:e})")]
+    NoConvergence {
+        what: &'static str,
+        iterations: usize,
+        residual: f64,
+    },
+
     /// A parameter outside its admissible range (negative gain, zero time step, ...).
     #[error("invalid argument `{argument}`: {reason}")]
     InvalidArgument {

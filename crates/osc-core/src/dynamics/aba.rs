@@ -3,7 +3,7 @@
 use nalgebra::{DVector, Vector3, Vector6};
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_body_poses;
+use crate::kinematics::forward::update_joint_transforms;
 use crate::model::JointKind;
 use crate::spatial::{SpatialForce, SpatialMotion};
 use crate::{Data, Model, OscError, Result};
@@ -24,7 +24,7 @@ pub fn forward_dynamics<'d>(
     check_vector("q", q, model.dof())?;
     check_vector("qd", qd, model.dof())?;
     check_vector("tau", tau, model.dof())?;
-    update_body_poses(model, data, q);
+    update_joint_transforms(model, data, q);
     aba(model, data, qd, tau)?;
     Ok(&data.ddq)
 }

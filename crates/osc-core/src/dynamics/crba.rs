@@ -3,7 +3,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_body_poses;
+use crate::kinematics::forward::update_joint_transforms;
 use crate::kinematics::joint_force_component;
 use crate::{Data, Model, Result};
 
@@ -13,7 +13,7 @@ use crate::{Data, Model, Result};
 pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&'d DMatrix<f64>> {
     model.check_data(data)?;
     check_vector("q", q, model.dof())?;
-    update_body_poses(model, data, q);
+    update_joint_transforms(model, data, q);
     crba(model, data);
     Ok(&data.mass_matrix)
 }

@@ -1,1 +1,101 @@
-//! Christoffel symbols (placeholder, being written).
+//! The kinetic energy matrix as the sum over the links of eq. 3.12.
+//!
+//! A(q) = Σ_i (m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi) + diag(G²J_m): every link contributes the
+//! kinetic energy of its centre-of-mass translation and of its rotation (eq. 3.6), with J_vi and
+//! J_ωi the centre-of-mass Jacobians of eq. 3.10–3.11 and I_Ci the inertia tensor about the
+//! centre of mass expressed in the base frame R0. This is O(n³) where the composite rigid body
+//! algorithm ([`crate::dynamics::mass_matrix`]) is O(n²); it exists as an independent reference
+//! for CRBA and as the literal formula of the notes.
+
+use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
+
+use crate::error::check_vector;
+use crate::kinematics::forward::update_body_poses;
+use crate::kinematics::jacobian::fill_point_jacobian;
+use crate::{Data, Model, OscError, Result};
+
+/// A(q) = Σ_i (m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi) (eq. 3.12) plus the rotor inertias G²J_m on
+/// the diagonal, written to `out` (n × n, symmetric).
+///
+/// I_Ci = R_0i I_Ci^(i) R_0iᵀ is the tensor about the centre of mass rotated from the body
+/// frame to the base frame. Uses `data.body_poses` and `data.jacobian` as scratch; performs no
+/// heap allocation.
+///
+/// Errors: [`OscError::WorkspaceMismatch`] when `data` belongs to another model,
+/// [`OscError::DimensionMismatch`] / [`OscError::NonFinite`] for a bad `q`, and
+/// [`OscError::DimensionMismatch`] when `out` is not n × n.
+pub fn mass_matrix_from_com_jacobians(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    out: &mut DMatrix<f64>,
+) -> Result<()> {
+    model.check_data(data)?;
+    let n = model.dof();
+    check_vector("q", q, n)?;
+    check_output_shape(out, n, n)?;
+    update_body_poses(model, data, q);
+    out.fill(0.0);
+    for i in 0..n {
+        let inertia = &model.inertias[i];
+        let pose = data.body_poses[i];
+        let com_local = inertia.com();
+        let com = pose.transform_point(&com_local);
+        let inertia_com = pose.rotation * inertia.inertia_com() * pose.rotation.transpose();
+        fill_point_jacobian(model, data, Some(i), &com);
+        add_link_term(
+            out,
+            &data.jacobian,
+            model.support(i),
+            inertia.mass,
+            &inertia_com,
+        );
+    }
+    for (i, joint) in model.joints.iter().enumerate() {
+        out[(i, i)] += joint.armature;
+    }
+    Ok(())
+}
+
+/// out += m J_vᵀ J_v + J_ωᵀ I J_ω, visiting only the columns of the joints that move the link
+/// (the others are zero, eq. 3.9).
+fn add_link_term(
+    out: &mut DMatrix<f64>,
+    jacobian: &Matrix6xX<f64>,
+    support: &[usize],
+    mass: f64,
+    inertia: &Matrix3<f64>,
+) {
+    let linear = |c: usize| Vector3::new(jacobian[(0, c)], jacobian[(1, c)], jacobian[(2, c)]);
+    let angular = |c: usize| Vector3::new(jacobian[(3, c)], jacobian[(4, c)], jacobian[(5, c)]);
+    for (s, &a) in support.iter().enumerate() {
+        let (va, wa) = (linear(a), angular(a));
+        let iwa = inertia * wa;
+        for &b in &support[s..] {
+            let value = mass * va.dot(&linear(b)) + iwa.dot(&angular(b));
+            out[(a, b)] += value;
+            if a != b {
+                out[(b, a)] += value;
+            }
+        }
+    }
+}
+
+/// Checks that the output matrix `out` is `rows` × `cols`.
+pub(crate) fn check_output_shape(out: &DMatrix<f64>, rows: usize, cols: usize) -> Result<()> {
+    if out.nrows() != rows {
+        return Err(OscError::DimensionMismatch {
+            argument: "out (rows)",
+            expected: rows,
+            actual: out.nrows(),
+        });
+    }
+    if out.ncols() != cols {
+        return Err(OscError::DimensionMismatch {
+            argument: "out (columns)",
+            expected: cols,
+            actual: out.ncols(),
+        });
+    }
+    Ok(())
+}

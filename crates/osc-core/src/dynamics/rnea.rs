@@ -3,7 +3,7 @@
 use nalgebra::DVector;
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_body_poses;
+use crate::kinematics::forward::update_joint_transforms;
 use crate::kinematics::{forward_velocities, joint_force_component};
 use crate::spatial::SpatialMotion;
 use crate::{Data, Model, Result};
@@ -65,7 +65,7 @@ pub(crate) fn rnea(
     qdd: Option<&[f64]>,
     with_gravity: bool,
 ) {
-    update_body_poses(model, data, q);
+    update_joint_transforms(model, data, q);
     let a0 = if with_gravity {
         SpatialMotion::new(nalgebra::Vector3::zeros(), -model.gravity)
     } else {

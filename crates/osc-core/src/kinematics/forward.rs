@@ -21,7 +21,16 @@ pub fn frame_pose(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) -> 
     Ok(pose_of_frame(model, data, frame))
 }
 
-/// Body poses only (no checks): the first step of every algorithm.
+/// Parent-to-body transforms T_(i−1)i(q_i) only (no checks): all that the recursive dynamics
+/// algorithms (RNEA, CRBA, ABA), which work in body coordinates, need.
+#[inline]
+pub(crate) fn update_joint_transforms(model: &Model, data: &mut Data, q: &[f64]) {
+    for i in 0..model.dof() {
+        data.joint_transforms[i] = model.joints[i].transform(q[i]);
+    }
+}
+
+/// Parent-to-body transforms and body poses T_0i (no checks).
 #[inline]
 pub(crate) fn update_body_poses(model: &Model, data: &mut Data, q: &[f64]) {
     for i in 0..model.dof() {

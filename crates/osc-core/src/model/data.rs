@@ -12,9 +12,10 @@ use crate::spatial::{SpatialForce, SpatialInertia, SpatialMotion, Transform};
 #[derive(Debug, Clone)]
 pub struct Data {
     pub(crate) dof: usize,
-    /// Parent-to-body transforms at the last q (T_(i−1)i of eq. 1.12).
+    /// Parent-to-body transforms at the last q (T_(i−1)i of eq. 1.12); every algorithm updates them.
     pub joint_transforms: Vec<Transform>,
-    /// Body poses in the base frame at the last q (T_0i).
+    /// Body poses in the base frame (T_0i), updated by the kinematics functions, `gravity_torques`
+    /// and the energies; the body-coordinate algorithms (RNEA, CRBA, ABA) do not need them.
     pub body_poses: Vec<Transform>,
     /// Poses of the named frames in the base frame at the last q.
     pub frame_poses: Vec<Transform>,

@@ -199,18 +199,24 @@ impl Transform {
     /// Computed block-wise, without forming 6×6 transforms.
     pub fn act_inertia_matrix(&self, inertia: &Matrix6<f64>) -> Matrix6<f64> {
         let r = &self.rotation;
-        let a = r * inertia.fixed_view::<3, 3>(0, 0) * r.transpose();
-        let b = r * inertia.fixed_view::<3, 3>(0, 3) * r.transpose();
-        let c = r * inertia.fixed_view::<3, 3>(3, 3) * r.transpose();
-        let d = skew(&self.translation);
-        let dc = d * c;
+        let rt = r.transpose();
+        let a = r * (inertia.fixed_view::<3, 3>(0, 0) * rt);
+        let b = r * (inertia.fixed_view::<3, 3>(0, 3) * rt);
+        let c = r * (inertia.fixed_view::<3, 3>(3, 3) * rt);
+        let d = &self.translation;
+        // With D = [d]×: top-right B' + D C', top-left A' + D B'ᵀ − B' D − D C' D.
+        // Products with D are cross products of columns (D M) or of rows (M D = −(D Mᵀ)ᵀ).
+        let cross_columns = |m: &Matrix3<f64>| Matrix3::from_columns(&[d.cross(&m.column(0).into_owned()), d.cross(&m.column(1).into_owned()), d.cross(&m.column(2).into_owned())]);
+        let dc = cross_columns(&c);
         let top_right = b + dc;
-        let top_left = a + d * b.transpose() - b * d - dc * d;
+        let db_t = cross_columns(&b.transpose());
+        // D C' D = −(D (D C')ᵀ)ᵀ = −D (D C')ᵀ since D C' D is symmetric.
+        let dcd = -cross_columns(&dc.transpose());
+        let top_left = a + db_t + db_t.transpose() - dcd;
         let mut out = Matrix6::zeros();
         out.fixed_view_mut::<3, 3>(0, 0).copy_from(&top_left);
         out.fixed_view_mut::<3, 3>(0, 3).copy_from(&top_right);
-        out.fixed_view_mut::<3, 3>(3, 0)
-            .copy_from(&top_right.transpose());
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&top_right.transpose());
         out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c);
         out
     }

@@ -1,0 +1,97 @@
+//! Proves that the per-cycle algorithms do not touch the heap: a counting global allocator
+//! records every allocation made by this thread while a closure runs.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+use osc::dynamics::{
+    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, ltdl_factor, ltdl_solve,
+    ltdl_solve_columns, mass_matrix, nonlinear_effects,
+};
+use osc::kinematics::{forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot, frame_pose};
+use osc::Model;
+
+struct CountingAllocator;
+
+thread_local! {
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+unsafe impl GlobalAlloc for CountingAllocator {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: CountingAllocator = CountingAllocator;
+
+/// Number of heap allocations made by `f` on this thread.
+fn allocations(f: impl FnOnce()) -> usize {
+    let before = ALLOCATIONS.with(|c| c.get());
+    f();
+    ALLOCATIONS.with(|c| c.get()) - before
+}
+
+fn models() -> Vec<Model> {
+    ["puma560_akb.urdf", "panda.urdf", "ur5.urdf", "branching_test.urdf"]
+        .iter()
+        .map(|f| Model::from_urdf_file(format!("{}/models/{f}", env!("CARGO_MANIFEST_DIR"))).expect(f))
+        .collect()
+}
+
+#[test]
+fn the_allocator_counts() {
+    assert_eq!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
+}
+
+#[test]
+fn per_cycle_algorithms_do_not_allocate() {
+    for model in models() {
+        let n = model.dof();
+        let mut data = model.create_data();
+        let frame = model.frame_id(model.frames().last().unwrap().name.as_str()).unwrap();
+        let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.1 * i as f64).collect();
+        let qd: Vec<f64> = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
+        let qdd: Vec<f64> = (0..n).map(|i| 0.1 * i as f64).collect();
+        let mut rhs = qdd.clone();
+        let mut block = nalgebra::DMatrix::<f64>::from_element(n, 6, 1.0);
+        let mut run = |data: &mut osc::Data| {
+            forward_kinematics(&model, data, &q).unwrap();
+            frame_pose(&model, data, &q, frame).unwrap();
+            frame_jacobian(&model, data, &q, frame).unwrap();
+            frame_jacobian_dot_qdot(&model, data, &q, &qd, frame).unwrap();
+            inverse_dynamics(&model, data, &q, &qd, &qdd).unwrap();
+            nonlinear_effects(&model, data, &q, &qd).unwrap();
+            coriolis_centrifugal(&model, data, &q, &qd).unwrap();
+            gravity_torques(&model, data, &q).unwrap();
+            mass_matrix(&model, data, &q).unwrap();
+            forward_dynamics(&model, data, &q, &qd, &qdd).unwrap();
+            ltdl_factor(&model, data).unwrap();
+            ltdl_solve(&model, data, &mut rhs).unwrap();
+            ltdl_solve_columns(&model, data, &mut block).unwrap();
+        };
+        run(&mut data); // warm up: nothing is lazily allocated, but be fair
+        let count = allocations(|| run(&mut data));
+        assert_eq!(count, 0, "{}: {count} allocations per cycle", model.name());
+    }
+}
+
+#[test]
+fn errors_on_the_hot_path_do_not_allocate_either() {
+    let model = &models()[0];
+    let mut data = model.create_data();
+    let short = vec![0.0; model.dof() - 1];
+    let count = allocations(|| {
+        assert!(inverse_dynamics(model, &mut data, &short, &short, &short).is_err());
+    });
+    assert_eq!(count, 0);
+}
