@@ -9,7 +9,9 @@
 //! Run: `cargo bench --bench kinematics_dynamics`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
-use osc::dynamics::{forward_dynamics, gravity_torques, inverse_dynamics, ltdl_factor, ltdl_solve, mass_matrix};
+use osc::dynamics::{
+    forward_dynamics, gravity_torques, inverse_dynamics, ltdl_factor, ltdl_solve, mass_matrix,
+};
 use osc::kinematics::{forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot};
 use osc::{FrameId, Model};
 use std::hint::black_box;
@@ -44,11 +46,22 @@ fn load(id: &'static str, file: &str, frame: &str) -> Bench {
     let frame = model.frame_id(frame).expect("frame");
     let n = model.dof();
     let mut rng = SplitMix(42);
-    let mut states = |w: f64| -> Vec<Vec<f64>> { (0..STATES).map(|_| (0..n).map(|_| rng.uniform(w)).collect()).collect() };
+    let mut states = |w: f64| -> Vec<Vec<f64>> {
+        (0..STATES)
+            .map(|_| (0..n).map(|_| rng.uniform(w)).collect())
+            .collect()
+    };
     let q = states(std::f64::consts::PI);
     let qd = states(1.0);
     let qdd = states(1.0);
-    Bench { id, model, frame, q, qd, qdd }
+    Bench {
+        id,
+        model,
+        frame,
+        q,
+        qd,
+        qdd,
+    }
 }
 
 fn robots() -> Vec<Bench> {
@@ -77,13 +90,37 @@ fn benches(c: &mut Criterion) {
             group.finish();
         }};
     }
-    group!("fk", |b, d, k| forward_kinematics(&b.model, &mut d, &b.q[k]).is_ok());
-    group!("jacobian", |b, d, k| frame_jacobian(&b.model, &mut d, &b.q[k], b.frame).map(|j| j[(0, 0)]).ok());
-    group!("jacobian_dot_qdot", |b, d, k| frame_jacobian_dot_qdot(&b.model, &mut d, &b.q[k], &b.qd[k], b.frame).ok());
-    group!("rnea", |b, d, k| inverse_dynamics(&b.model, &mut d, &b.q[k], &b.qd[k], &b.qdd[k]).map(|t| t[0]).ok());
-    group!("crba", |b, d, k| mass_matrix(&b.model, &mut d, &b.q[k]).map(|m| m[(0, 0)]).ok());
-    group!("aba", |b, d, k| forward_dynamics(&b.model, &mut d, &b.q[k], &b.qd[k], &b.qdd[k]).map(|a| a[0]).ok());
-    group!("gravity", |b, d, k| gravity_torques(&b.model, &mut d, &b.q[k]).map(|g| g[0]).ok());
+    group!("fk", |b, d, k| forward_kinematics(
+        &b.model, &mut d, &b.q[k]
+    )
+    .is_ok());
+    group!("jacobian", |b, d, k| frame_jacobian(
+        &b.model, &mut d, &b.q[k], b.frame
+    )
+    .map(|j| j[(0, 0)])
+    .ok());
+    group!("jacobian_dot_qdot", |b, d, k| frame_jacobian_dot_qdot(
+        &b.model, &mut d, &b.q[k], &b.qd[k], b.frame
+    )
+    .ok());
+    group!("rnea", |b, d, k| inverse_dynamics(
+        &b.model, &mut d, &b.q[k], &b.qd[k], &b.qdd[k]
+    )
+    .map(|t| t[0])
+    .ok());
+    group!("crba", |b, d, k| mass_matrix(&b.model, &mut d, &b.q[k])
+        .map(|m| m[(0, 0)])
+        .ok());
+    group!("aba", |b, d, k| forward_dynamics(
+        &b.model, &mut d, &b.q[k], &b.qd[k], &b.qdd[k]
+    )
+    .map(|a| a[0])
+    .ok());
+    group!("gravity", |b, d, k| gravity_torques(
+        &b.model, &mut d, &b.q[k]
+    )
+    .map(|g| g[0])
+    .ok());
     let mut rhs: Vec<f64> = Vec::new();
     group!("crba_ltdl_solve", |b, d, k| {
         rhs.clear();

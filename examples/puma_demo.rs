@@ -6,7 +6,9 @@
 
 use nalgebra::DVector;
 use osc::Model;
-use osc::dynamics::{coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, mass_matrix};
+use osc::dynamics::{
+    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, mass_matrix,
+};
 use osc::kinematics::{frame_jacobian, frame_pose};
 
 fn main() -> Result<(), osc::OscError> {
@@ -19,7 +21,12 @@ fn main() -> Result<(), osc::OscError> {
     let qd = [0.5, -0.3, 0.8, 1.0, -0.6, 0.2];
     let qdd = [0.1, 0.2, -0.3, 0.4, 0.0, 0.5];
 
-    println!("{}: {} dof, joints {:?}", model.name(), model.dof(), model.joint_names().collect::<Vec<_>>());
+    println!(
+        "{}: {} dof, joints {:?}",
+        model.name(),
+        model.dof(),
+        model.joint_names().collect::<Vec<_>>()
+    );
     println!("q  = {q:?}\nq̇  = {qd:?}");
     let pose = frame_pose(&model, &mut data, &q, flange)?;
     println!("flange position (m): {:.4}", pose.translation.transpose());
@@ -36,8 +43,14 @@ fn main() -> Result<(), osc::OscError> {
     let tau = inverse_dynamics(&model, &mut data, &q, &qd, &qdd)?.clone();
     let composed = &a * DVector::from_row_slice(&qdd) + &b + &g;
     println!("Γ = RNEA(q, q̇, q̈):{:.4}", tau.transpose());
-    println!("max |RNEA − (A q̈ + b + g)| = {:.2e}", (&tau - composed).amax());
+    println!(
+        "max |RNEA − (A q̈ + b + g)| = {:.2e}",
+        (&tau - composed).amax()
+    );
     let back = forward_dynamics(&model, &mut data, &q, &qd, tau.as_slice())?;
-    println!("max |ABA(RNEA(q̈)) − q̈|      = {:.2e}", (back - DVector::from_row_slice(&qdd)).amax());
+    println!(
+        "max |ABA(RNEA(q̈)) − q̈|      = {:.2e}",
+        (back - DVector::from_row_slice(&qdd)).amax()
+    );
     Ok(())
 }

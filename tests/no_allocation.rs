@@ -4,12 +4,12 @@
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
+use osc::Model;
 use osc::dynamics::{
-    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, ltdl_factor, ltdl_solve,
-    ltdl_solve_columns, mass_matrix, nonlinear_effects,
+    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, ltdl_factor,
+    ltdl_solve, ltdl_solve_columns, mass_matrix, nonlinear_effects,
 };
 use osc::kinematics::{forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot, frame_pose};
-use osc::Model;
 
 struct CountingAllocator;
 
@@ -42,10 +42,15 @@ fn allocations(f: impl FnOnce()) -> usize {
 }
 
 fn models() -> Vec<Model> {
-    ["puma560_akb.urdf", "panda.urdf", "ur5.urdf", "branching_test.urdf"]
-        .iter()
-        .map(|f| Model::from_urdf_file(format!("{}/models/{f}", env!("CARGO_MANIFEST_DIR"))).expect(f))
-        .collect()
+    [
+        "puma560_akb.urdf",
+        "panda.urdf",
+        "ur5.urdf",
+        "branching_test.urdf",
+    ]
+    .iter()
+    .map(|f| Model::from_urdf_file(format!("{}/models/{f}", env!("CARGO_MANIFEST_DIR"))).expect(f))
+    .collect()
 }
 
 #[test]
@@ -58,7 +63,9 @@ fn per_cycle_algorithms_do_not_allocate() {
     for model in models() {
         let n = model.dof();
         let mut data = model.create_data();
-        let frame = model.frame_id(model.frames().last().unwrap().name.as_str()).unwrap();
+        let frame = model
+            .frame_id(model.frames().last().unwrap().name.as_str())
+            .unwrap();
         let q: Vec<f64> = (0..n).map(|i| 0.3 + 0.1 * i as f64).collect();
         let qd: Vec<f64> = (0..n).map(|i| 0.5 - 0.2 * i as f64).collect();
         let qdd: Vec<f64> = (0..n).map(|i| 0.1 * i as f64).collect();

@@ -11,7 +11,11 @@ use std::f64::consts::PI;
 const TOL: f64 = 1e-4 + 5e-5;
 
 fn corke_puma() -> Model {
-    Model::from_urdf_file(concat!(env!("CARGO_MANIFEST_DIR"), "/models/puma560_corke.urdf")).unwrap()
+    Model::from_urdf_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/models/puma560_corke.urdf"
+    ))
+    .unwrap()
 }
 
 fn matrix(rows: [[f64; 6]; 6]) -> DMatrix<f64> {
@@ -20,7 +24,10 @@ fn matrix(rows: [[f64; 6]; 6]) -> DMatrix<f64> {
 
 fn assert_close(what: &str, ours: &DMatrix<f64>, published: &DMatrix<f64>) {
     let err = (ours - published).amax();
-    assert!(err <= TOL, "{what}: max deviation {err:.2e} from the published values\nours:{ours:.5}published:{published:.4}");
+    assert!(
+        err <= TOL,
+        "{what}: max deviation {err:.2e} from the published values\nours:{ours:.5}published:{published:.4}"
+    );
 }
 
 const QN: [f64; 6] = [0.0, PI / 4.0, PI, 0.0, PI / 4.0, 0.0];
@@ -65,8 +72,16 @@ fn mass_matrix_matches_robotics_toolbox_matlab_at_two_poses() {
     ]);
     let model = corke_puma();
     let mut data = model.create_data();
-    assert_close("M(q1)", &mass_matrix(&model, &mut data, &Q1_MATLAB).unwrap().clone(), &q1);
-    assert_close("M(q2)", &mass_matrix(&model, &mut data, &Q2_MATLAB).unwrap().clone(), &q2);
+    assert_close(
+        "M(q1)",
+        &mass_matrix(&model, &mut data, &Q1_MATLAB).unwrap().clone(),
+        &q1,
+    );
+    assert_close(
+        "M(q2)",
+        &mass_matrix(&model, &mut data, &Q2_MATLAB).unwrap().clone(),
+        &q2,
+    );
 }
 
 #[test]
@@ -81,7 +96,11 @@ fn gravity_matches_robotics_toolbox() {
     ] {
         let g = gravity_torques(&model, &mut data, &q).unwrap().clone();
         let err = (&g - DVector::from_row_slice(&published)).amax();
-        assert!(err <= TOL, "g({q:?}) = {:.5} deviates by {err:.2e}", g.transpose());
+        assert!(
+            err <= TOL,
+            "g({q:?}) = {:.5} deviates by {err:.2e}",
+            g.transpose()
+        );
     }
 }
 
@@ -108,13 +127,23 @@ fn coriolis_torques_match_robotics_toolbox() {
     ]);
     let model = corke_puma();
     let mut data = model.create_data();
-    for (q, qd, c) in [(QN, [1.0, 2.0, 3.0, 1.0, 2.0, 3.0], c_qn), (Q1_MATLAB, [0.5; 6], c_q1)] {
+    for (q, qd, c) in [
+        (QN, [1.0, 2.0, 3.0, 1.0, 2.0, 3.0], c_qn),
+        (Q1_MATLAB, [0.5; 6], c_q1),
+    ] {
         let published = &c * DVector::from_row_slice(&qd);
-        let b = coriolis_centrifugal(&model, &mut data, &q, &qd).unwrap().clone();
+        let b = coriolis_centrifugal(&model, &mut data, &q, &qd)
+            .unwrap()
+            .clone();
         // Each product sums six 4-decimal entries weighted by q̇ ≤ 3: rounding up to 6·3·5e-5.
         let tol = 1e-4 + 6.0 * 3.0 * 5e-5;
         let err = (&b - &published).amax();
-        assert!(err <= tol, "b({q:?}, {qd:?}) = {:.5}, published C q̇ = {:.5}", b.transpose(), published.transpose());
+        assert!(
+            err <= tol,
+            "b({q:?}, {qd:?}) = {:.5}, published C q̇ = {:.5}",
+            b.transpose(),
+            published.transpose()
+        );
     }
 }
 
@@ -123,7 +152,8 @@ fn inertial_torque_matches_robotics_toolbox() {
     // RTB-python test_itorque: M(qn) [1 2 3 1 2 3].
     let model = corke_puma();
     let mut data = model.create_data();
-    let tau = mass_matrix(&model, &mut data, &QN).unwrap() * DVector::from_row_slice(&[1.0, 2.0, 3.0, 1.0, 2.0, 3.0]);
+    let tau = mass_matrix(&model, &mut data, &QN).unwrap()
+        * DVector::from_row_slice(&[1.0, 2.0, 3.0, 1.0, 2.0, 3.0]);
     let published = DVector::from_row_slice(&[3.15, 9.4805, 3.6189, 0.1901, 0.3519, 0.5823]);
     let err = (&tau - &published).amax();
     assert!(err <= TOL * 3.0, "M(qn) q̈ = {:.5}", tau.transpose());

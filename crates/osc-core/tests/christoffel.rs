@@ -614,8 +614,8 @@ fn christoffel_forms_of_b_match_rnea() {
             // Eq. 3.14: b = Ȧ q̇ − ½ (q̇ᵀ A_qi q̇)_i, from the ∂A/∂q_k left in the workspace.
             let qdv = DVector::from_column_slice(qd);
             let mut a_dot = DMatrix::zeros(n, n);
-            for k in 0..n {
-                a_dot += ws.mass_matrix_derivative(k).unwrap() * qd[k];
+            for (k, &qdk) in qd.iter().enumerate() {
+                a_dot += ws.mass_matrix_derivative(k).unwrap() * qdk;
             }
             let b_314 = DVector::from_iterator(
                 n,

@@ -14,7 +14,6 @@ use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3};
 use osc_core::dynamics::mass_matrix;
 use osc_core::kinematics::forward_kinematics;
 use osc_core::model::dh::{DhRow, StandardDhRow, from_modified_dh, from_standard_dh};
-use osc_core::model::urdf::UrdfOptions;
 use osc_core::model::{JointKind, Model};
 use osc_core::spatial::{SpatialInertia, Transform};
 
@@ -86,14 +85,11 @@ fn models_dir() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")
 }
 
-/// Loads a model file, failing with a clear message when it is missing. The PUMA files carry
-/// the published link-3 moments, which violate the triangle inequality, hence the lenient
-/// options.
+/// Loads a model file, failing with a clear message when it is missing.
 fn load_model_file(name: &str) -> Model {
     let path = models_dir().join(name);
     assert!(path.exists(), "model file {} is missing", path.display());
-    Model::from_urdf_file_with(&path, &UrdfOptions::lenient())
-        .unwrap_or_else(|e| panic!("loading {}: {e}", path.display()))
+    Model::from_urdf_file(&path).unwrap_or_else(|e| panic!("loading {}: {e}", path.display()))
 }
 
 fn max_abs(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
@@ -165,7 +161,9 @@ fn standard_dh_frames_com_and_inertia() {
     let inertia = SpatialInertia::from_com(
         1.7,
         Vector3::new(-0.12, 0.03, 0.05),
-        Matrix3::new(0.02, 0.001, -0.002, 0.001, 0.03, 0.0005, -0.002, 0.0005, 0.025),
+        Matrix3::new(
+            0.02, 0.001, -0.002, 0.001, 0.03, 0.0005, -0.002, 0.0005, 0.025,
+        ),
     )
     .unwrap();
     let rows = [
@@ -184,8 +182,7 @@ fn standard_dh_frames_com_and_inertia() {
         // T = Rz(θ) Tz(d) Tx(a) Rx(α), from elementary matrices.
         let t01 = rot_z(0.2 + q[0]) * trans(0.0, 0.0, 0.4) * trans(0.1, 0.0, 0.0) * rot_x(1.2);
         let t12 = rot_z(-0.5) * trans(0.0, 0.0, 0.15 + q[1]) * trans(0.3, 0.0, 0.0) * rot_x(-0.8);
-        let t23 =
-            rot_z(-0.4 + q[2]) * trans(0.0, 0.0, -0.05) * trans(0.35, 0.0, 0.0) * rot_x(0.6);
+        let t23 = rot_z(-0.4 + q[2]) * trans(0.0, 0.0, -0.05) * trans(0.35, 0.0, 0.0) * rot_x(0.6);
         let expected = [t01, t01 * t12, t01 * t12 * t23];
         for (i, t) in expected.iter().enumerate() {
             let frame = model.frame_id(&format!("link{}", i + 1)).unwrap();
@@ -199,8 +196,8 @@ fn standard_dh_frames_com_and_inertia() {
         // COM of link 3: T_03 · r in the base; inertia about the COM: R_03 I R_03ᵀ.
         let t03 = expected[2];
         let r03: Matrix3<f64> = t03.fixed_view::<3, 3>(0, 0).into_owned();
-        let com_expected = r03 * Vector3::new(-0.12, 0.03, 0.05)
-            + t03.fixed_view::<3, 1>(0, 3).into_owned();
+        let com_expected =
+            r03 * Vector3::new(-0.12, 0.03, 0.05) + t03.fixed_view::<3, 1>(0, 3).into_owned();
         let body = &data.body_poses[2];
         let com = body.transform_point(&model.inertia(2).com());
         worst_c = worst_c.max((com - com_expected).amax());
@@ -208,9 +205,7 @@ fn standard_dh_frames_com_and_inertia() {
         let i_expected = r03 * inertia.inertia_com() * r03.transpose();
         worst_i = worst_i.max((i_world - i_expected).amax());
     }
-    println!(
-        "standard DH: max |T − Π| = {worst_t:.3e}, COM {worst_c:.3e}, inertia {worst_i:.3e}"
-    );
+    println!("standard DH: max |T − Π| = {worst_t:.3e}, COM {worst_c:.3e}, inertia {worst_i:.3e}");
     assert!(worst_t < 1e-14 && worst_c < 1e-14 && worst_i < 1e-15);
     assert!((model.total_mass() - 1.7).abs() < 1e-15);
 }
@@ -239,6 +234,9 @@ fn rotor_inertia_of_a_dh_row_adds_g2_jm_to_the_diagonal() {
     assert!(diff[(0, 0)].abs() < 1e-15 && diff[(0, 1)].abs() < 1e-15);
 }
 
+type AkbRow = (f64, f64, f64, f64, [f64; 3], [f64; 3], f64);
+type CorkeRow = (f64, f64, f64, f64, [f64; 3], [f64; 3], f64, f64);
+
 /// PUMA 560, Armstrong, Khatib & Burdick 1986, modified DH, from
 /// /work/shared/reference/puma560.json `akb_modified_dh` (RTB `mdl_puma560akb.m`): rows
 /// (α_{i−1}, a_{i−1}, d_i), all θ offsets 0; m_i, r_i (COM in Craig frame i), I_i =
@@ -246,7 +244,8 @@ fn rotor_inertia_of_a_dh_row_adds_g2_jm_to_the_diagonal() {
 /// AKB's link-side rotor inertia Im_i (STANFORD_WBC_PARAM) with gear ratio 1, as in
 /// `models/puma560_akb.urdf`.
 fn puma_akb_rows() -> Vec<DhRow> {
-    let table: [(f64, f64, f64, f64, [f64; 3], [f64; 3], f64); 6] = [
+    // (α_{i−1}, a_{i−1}, d_i, m_i, r_i, (Ixx, Iyy, Izz)_i, Im_i)
+    let table: [AkbRow; 6] = [
         (0.0, 0.0, 0.0, 0.0, [0.0, 0.0, 0.0], [0.0, 0.0, 0.35], 1.14),
         (
             -FRAC_PI_2,
@@ -309,7 +308,8 @@ fn puma_akb_rows() -> Vec<DhRow> {
 /// m_i, r_i (COM in DH frame i), I_i = (Ixx, Iyy, Izz) about the COM, motor-side Jm_i and gear
 /// ratio G_i.
 fn puma_corke_rows() -> Vec<StandardDhRow> {
-    let table: [(f64, f64, f64, f64, [f64; 3], [f64; 3], f64, f64); 6] = [
+    // (d_i, a_i, α_i, m_i, r_i, (Ixx, Iyy, Izz)_i, Jm_i, G_i)
+    let table: [CorkeRow; 6] = [
         (
             0.0,
             0.0,

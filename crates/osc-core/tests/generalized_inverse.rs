@@ -158,7 +158,7 @@ fn random_rank(rng: &mut Rng, m: usize, n: usize, r: usize) -> DMatrix<f64> {
 // Example 4 (§2.2.4): the 3R arm in the subspace q1 = q2 = 0
 // ---------------------------------------------------------------------------------------------
 
-const Q3_SAMPLES: [f64; 6] = [0.3, 0.9, 1.5707963267948966, 2.2, -0.7, -2.6];
+const Q3_SAMPLES: [f64; 6] = [0.3, 0.9, std::f64::consts::FRAC_PI_2, 2.2, -0.7, -2.6];
 
 #[test]
 fn example_4_jacobian_matches_the_closed_form() {

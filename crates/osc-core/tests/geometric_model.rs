@@ -57,7 +57,9 @@ fn body() -> SpatialInertia {
 /// direction, so that no entry of J is trivially zero. Frame `tool` at an offset on body 6.
 fn six_dof_chain() -> (Model, FrameId) {
     let mut b = ModelBuilder::new("chain6");
-    let joints: [(JointKind, [f64; 3], [f64; 3], [f64; 3]); 6] = [
+    // (kind, placement xyz, placement rpy, axis)
+    type JointRow = (JointKind, [f64; 3], [f64; 3], [f64; 3]);
+    let joints: [JointRow; 6] = [
         (
             JointKind::Revolute,
             [0.0, 0.0, 0.3],

@@ -169,8 +169,8 @@ fn exact_computed_torque_decouples_the_random_chain() {
             let command: Vec<f64> = (0..n)
                 .map(|i| qdd_d[i] + kv[i] * (qd_d[i] - qd[i]) + kp[i] * (q_d[i] - q[i]))
                 .collect();
-            for i in 0..n {
-                assert_relative_eq!(controller.command()[i], command[i], epsilon = 1e-12);
+            for (ours, expected) in controller.command().iter().zip(&command) {
+                assert_relative_eq!(ours, expected, epsilon = 1e-12);
             }
             let qdd = forward_dynamics(&model, &mut plant, &q, &qd, &tau).unwrap();
             let scale = 1.0 + command.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
@@ -476,6 +476,9 @@ fn output_saturation_freezes_the_integrator() {
 // Closed loops on the 3-dof arm (RK4 with the articulated body algorithm)
 // ---------------------------------------------------------------------------------------------
 
+/// A torque law Γ(q, q̇) written into its third argument.
+type TorqueLaw<'a> = dyn FnMut(&[f64], &[f64], &mut [f64]) + 'a;
+
 /// One RK4 step of q̈ = ABA(q, q̇, Γ(q, q̇)) for a torque law `torque` evaluated at every stage.
 fn rk4_step(
     model: &Model,
@@ -483,7 +486,7 @@ fn rk4_step(
     q: &mut [f64],
     qd: &mut [f64],
     h: f64,
-    torque: &mut dyn FnMut(&[f64], &[f64], &mut [f64]),
+    torque: &mut TorqueLaw<'_>,
 ) {
     let n = q.len();
     let mut tau = vec![0.0; n];

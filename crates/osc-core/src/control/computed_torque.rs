@@ -106,7 +106,7 @@ impl ComputedTorque {
         let n = self.model.dof();
         check_gains("ki", ki, n)?;
         check_limits("integral_limit", integral_limit, n)?;
-        if !(dt > 0.0) || !dt.is_finite() {
+        if !dt.is_finite() || dt <= 0.0 {
             return Err(OscError::InvalidArgument {
                 argument: "dt",
                 reason: format!("the integration period must be finite and > 0, got {dt}"),

@@ -147,7 +147,7 @@ impl JointPid {
                 actual: out.len(),
             });
         }
-        if !(dt > 0.0) || !dt.is_finite() {
+        if !dt.is_finite() || dt <= 0.0 {
             return Err(OscError::InvalidArgument {
                 argument: "dt",
                 reason: format!("the time step must be finite and > 0, got {dt}"),
@@ -214,7 +214,7 @@ pub(crate) fn check_limits(argument: &'static str, limits: &[f64], n: usize) -> 
             actual: limits.len(),
         });
     }
-    if let Some(l) = limits.iter().find(|l| !(**l >= 0.0)) {
+    if let Some(l) = limits.iter().find(|l| l.is_nan() || **l < 0.0) {
         return Err(OscError::InvalidArgument {
             argument,
             reason: format!("limits must be ≥ 0 (or +∞), got {l}"),

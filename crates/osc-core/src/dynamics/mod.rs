@@ -25,8 +25,16 @@ pub mod mass_matrix_sum;
 pub mod rnea;
 
 pub use aba::forward_dynamics;
+pub use christoffel::{
+    ChristoffelWorkspace, centrifugal_matrix_c, christoffel_symbols, coriolis_matrix,
+    coriolis_matrix_b, coriolis_matrix_full,
+};
 pub use crba::mass_matrix;
 pub use energy::{kinetic_energy, potential_energy};
 pub use gravity::gravity_torques;
-pub use ltdl::{ltdl_factor, ltdl_solve, ltdl_solve_columns};
+pub use ltdl::{
+    ltdl_factor, ltdl_solve, ltdl_solve_columns, ltdl_solve_l_columns, ltdl_solve_lt_columns,
+};
+pub use mass_matrix_derivative::{mass_matrix_derivatives, mass_matrix_time_derivative};
+pub use mass_matrix_sum::mass_matrix_from_com_jacobians;
 pub use rnea::{coriolis_centrifugal, inverse_dynamics, nonlinear_effects};

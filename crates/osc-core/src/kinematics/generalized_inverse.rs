@@ -330,7 +330,7 @@ pub fn damped_pseudo_inverse<'a>(
     out: &mut DMatrix<f64>,
     ws: &mut GeneralizedInverseWorkspace,
 ) -> Result<()> {
-    if !(lambda >= 0.0) || !lambda.is_finite() {
+    if !lambda.is_finite() || lambda < 0.0 {
         return Err(OscError::InvalidArgument {
             argument: "lambda",
             reason: format!("the damping factor must be finite and ≥ 0, got {lambda}"),
@@ -607,7 +607,7 @@ fn solve_square(
         .diagonal()
         .iter()
         .fold(f64::INFINITY, |m, v| m.min(v.abs()));
-    if !(largest > 0.0) || smallest <= tolerance * largest {
+    if !largest.is_finite() || largest <= 0.0 || smallest <= tolerance * largest {
         return Err(OscError::SingularMatrix {
             what: "basic Jacobian J0 (singular configuration)",
         });
@@ -802,14 +802,14 @@ fn check_options(o: &InverseKinematicsOptions) -> Result<()> {
         ("max_joint_step", o.max_joint_step),
     ];
     for (argument, value) in positive {
-        if !(value > 0.0) || !value.is_finite() {
+        if !value.is_finite() || value <= 0.0 {
             return Err(OscError::InvalidArgument {
                 argument,
                 reason: format!("must be finite and > 0, got {value}"),
             });
         }
     }
-    if !(o.null_space_gain >= 0.0) || !o.null_space_gain.is_finite() {
+    if !o.null_space_gain.is_finite() || o.null_space_gain < 0.0 {
         return Err(OscError::InvalidArgument {
             argument: "null_space_gain",
             reason: format!("must be finite and ≥ 0, got {}", o.null_space_gain),
@@ -819,7 +819,7 @@ fn check_options(o: &InverseKinematicsOptions) -> Result<()> {
         RateInverse::Exact { tolerance } | RateInverse::PseudoInverse { tolerance } => {
             check_tolerance(tolerance)
         }
-        RateInverse::Damped { lambda } if !(lambda >= 0.0) || !lambda.is_finite() => {
+        RateInverse::Damped { lambda } if !lambda.is_finite() || lambda < 0.0 => {
             Err(OscError::InvalidArgument {
                 argument: "lambda",
                 reason: format!("the damping factor must be finite and ≥ 0, got {lambda}"),
@@ -858,7 +858,8 @@ fn cholesky_solve_transposed(
         let smallest_pivot = (0..ws.rows)
             .map(|i| ws.gram[(i, i)] * ws.gram[(i, i)])
             .fold(f64::INFINITY, f64::min);
-        if !(largest_diagonal > 0.0)
+        if !largest_diagonal.is_finite()
+            || largest_diagonal <= 0.0
             || smallest_pivot <= RIGHT_INVERSE_PIVOT_TOLERANCE * largest_diagonal
         {
             return Err(singular);

@@ -22,7 +22,9 @@ pub fn frame_jacobian<'d>(
 }
 
 /// As [`frame_jacobian`], from the body poses of the last forward-kinematics call (no FK, no
-/// checks on q).
+/// checks on q). Only the kinematics functions and `gravity_torques` update the body poses; the
+/// dynamics algorithms (RNEA, CRBA, ABA) do not, so call [`crate::kinematics::forward_kinematics`]
+/// first when in doubt.
 pub fn frame_jacobian_from_kinematics<'d>(
     model: &Model,
     data: &'d mut Data,

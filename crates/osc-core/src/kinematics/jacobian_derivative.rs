@@ -36,11 +36,18 @@ pub fn point_jacobian_derivatives(
             len: n,
         });
     }
-    if out.len() != n || out.iter().any(|m| m.ncols() != n) {
+    if out.len() != n {
         return Err(OscError::DimensionMismatch {
-            argument: "out (n matrices of 6 × n)",
+            argument: "out (number of 6 × n matrices)",
             expected: n,
             actual: out.len(),
+        });
+    }
+    if let Some(bad) = out.iter().find(|m| m.ncols() != n) {
+        return Err(OscError::DimensionMismatch {
+            argument: "out[k] (columns of each 6 × n matrix)",
+            expected: n,
+            actual: bad.ncols(),
         });
     }
     update_body_poses(model, data, q);

@@ -31,7 +31,7 @@ pub struct ModelBuilder {
 }
 
 impl ModelBuilder {
-    /// An empty model with default gravity (0, 0, −9.81) and a frame `base` on the fixed base.
+    /// An empty model with default gravity (0, 0, −9.81) m/s² and no frames.
     pub fn new(name: impl Into<String>) -> Self {
         Self {
             name: name.into(),
@@ -205,13 +205,16 @@ impl ModelBuilder {
             s.push(i);
             supports.push(s);
         }
-        for (i, inertia) in self.inertias.iter().enumerate() {
+        for (inertia, joint) in self.inertias.iter().zip(&self.joints) {
             let ok = inertia.mass.is_finite()
                 && inertia.mass >= 0.0
                 && inertia.first_moment.iter().all(|v| v.is_finite())
                 && inertia.inertia_origin.iter().all(|v| v.is_finite());
             if !ok {
-                return Err(OscError::InvalidModel(format!("body {i}: invalid inertia")));
+                return Err(OscError::InvalidModel(format!(
+                    "body moved by joint `{}`: negative or non-finite inertia",
+                    joint.name
+                )));
             }
         }
         Ok(Model {

@@ -42,8 +42,6 @@ pub struct Data {
     /// Branch-induced sparse LᵀDL factor of A: D on the diagonal, L strictly below the
     /// diagonal (unit lower triangular, row i non-zero only at ancestors of i).
     pub ltdl: DMatrix<f64>,
-    /// Scratch vector of length n.
-    pub(crate) scratch: DVector<f64>,
     // Articulated-body algorithm.
     pub(crate) articulated_inertias: Vec<Matrix6<f64>>,
     pub(crate) articulated_bias: Vec<Vector6<f64>>,
@@ -72,7 +70,6 @@ impl Data {
             ddq: DVector::zeros(n),
             jacobian: Matrix6xX::zeros(n),
             ltdl: DMatrix::zeros(n, n),
-            scratch: DVector::zeros(n),
             articulated_inertias: vec![Matrix6::zeros(); n],
             articulated_bias: vec![Vector6::zeros(); n],
             aba_u: vec![Vector6::zeros(); n],

@@ -192,17 +192,8 @@ impl StandardDhRow {
         let (st, ct) = self.theta.sin_cos();
         let (sa, ca) = self.alpha.sin_cos();
         // Rz(θ) Tz(d) Tx(a) Rx(α)
-        let rotation = nalgebra::Matrix3::new(
-            ct,
-            -st * ca,
-            st * sa,
-            st,
-            ct * ca,
-            -ct * sa,
-            0.0,
-            sa,
-            ca,
-        );
+        let rotation =
+            nalgebra::Matrix3::new(ct, -st * ca, st * sa, st, ct * ca, -ct * sa, 0.0, sa, ca);
         Transform::new(
             rotation,
             nalgebra::Vector3::new(self.a * ct, self.a * st, self.d),

@@ -54,7 +54,7 @@ pub struct Model {
     pub(crate) inertias: Vec<SpatialInertia>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity: Vector3<f64>,
-    /// `ancestors[i]`: bodies on the path from the base to body i, base first, i included.
+    /// `supports[i]`: bodies on the path from the base to body i, in increasing order, i included.
     pub(crate) supports: Vec<Vec<usize>>,
 }
 

@@ -1,9 +1,15 @@
 //! Models from URDF files (§1.2 of the notes: the kinematic tree, link inertias, rotor
 //! inertias and operational frames).
 //!
-//! The XML is parsed by `urdf-rs`, which checks nothing about the tree; this module builds and
-//! validates the tree itself and maps every problem to [`OscError::Urdf`] naming the source and
-//! the offending joint or link.
+//! Entry points: [`Model::from_urdf_file`], [`Model::from_urdf_str`], their `_with`
+//! variants taking [`UrdfOptions`], and the free functions [`load_urdf_file`] /
+//! [`load_urdf_str`].
+//!
+//! The XML is parsed by `urdf-rs` (`read_from_string`; the file is read here with `std::fs`, and
+//! neither `package://` paths nor xacro are ever resolved), which checks nothing about the tree;
+//! this module builds and validates the tree itself (one root, declared links, one parent per
+//! link, no cycle) and maps every problem to [`OscError::Urdf`] naming the source and the
+//! offending joint, link or transmission.
 //!
 //! # What is read
 //!
@@ -14,7 +20,10 @@
 //!   rejected with an error naming the joint.
 //! * `<inertial>`: mass, COM = `origin xyz`, and the tensor rotated into the link frame,
 //!   I_link = R I Rᵀ with R from `origin rpy`. Links without `<inertial>` are massless. Inertias
-//!   are validated ([`SpatialInertia::from_com`]: non-negative mass, physical tensor).
+//!   are validated ([`SpatialInertia::from_com`]): non-negative mass and a symmetric positive
+//!   semi-definite tensor always; the triangle inequalities of principal moments only with
+//!   [`UrdfOptions::require_triangle_inequality`], because the published PUMA 560 data set
+//!   violates them.
 //! * `<limit>`: see [the limit rules](#joint-limits).
 //! * `<dynamics damping friction>` → [`Joint::damping`](super::Joint::damping) and
 //!   [`Joint::friction`](super::Joint::friction).
@@ -76,30 +85,30 @@ use crate::{OscError, Result};
 /// The source name used in errors for URDF given as a string.
 pub const STRING_SOURCE: &str = "<string>";
 
-/// Options of the URDF loader. The default is strict.
+/// Options of the URDF loader.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct UrdfOptions {
-    /// Accept a link inertia tensor that is symmetric and positive semi-definite but violates
-    /// the triangle inequalities of its principal moments (I_a + I_b ≥ I_c), which no rigid
-    /// body can have. Published data sets do this: the PUMA 560 link-3 moments of Armstrong,
-    /// Khatib & Burdick (0.066, 0.0125, 0.086) do. Such a tensor still gives a positive
-    /// (semi-)definite A(q). Negative mass, negative principal moments and asymmetric tensors
-    /// are rejected in any case. Default: `false` (rejected).
-    pub allow_triangle_inequality_violation: bool,
+    /// Also reject a link inertia tensor that is symmetric and positive semi-definite but
+    /// violates the triangle inequalities of its principal moments (I_a + I_b ≥ I_c), which no
+    /// rigid body can have. Default `false` (accepted), because published data sets do this: the
+    /// PUMA 560 link-3 moments of Armstrong, Khatib & Burdick (0.066, 0.0125, 0.086), also in
+    /// Corke's set, do, and such a tensor still gives a positive (semi-)definite A(q). Negative
+    /// mass, negative principal moments and asymmetric tensors are rejected in any case.
+    pub require_triangle_inequality: bool,
 }
 
 impl UrdfOptions {
-    /// The options that accept published, slightly non-physical inertia tensors (see
-    /// [`UrdfOptions::allow_triangle_inequality_violation`]).
-    pub fn lenient() -> Self {
+    /// The strict options: every inertia must pass [`SpatialInertia::from_com`] unchanged
+    /// (see [`UrdfOptions::require_triangle_inequality`]).
+    pub fn strict() -> Self {
         Self {
-            allow_triangle_inequality_violation: true,
+            require_triangle_inequality: true,
         }
     }
 }
 
 impl Model {
-    /// Loads a model from a URDF file with the strict default options. Errors name the file.
+    /// Loads a model from a URDF file with the default options. Errors name the file.
     /// See the [module documentation](super::urdf) for what is read and the rules.
     pub fn from_urdf_file(path: impl AsRef<Path>) -> Result<Model> {
         load_urdf_file(path, &UrdfOptions::default())
@@ -110,7 +119,7 @@ impl Model {
         load_urdf_file(path, options)
     }
 
-    /// Loads a model from URDF text with the strict default options. Errors use the source
+    /// Loads a model from URDF text with the default options. Errors use the source
     /// name `<string>`.
     pub fn from_urdf_str(xml: &str) -> Result<Model> {
         load_urdf_str(xml, STRING_SOURCE, &UrdfOptions::default())
@@ -182,7 +191,15 @@ fn build(
     let mut body_of_joint: HashMap<&str, Option<usize>> = HashMap::new();
     attachment[tree.root] = Some((None, Transform::identity()));
     let root_pose = Transform::identity();
-    attach_link(&mut builder, robot, options, tree.root, None, root_pose, false)?;
+    attach_link(
+        &mut builder,
+        robot,
+        options,
+        tree.root,
+        None,
+        root_pose,
+        false,
+    )?;
     let mut stack: Vec<usize> = tree.children[tree.root].iter().rev().copied().collect();
     while let Some(j) = stack.pop() {
         let joint = &robot.joints[j];
@@ -205,7 +222,15 @@ fn build(
             }
         };
         attachment[child_link] = Some((body, pose));
-        attach_link(&mut builder, robot, options, child_link, body, pose, moved_by_joint)?;
+        attach_link(
+            &mut builder,
+            robot,
+            options,
+            child_link,
+            body,
+            pose,
+            moved_by_joint,
+        )?;
         stack.extend(tree.children[child_link].iter().rev().copied());
     }
 
@@ -418,8 +443,9 @@ fn attach_link(
     moved_by_joint: bool,
 ) -> std::result::Result<(), String> {
     let l = &robot.links[link];
-    let inertia = link_inertia(l, options)?;
     if !moved_by_joint {
+        // Validated even when it is dropped on the fixed base.
+        let inertia = link_inertia(l, options)?;
         if let Some(b) = body {
             builder
                 .add_inertia(b, inertia.transformed(&pose))
@@ -432,7 +458,8 @@ fn attach_link(
 }
 
 /// The link inertia in the link frame: COM = origin xyz, tensor R I Rᵀ with R from origin rpy,
-/// validated by [`SpatialInertia::from_com`] (relaxed by `options`).
+/// validated by [`SpatialInertia::from_com`] (its triangle-inequality check only when
+/// `options` require it).
 fn link_inertia(
     link: &urdf_rs::Link,
     options: &UrdfOptions,
@@ -454,10 +481,9 @@ fn link_inertia(
     match SpatialInertia::from_com(mass, frame.translation, rotated) {
         Ok(inertia) => Ok(inertia),
         Err(e) => {
-            let only_triangle = mass.is_finite()
-                && mass >= 0.0
-                && is_symmetric_positive_semidefinite(&tensor);
-            if only_triangle && options.allow_triangle_inequality_violation {
+            let only_triangle =
+                mass.is_finite() && mass >= 0.0 && is_symmetric_positive_semidefinite(&tensor);
+            if only_triangle && !options.require_triangle_inequality {
                 let sym = (rotated + rotated.transpose()) * 0.5;
                 return Ok(SpatialInertia::from_com_unchecked(
                     mass,
@@ -466,8 +492,8 @@ fn link_inertia(
                 ));
             }
             let hint = if only_triangle {
-                " (it violates the triangle inequality of principal moments only; \
-                 UrdfOptions::allow_triangle_inequality_violation accepts it)"
+                " (it violates only the triangle inequality of principal moments, which \
+                 UrdfOptions::require_triangle_inequality = false accepts)"
             } else {
                 ""
             };
@@ -487,7 +513,9 @@ fn is_symmetric_positive_semidefinite(tensor: &Matrix3<f64>) -> bool {
         return false;
     }
     let sym = (tensor + tensor.transpose()) * 0.5;
-    sym.symmetric_eigenvalues().iter().all(|&e| e >= -1e-9 * scale)
+    sym.symmetric_eigenvalues()
+        .iter()
+        .all(|&e| e >= -1e-9 * scale)
 }
 
 /// Joint limits by the rules of the module documentation.
@@ -598,11 +626,11 @@ fn parse_transmissions(xml: &str) -> std::result::Result<Vec<TransmissionSpec>, 
             }
             Event::End(e) => {
                 path.pop();
-                if e.name().as_ref() == b"transmission" && !path.iter().any(|p| p == b"transmission")
+                if e.name().as_ref() == b"transmission"
+                    && !path.iter().any(|p| p == b"transmission")
+                    && let Some(t) = current.take()
                 {
-                    if let Some(t) = current.take() {
-                        found.push(t);
-                    }
+                    found.push(t);
                 }
             }
             Event::Eof => break,

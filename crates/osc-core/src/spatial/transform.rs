@@ -206,7 +206,13 @@ impl Transform {
         let d = &self.translation;
         // With D = [d]×: top-right B' + D C', top-left A' + D B'ᵀ − B' D − D C' D.
         // Products with D are cross products of columns (D M) or of rows (M D = −(D Mᵀ)ᵀ).
-        let cross_columns = |m: &Matrix3<f64>| Matrix3::from_columns(&[d.cross(&m.column(0).into_owned()), d.cross(&m.column(1).into_owned()), d.cross(&m.column(2).into_owned())]);
+        let cross_columns = |m: &Matrix3<f64>| {
+            Matrix3::from_columns(&[
+                d.cross(&m.column(0).into_owned()),
+                d.cross(&m.column(1).into_owned()),
+                d.cross(&m.column(2).into_owned()),
+            ])
+        };
         let dc = cross_columns(&c);
         let top_right = b + dc;
         let db_t = cross_columns(&b.transpose());
@@ -216,7 +222,8 @@ impl Transform {
         let mut out = Matrix6::zeros();
         out.fixed_view_mut::<3, 3>(0, 0).copy_from(&top_left);
         out.fixed_view_mut::<3, 3>(0, 3).copy_from(&top_right);
-        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&top_right.transpose());
+        out.fixed_view_mut::<3, 3>(3, 0)
+            .copy_from(&top_right.transpose());
         out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c);
         out
     }
