@@ -103,3 +103,26 @@ pub(crate) fn check_finite(argument: &'static str, values: &[f64]) -> Result<()>
         None => Ok(()),
     }
 }
+
+/// Checks that the caller-provided output matrix `out` is `rows` × `cols`.
+pub(crate) fn check_output_shape(
+    out: &nalgebra::DMatrix<f64>,
+    rows: usize,
+    cols: usize,
+) -> Result<()> {
+    if out.nrows() != rows {
+        return Err(OscError::DimensionMismatch {
+            argument: "out (rows)",
+            expected: rows,
+            actual: out.nrows(),
+        });
+    }
+    if out.ncols() != cols {
+        return Err(OscError::DimensionMismatch {
+            argument: "out (columns)",
+            expected: cols,
+            actual: out.ncols(),
+        });
+    }
+    Ok(())
+}

@@ -23,7 +23,7 @@
 use nalgebra::{DMatrix, Matrix6xX};
 
 use super::mass_matrix_derivative::accumulate_mass_matrix_derivatives;
-use super::mass_matrix_sum::check_output_shape;
+use crate::error::check_output_shape;
 use crate::error::{check_finite, check_vector};
 use crate::{Data, Model, OscError, Result};
 

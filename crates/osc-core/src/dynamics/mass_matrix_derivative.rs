@@ -15,7 +15,7 @@
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
 
 use super::christoffel::ChristoffelWorkspace;
-use super::mass_matrix_sum::check_output_shape;
+use crate::error::check_output_shape;
 use crate::error::check_vector;
 use crate::kinematics::jacobian::fill_point_jacobian;
 use crate::kinematics::point_jacobian_derivatives;

@@ -9,10 +9,10 @@
 
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
 
-use crate::error::check_vector;
+use crate::error::{check_output_shape, check_vector};
 use crate::kinematics::forward::update_body_poses;
 use crate::kinematics::jacobian::fill_point_jacobian;
-use crate::{Data, Model, OscError, Result};
+use crate::{Data, Model, Result};
 
 /// A(q) = Σ_i (m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi) (eq. 3.12) plus the rotor inertias G²J_m on
 /// the diagonal, written to `out` (n × n, symmetric).
@@ -79,23 +79,4 @@ fn add_link_term(
             }
         }
     }
-}
-
-/// Checks that the output matrix `out` is `rows` × `cols`.
-pub(crate) fn check_output_shape(out: &DMatrix<f64>, rows: usize, cols: usize) -> Result<()> {
-    if out.nrows() != rows {
-        return Err(OscError::DimensionMismatch {
-            argument: "out (rows)",
-            expected: rows,
-            actual: out.nrows(),
-        });
-    }
-    if out.ncols() != cols {
-        return Err(OscError::DimensionMismatch {
-            argument: "out (columns)",
-            expected: cols,
-            actual: out.ncols(),
-        });
-    }
-    Ok(())
 }

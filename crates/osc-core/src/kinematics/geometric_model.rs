@@ -13,7 +13,7 @@
 use nalgebra::{DMatrix, DMatrixView, SVector, Vector3};
 
 use super::{frame_jacobian_from_kinematics, frame_pose};
-use crate::error::check_vector;
+use crate::error::{check_output_shape, check_vector};
 use crate::spatial::Transform;
 use crate::spatial::representation::{
     DirectionCosines, EulerAngles, EulerParameters, OrientationRepresentation,
@@ -95,7 +95,7 @@ pub fn representation_jacobian(
     out: &mut DMatrix<f64>,
 ) -> Result<()> {
     let m = coordinate_count(pos_rep, rot_rep);
-    check_out_shape(out, m, model.dof())?;
+    check_output_shape(out, m, model.dof())?;
     let mut x = [0.0; MAX_COORDINATES];
     geometric_model(model, data, q, frame, pos_rep, rot_rep, &mut x)?;
     let j0 = frame_jacobian_from_kinematics(model, data, frame);
@@ -124,7 +124,7 @@ pub fn jacobian_from_basic<'a>(
     check_basic_jacobian(&j0)?;
     let n = j0.ncols();
     let m = coordinate_count(pos_rep, rot_rep);
-    check_out_shape(out, m, n)?;
+    check_output_shape(out, m, n)?;
     let e_p = pos_rep.e_p(&[x_p[0], x_p[1], x_p[2]])?;
     let linear = j0.rows(0, 3);
     let angular = j0.rows(3, 3);
@@ -208,24 +208,6 @@ fn check_out_len(out: &[f64], m: usize) -> Result<()> {
             argument: "out",
             expected: m,
             actual: out.len(),
-        });
-    }
-    Ok(())
-}
-
-fn check_out_shape(out: &DMatrix<f64>, rows: usize, cols: usize) -> Result<()> {
-    if out.nrows() != rows {
-        return Err(OscError::DimensionMismatch {
-            argument: "out (rows)",
-            expected: rows,
-            actual: out.nrows(),
-        });
-    }
-    if out.ncols() != cols {
-        return Err(OscError::DimensionMismatch {
-            argument: "out (columns)",
-            expected: cols,
-            actual: out.ncols(),
         });
     }
     Ok(())

@@ -62,7 +62,7 @@ pub use sign_continuity::EulerParameterTracker;
 
 use nalgebra::{DMatrix, Matrix3, Matrix4x3, SMatrix, Vector3};
 
-use crate::error::{check_finite, check_vector};
+use crate::error::{check_finite, check_output_shape, check_vector};
 use crate::{OscError, Result};
 
 /// Largest admissible entry of |SᵀS − I| (and of |det S − 1|) for a matrix accepted as a
@@ -156,25 +156,6 @@ impl OrientationRepresentation {
     }
 }
 
-/// Checks that `out` is `rows × cols`.
-fn check_shape(out: &DMatrix<f64>, rows: usize, cols: usize) -> Result<()> {
-    if out.nrows() != rows {
-        return Err(OscError::DimensionMismatch {
-            argument: "out (rows)",
-            expected: rows,
-            actual: out.nrows(),
-        });
-    }
-    if out.ncols() != cols {
-        return Err(OscError::DimensionMismatch {
-            argument: "out (columns)",
-            expected: cols,
-            actual: out.ncols(),
-        });
-    }
-    Ok(())
-}
-
 /// The three entries of a slice already checked to have length 3.
 #[inline]
 fn array3(x: &[f64]) -> [f64; 3] {
@@ -203,7 +184,7 @@ pub fn representation_matrix(
     check_vector("x_r", x_r, rot_rep.dim())?;
     let m_p = pos_rep.dim();
     let m_r = rot_rep.dim();
-    check_shape(out, m_p + m_r, 6)?;
+    check_output_shape(out, m_p + m_r, 6)?;
 
     let e_p = pos_rep.e_p(&array3(x_p))?;
     // Evaluate E_r before touching `out`, so that an error leaves it unchanged.
@@ -259,7 +240,7 @@ pub fn representation_left_inverse(
     check_vector("x_r", x_r, rot_rep.dim())?;
     let m_p = pos_rep.dim();
     let m_r = rot_rep.dim();
-    check_shape(out, 6, m_p + m_r)?;
+    check_output_shape(out, 6, m_p + m_r)?;
 
     let e_p_inverse = pos_rep.e_p_inverse(&array3(x_p))?;
     out.fill(0.0);
