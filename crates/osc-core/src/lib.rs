@@ -11,6 +11,8 @@
 //! * [`dynamics`]: chapter 3, joint-space dynamics A(q), b(q, q̇), g(q), Christoffel symbols,
 //!   RNEA / CRBA / ABA and the sparse LᵀDL factorisation.
 //! * [`control`]: §3.1.3 and §3.3, joint-space PID and computed-torque control.
+//! * [`operational`]: chapter 4 and §5.1, operational-space dynamics Λ, μ, p, the dynamically
+//!   consistent inverse J̄ and null-space projection, and operational-space control.
 //!
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
 
@@ -19,6 +21,7 @@ pub mod dynamics;
 mod error;
 pub mod kinematics;
 pub mod model;
+pub mod operational;
 pub mod spatial;
 
 pub use error::{OscError, Result};

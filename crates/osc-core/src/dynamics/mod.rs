@@ -7,6 +7,7 @@
 //! * [`gravity`]: g(q) of eq. 3.22 (composite centres of mass, one backward pass).
 //! * [`ltdl`]: Featherstone's branch-induced sparse LᵀDL factorisation of A and its solves.
 //! * [`energy`]: kinetic and potential energy (eq. 3.5, 3.21).
+//! * [`joint_space_model`]: A, its LᵀDL factor, b + g and g in one pass, for chapter 4.
 //! * [`mass_matrix_sum`]: A(q) by eq. 3.12, Σ m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi (test oracle).
 //! * [`mass_matrix_derivative`] and [`christoffel`]: ∂A/∂q, the Christoffel symbols b_i,jk
 //!   (eq. 3.15) and the B and C matrices (eq. 3.16–3.20, 4.12–4.15).
@@ -19,6 +20,7 @@ pub mod christoffel;
 pub mod crba;
 pub mod energy;
 pub mod gravity;
+pub mod joint_space_model;
 pub mod ltdl;
 pub mod mass_matrix_derivative;
 pub mod mass_matrix_sum;
@@ -32,6 +34,7 @@ pub use christoffel::{
 pub use crba::mass_matrix;
 pub use energy::{kinetic_energy, potential_energy};
 pub use gravity::gravity_torques;
+pub use joint_space_model::update_joint_space_model;
 pub use ltdl::{
     ltdl_factor, ltdl_solve, ltdl_solve_columns, ltdl_solve_l_columns, ltdl_solve_lt_columns,
 };

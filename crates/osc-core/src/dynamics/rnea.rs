@@ -66,6 +66,17 @@ pub(crate) fn rnea(
     with_gravity: bool,
 ) {
     update_joint_transforms(model, data, q);
+    rnea_from_transforms(model, data, qd, qdd, with_gravity);
+}
+
+/// RNEA from the current `data.joint_transforms` (no kinematics update).
+pub(crate) fn rnea_from_transforms(
+    model: &Model,
+    data: &mut Data,
+    qd: &[f64],
+    qdd: Option<&[f64]>,
+    with_gravity: bool,
+) {
     let a0 = if with_gravity {
         SpatialMotion::new(nalgebra::Vector3::zeros(), -model.gravity)
     } else {

@@ -22,18 +22,39 @@ pub fn frame_jacobian_dot_qdot(
     model.check_data(data)?;
     check_vector("q", q, model.dof())?;
     check_vector("qd", qd, model.dof())?;
-    let Some(body) = f.body else {
+    if f.body.is_none() {
         return Ok(Vector6::zeros());
-    };
+    }
     update_body_poses(model, data, q);
     forward_velocities(model, data, qd, None, &SpatialMotion::zeros());
+    Ok(frame_bias_acceleration(model, data, frame, false))
+}
+
+/// J̇q̇ of a frame from the velocities and accelerations of the last forward pass (q̈ = 0).
+/// When `includes_gravity`, the accelerations came from a pass with base acceleration −g
+/// (RNEA), whose contribution, the uniform linear acceleration −g, is removed here.
+#[inline]
+pub(crate) fn frame_bias_acceleration(
+    model: &Model,
+    data: &Data,
+    frame: FrameId,
+    includes_gravity: bool,
+) -> Vector6<f64> {
+    let f = &model.frames[frame.0];
+    let Some(body) = f.body else {
+        return Vector6::zeros();
+    };
     let v = &data.velocities[body];
     let a = &data.accelerations[body];
-    let r = &f.placement.translation;
-    let v_point = v.linear + v.angular.cross(r);
-    let a_point = a.linear + a.angular.cross(r) + v.angular.cross(&v_point);
     let rot = &data.body_poses[body].rotation;
+    let r = &f.placement.translation;
+    let mut a_linear = a.linear;
+    if includes_gravity {
+        a_linear += rot.tr_mul(&model.gravity);
+    }
+    let v_point = v.linear + v.angular.cross(r);
+    let a_point = a_linear + a.angular.cross(r) + v.angular.cross(&v_point);
     let lin = rot * a_point;
     let ang = rot * a.angular;
-    Ok(Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z))
+    Vector6::new(lin.x, lin.y, lin.z, ang.x, ang.y, ang.z)
 }

@@ -2,7 +2,8 @@
 //!
 //! * [`forward_kinematics`] / [`frame_pose`]: T_0i(q) of every body and frame (eq. 1.12).
 //! * [`frame_jacobian`] / [`point_jacobian`]: the basic Jacobian J0 of eq. 2.9 / 2.14.
-//! * [`frame_jacobian_dot_qdot`]: h = J̇(q, q̇) q̇ of eq. 4.8.
+//! * [`frame_jacobian_dot_qdot`]: h = J̇(q, q̇) q̇ of eq. 4.8, and H(q) of eq. 4.16
+//!   ([`frame_jacobian_hessian`]).
 //! * [`com_jacobians`]: J_vi, J_ωi of eq. 3.10–3.11.
 //! * [`geometric_model`]: x = G(q) in a chosen representation (eq. 1.14–1.15) and J = E J0
 //!   (eq. 2.16).
@@ -15,7 +16,8 @@ pub mod generalized_inverse;
 pub mod geometric_model;
 pub(crate) mod jacobian;
 mod jacobian_derivative;
-mod jacobian_dot;
+pub(crate) mod jacobian_dot;
+mod jacobian_hessian;
 mod velocity;
 
 pub use com_jacobian::com_jacobians;
@@ -25,4 +27,5 @@ pub use jacobian::{
 };
 pub use jacobian_derivative::point_jacobian_derivatives;
 pub use jacobian_dot::frame_jacobian_dot_qdot;
+pub use jacobian_hessian::frame_jacobian_hessian;
 pub(crate) use velocity::{forward_velocities, joint_force_component};

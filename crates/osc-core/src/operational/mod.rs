@@ -1,0 +1,26 @@
+//! Chapter 4 and §5.1 of the notes: operational-space dynamics and control.
+//!
+//! * [`TaskSelection`] / [`Task`]: which directions of an operational frame a task controls
+//!   (the full pose, position or orientation only, or any set of directions, e.g. the range of
+//!   a generalized selection matrix Ω).
+//! * [`TaskDynamics`]: the operational-space dynamic model of one task, Λ⁻¹ = J A⁻¹ Jᵀ
+//!   (eq. 5.1), Λ, the dynamically consistent inverse J̄ = A⁻¹ Jᵀ Λ (eq. 5.6), μ (eq. 5.8),
+//!   p (eq. 5.9) and the null-space projection Nᵀ = I − Jᵀ J̄ᵀ (eq. 5.11), computed from the
+//!   sparse LᵀDL factor of A without forming A⁻¹, with a documented regularised inverse near
+//!   singularities ([`InversionPolicy`], [`TaskConditioning`]).
+//! * [`representation_inertia`]: Λ(x) = E⁻ᵀ Λ0 E⁻¹ for a chosen representation (eq. 4.45).
+//! * [`christoffel_bias`]: μ in the Christoffel form of eq. 4.17, the reference for μ.
+//! * [`orientation_error`], [`selection`], [`reference`]: δΦ (eq. 4.60–4.61), Ω and Ω̄
+//!   (eq. 4.35–4.40), the velocity-saturated goal law (eq. 4.29–4.33) and desired ω, ω̇ from
+//!   orientation trajectories (eq. 4.62–4.68).
+
+pub mod christoffel_bias;
+pub mod orientation_error;
+pub mod reference;
+pub mod representation_inertia;
+pub mod selection;
+mod task;
+mod task_dynamics;
+
+pub use task::{Task, TaskSelection};
+pub use task_dynamics::{InversionPolicy, TaskConditioning, TaskDynamics};
