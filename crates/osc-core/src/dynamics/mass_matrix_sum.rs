@@ -21,9 +21,9 @@ use crate::{Data, Model, Result};
 /// frame to the base frame. Uses `data.body_poses` and `data.jacobian` as scratch; performs no
 /// heap allocation.
 ///
-/// Errors: [`OscError::WorkspaceMismatch`] when `data` belongs to another model,
-/// [`OscError::DimensionMismatch`] / [`OscError::NonFinite`] for a bad `q`, and
-/// [`OscError::DimensionMismatch`] when `out` is not n × n.
+/// Errors: [`OscError::WorkspaceMismatch`](crate::OscError::WorkspaceMismatch) when `data` belongs to another model,
+/// [`OscError::DimensionMismatch`](crate::OscError::DimensionMismatch) / [`OscError::NonFinite`](crate::OscError::NonFinite) for a bad `q`, and
+/// [`OscError::DimensionMismatch`](crate::OscError::DimensionMismatch) when `out` is not n × n.
 pub fn mass_matrix_from_com_jacobians(
     model: &Model,
     data: &mut Data,

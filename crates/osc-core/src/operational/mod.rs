@@ -10,7 +10,7 @@
 //!   singularities ([`InversionPolicy`], [`TaskConditioning`]).
 //! * [`representation_inertia`]: Λ(x) = E⁻ᵀ Λ0 E⁻¹ for a chosen representation (eq. 4.45).
 //! * [`christoffel_bias`]: μ in the Christoffel form of eq. 4.17, the reference for μ.
-//! * [`orientation_error`], [`selection`], [`reference`]: δΦ (eq. 4.60–4.61), Ω and Ω̄
+//! * [`orientation_error`], [`selection`], [`reference`](mod@reference): δΦ (eq. 4.60–4.61), Ω and Ω̄
 //!   (eq. 4.35–4.40), the velocity-saturated goal law (eq. 4.29–4.33) and desired ω, ω̇ from
 //!   orientation trajectories (eq. 4.62–4.68).
 

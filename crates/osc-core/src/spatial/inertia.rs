@@ -40,7 +40,7 @@ impl SpatialInertia {
     }
 
     /// From mass, centre of mass c and the inertia tensor about the COM (axes parallel to the
-    /// frame), I_o = I_c + m [c]×[c]×ᵀ (parallel-axis theorem). Checks that the mass is
+    /// frame), I_o = I_c + m `[c]×[c]×ᵀ` (parallel-axis theorem). Checks that the mass is
     /// non-negative, the tensor symmetric and positive semi-definite, and that it satisfies the
     /// triangle inequalities of principal moments.
     pub fn from_com(mass: f64, com: Vector3<f64>, inertia_com: Matrix3<f64>) -> Result<Self> {
@@ -132,7 +132,7 @@ impl SpatialInertia {
         }
     }
 
-    /// The 6×6 matrix, [angular; linear] ordering: [[I_o, [h]×], [[h]×ᵀ, m 1]].
+    /// The 6×6 matrix, [angular; linear] ordering: `[[I_o, [h]×], [[h]×ᵀ, m 1]]`.
     pub fn to_matrix(&self) -> Matrix6<f64> {
         let hx = skew(&self.first_moment);
         let mut m = Matrix6::zeros();
