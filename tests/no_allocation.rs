@@ -1,8 +1,10 @@
 //! Proves that the per-cycle algorithms do not touch the heap: a counting global allocator
 //! records every allocation made by this thread while a closure runs.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+// The counting allocator shared with osc-core's integration tests (a std-only file).
+#[allow(dead_code)]
+#[path = "../crates/osc-core/tests/support/counting_allocator.rs"]
+mod counting_allocator;
 
 use osc::Model;
 use osc::dynamics::{
@@ -11,35 +13,10 @@ use osc::dynamics::{
 };
 use osc::kinematics::{forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot, frame_pose};
 
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
+use counting_allocator::{CountingAllocator, allocations_during};
 
 #[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
-
-/// Number of heap allocations made by `f` on this thread.
-fn allocations(f: impl FnOnce()) -> usize {
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn models() -> Vec<Model> {
     [
@@ -55,7 +32,10 @@ fn models() -> Vec<Model> {
 
 #[test]
 fn the_allocator_counts() {
-    assert_eq!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
+    assert_eq!(
+        allocations_during(|| drop(std::hint::black_box(vec![1u8; 16]))),
+        1
+    );
 }
 
 #[test]
@@ -87,7 +67,7 @@ fn per_cycle_algorithms_do_not_allocate() {
             ltdl_solve_columns(&model, data, &mut block).unwrap();
         };
         run(&mut data); // warm up: nothing is lazily allocated, but be fair
-        let count = allocations(|| run(&mut data));
+        let count = allocations_during(|| run(&mut data));
         assert_eq!(count, 0, "{}: {count} allocations per cycle", model.name());
     }
 }
@@ -97,7 +77,7 @@ fn errors_on_the_hot_path_do_not_allocate_either() {
     let model = &models()[0];
     let mut data = model.create_data();
     let short = vec![0.0; model.dof() - 1];
-    let count = allocations(|| {
+    let count = allocations_during(|| {
         assert!(inverse_dynamics(model, &mut data, &short, &short, &short).is_err());
     });
     assert_eq!(count, 0);

@@ -5,8 +5,8 @@
 //! (b = RNEA(q, q̇, 0) without gravity) and the skew symmetry of Ȧ − 2C(q, q̇). Run with
 //! `--nocapture` to see the worst errors observed.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod support;
+
 use std::f64::consts::PI;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
@@ -24,81 +24,18 @@ use osc_core::model::{JointKind, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
 use osc_core::{Model, OscError};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
-
-// ---------------------------------------------------------------------------------------------
-// Allocation counter (per thread), to check that the per-call functions do not allocate.
-
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn count_allocation() {
-    let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-}
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count_allocation();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        count_allocation();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        count_allocation();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use support::bodies::box_moments;
+use support::counting_allocator::{CountingAllocator, allocations_during};
+use support::dynamics::mass_matrix_of;
+use support::finite_difference::{along, shifted};
+use support::property::{ensure, run_property};
+use support::random_robot::{BODY_PARAMS, Joints, RobotSpec, Topology, joint_params, random_robot};
 
 #[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
-
-fn allocations() -> usize {
-    ALLOCATIONS.with(|c| c.get())
-}
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 // ---------------------------------------------------------------------------------------------
-// Property-test driver that reports the worst error of a run.
-
-/// Runs `test` on `cases` values of `strategy`; `test` returns the error ratio it observed
-/// (error / tolerance scale), which is reported as the worst over the run.
-fn run_property<S: Strategy>(
-    name: &str,
-    cases: u32,
-    strategy: S,
-    test: impl Fn(S::Value) -> Result<f64, TestCaseError>,
-) {
-    let worst = Cell::new(0.0_f64);
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
-    let result = runner.run(&strategy, |value| {
-        let e = test(value)?;
-        worst.set(worst.get().max(e));
-        Ok(())
-    });
-    if let Err(e) = result {
-        panic!("{name}: {e}");
-    }
-    eprintln!("{name}: worst relative error {:.3e}", worst.get());
-}
-
-fn ensure(ok: bool, message: impl FnOnce() -> String) -> Result<(), TestCaseError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(TestCaseError::fail(message()))
-    }
-}
+// Error measure.
 
 /// max |a − b| / max(scale, tiny).
 fn relative_error(a: &DMatrix<f64>, b: &DMatrix<f64>, scale: f64) -> f64 {
@@ -106,138 +43,42 @@ fn relative_error(a: &DMatrix<f64>, b: &DMatrix<f64>, scale: f64) -> f64 {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Random robots.
+// Random robots (support::random_robot).
 
-/// Parameters per joint, each in [−1, 1] (see `build_robot`).
-const PARAMS: usize = 28;
+/// A PUMA-like 6R arm: modified-DH twists 0, −π/2, 0, −π/2, π/2, −π/2 with random lengths and
+/// offsets, z joint axes.
+const PUMA_LIKE: RobotSpec = RobotSpec {
+    joints: Joints::PumaLike,
+    ..CHAIN
+};
 
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Shape {
-    /// Random serial chain; `prismatic` allows prismatic joints.
-    Chain { prismatic: bool },
-    /// Random tree (the parent of body i is any earlier body or the base), mixed joints.
-    Tree,
-    /// A PUMA-like 6R arm: modified-DH twists 0, −π/2, 0, −π/2, π/2, −π/2 with random lengths
-    /// and offsets, z joint axes.
-    Puma,
-}
+/// Random serial chains of revolute and prismatic joints with arbitrary axes.
+const CHAIN: RobotSpec = RobotSpec {
+    topology: Topology::Chain,
+    joints: Joints::Random,
+    frames: false,
+    armature: false,
+};
 
-struct Robot {
-    model: Model,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-}
-
-fn unit(v: Vector3<f64>, fallback: Vector3<f64>) -> Vector3<f64> {
-    let n = v.norm();
-    if n < 0.1 { fallback } else { v / n }
-}
-
-/// Rotation from axis p[0..3] and angle π p[3].
-fn random_rotation(p: &[f64]) -> Matrix3<f64> {
-    let axis = unit(Vector3::new(p[0], p[1], p[2]), Vector3::z());
-    Transform::rotation_about(&axis, PI * p[3])
-}
-
-/// A physically valid inertia: mass in [0.1, 3], COM within 0.3 of the origin, the principal
-/// moments of a solid box of sides in [0.05, 0.55], principal axes rotated at random.
-fn random_inertia(p: &[f64]) -> SpatialInertia {
-    let mass = 0.1 + 1.45 * (p[0] + 1.0);
-    let com = Vector3::new(p[1], p[2], p[3]) * 0.3;
-    let side = |x: f64| 0.05 + 0.25 * (x + 1.0);
-    let (a, b, c) = (side(p[4]), side(p[5]), side(p[6]));
-    let principal = Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b) * (mass / 12.0);
-    let r = random_rotation(&p[7..11]);
-    let inertia = r * Matrix3::from_diagonal(&principal) * r.transpose();
-    SpatialInertia::from_com(mass, com, inertia).expect("a box inertia is physical")
-}
-
-/// Joint axis: arbitrary from p[0..3], or a coordinate axis when p[3] < −0.6.
-fn random_axis(p: &[f64]) -> Vector3<f64> {
-    if p[3] < -0.6 {
-        match ((p[4] + 1.0) * 1.5) as usize {
-            0 => Vector3::x(),
-            1 => Vector3::y(),
-            _ => Vector3::z(),
-        }
-    } else {
-        unit(Vector3::new(p[0], p[1], p[2]), Vector3::z())
-    }
-}
-
-/// Builds a robot from one parameter vector per joint. Layout of a joint's parameters:
-/// 0 joint type, 1–5 axis, 6–9 placement rotation, 10–12 placement translation, 13–23 inertia,
-/// 24 q, 25 q̇, 27 parent choice (trees).
-fn build_robot(params: &[Vec<f64>], shape: Shape) -> Robot {
-    const PUMA_TWISTS: [f64; 6] = [0.0, -PI / 2.0, 0.0, -PI / 2.0, PI / 2.0, -PI / 2.0];
-    let mut builder = ModelBuilder::new("random");
-    let (mut q, mut qd) = (Vec::new(), Vec::new());
-    for (i, p) in params.iter().enumerate() {
-        let inertia = random_inertia(&p[13..24]);
-        let (kind, axis, placement, parent) = match shape {
-            Shape::Puma => (
-                JointKind::Revolute,
-                Vector3::z(),
-                Transform::modified_dh(PUMA_TWISTS[i % 6], 0.5 * p[10], 0.0, 0.3 * p[11]),
-                i.checked_sub(1),
-            ),
-            Shape::Chain { .. } | Shape::Tree => {
-                let prismatic = shape != (Shape::Chain { prismatic: false }) && p[0] > 0.4;
-                let kind = if prismatic {
-                    JointKind::Prismatic
-                } else {
-                    JointKind::Revolute
-                };
-                let placement = Transform::new(
-                    random_rotation(&p[6..10]),
-                    Vector3::new(p[10], p[11], p[12]) * 0.5,
-                );
-                let parent = match (shape, i) {
-                    (_, 0) => None,
-                    (Shape::Tree, _) => {
-                        Some((((p[27] + 1.0) / 2.0 * i as f64) as usize).min(i - 1))
-                    }
-                    _ => Some(i - 1),
-                };
-                (kind, random_axis(&p[1..6]), placement, parent)
-            }
-        };
-        builder
-            .add_joint(format!("j{i}"), kind, parent, placement, axis, inertia)
-            .unwrap();
-        q.push(match kind {
-            JointKind::Revolute => PI * p[24],
-            JointKind::Prismatic => 0.5 * p[24],
-        });
-        qd.push(2.0 * p[25]);
-    }
-    Robot {
-        model: builder.build().unwrap(),
-        q,
-        qd,
-    }
-}
+/// Random trees (the parent of body i is any earlier body or the base), mixed joints.
+const TREE: RobotSpec = RobotSpec {
+    topology: Topology::Tree,
+    ..CHAIN
+};
 
 fn robot_strategy(joints: std::ops::RangeInclusive<usize>) -> impl Strategy<Value = Vec<Vec<f64>>> {
-    prop::collection::vec(prop::collection::vec(-1.0..1.0_f64, PARAMS), joints)
+    joint_params(BODY_PARAMS, joints)
 }
 
 // ---------------------------------------------------------------------------------------------
 // Helpers on the algorithms.
 
-fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
-    let mut data = model.create_data();
-    mass_matrix(model, &mut data, q).unwrap().clone()
-}
-
 /// Central differences (A(q + h e_k) − A(q − h e_k)) / 2h of CRBA.
 fn crba_partials_fd(model: &Model, q: &[f64], h: f64) -> Vec<DMatrix<f64>> {
     (0..q.len())
         .map(|k| {
-            let (mut qp, mut qm) = (q.to_vec(), q.to_vec());
-            qp[k] += h;
-            qm[k] -= h;
-            (crba(model, &qp) - crba(model, &qm)) / (2.0 * h)
+            (mass_matrix_of(model, &shifted(q, k, h)) - mass_matrix_of(model, &shifted(q, k, -h)))
+                / (2.0 * h)
         })
         .collect()
 }
@@ -258,7 +99,7 @@ fn partials_error(model: &Model, q: &[f64]) -> f64 {
     let scale = fd
         .iter()
         .map(|m| m.amax())
-        .fold(crba(model, q).amax(), f64::max);
+        .fold(mass_matrix_of(model, q).amax(), f64::max);
     analytic
         .iter()
         .zip(&fd)
@@ -346,15 +187,6 @@ fn rp_model(p: &Rp) -> Model {
     .unwrap();
     b.set_gravity(Vector3::new(0.0, -p.g0, 0.0)).unwrap();
     b.build().unwrap()
-}
-
-/// Principal moments of a box of mass m and sides s (valid inertia).
-fn box_moments(m: f64, s: [f64; 3]) -> Vector3<f64> {
-    Vector3::new(
-        s[1] * s[1] + s[2] * s[2],
-        s[0] * s[0] + s[2] * s[2],
-        s[0] * s[0] + s[1] * s[1],
-    ) * (m / 12.0)
 }
 
 fn rp_strategy() -> impl Strategy<Value = (Rp, [f64; 2], [f64; 2])> {
@@ -470,7 +302,7 @@ fn mass_matrix_derivatives_match_finite_differences_on_puma_like_arm() {
         64,
         robot_strategy(6..=6),
         |params| {
-            let robot = build_robot(&params, Shape::Puma);
+            let robot = random_robot(&params, PUMA_LIKE);
             let e = partials_error(&robot.model, &robot.q);
             ensure(e < 1e-6, || format!("relative error {e:.3e}"))?;
             Ok(e)
@@ -485,7 +317,7 @@ fn mass_matrix_derivatives_match_finite_differences_with_prismatic_joints() {
         64,
         robot_strategy(1..=16),
         |params| {
-            let robot = build_robot(&params, Shape::Chain { prismatic: true });
+            let robot = random_robot(&params, CHAIN);
             let e = partials_error(&robot.model, &robot.q);
             ensure(e < 1e-6, || format!("relative error {e:.3e}"))?;
             Ok(e)
@@ -500,7 +332,7 @@ fn mass_matrix_derivatives_match_finite_differences_on_trees() {
         64,
         robot_strategy(2..=12),
         |params| {
-            let robot = build_robot(&params, Shape::Tree);
+            let robot = random_robot(&params, TREE);
             let e = partials_error(&robot.model, &robot.q);
             ensure(e < 1e-6, || format!("relative error {e:.3e}"))?;
             Ok(e)
@@ -577,7 +409,7 @@ fn christoffel_forms_of_b_match_rnea() {
         128,
         (robot_strategy(1..=16), any::<bool>()),
         |(params, tree)| {
-            let robot = build_robot(&params, mixed_shape(tree));
+            let robot = random_robot(&params, mixed_shape(tree));
             let (model, q, qd) = (&robot.model, &robot.q, &robot.qd);
             let (b_split, b_full) = christoffel_b(model, q, qd);
             let b_rnea = rnea_b(model, q, qd);
@@ -588,7 +420,7 @@ fn christoffel_forms_of_b_match_rnea() {
             christoffel_symbols(model, &mut data, &mut ws, q).unwrap();
             let n = model.dof();
             let qd_max = qd.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-            let mut scale: f64 = crba(model, q).amax() * qd_max * qd_max + 1e-300;
+            let mut scale: f64 = mass_matrix_of(model, q).amax() * qd_max * qd_max + 1e-300;
             for i in 0..n {
                 let mut s = 0.0;
                 for j in 0..n {
@@ -656,7 +488,7 @@ fn symbols_with_a_repeated_index_vanish_unless_j_is_below_i() {
         64,
         (robot_strategy(1..=16), any::<bool>()),
         |(params, tree)| {
-            let robot = build_robot(&params, mixed_shape(tree));
+            let robot = random_robot(&params, mixed_shape(tree));
             let model = &robot.model;
             let n = model.dof();
             let mut data = model.create_data();
@@ -664,7 +496,7 @@ fn symbols_with_a_repeated_index_vanish_unless_j_is_below_i() {
             christoffel_symbols(model, &mut data, &mut ws, &robot.q).unwrap();
             let scale = (0..n)
                 .map(|k| ws.mass_matrix_derivative(k).unwrap().amax())
-                .fold(crba(model, &robot.q).amax(), f64::max);
+                .fold(mass_matrix_of(model, &robot.q).amax(), f64::max);
             let mut worst: f64 = 0.0;
             for i in 0..n {
                 for j in 0..n {
@@ -685,12 +517,8 @@ fn symbols_with_a_repeated_index_vanish_unless_j_is_below_i() {
 // ---------------------------------------------------------------------------------------------
 // Ȧ and the skew symmetry of Ȧ − 2C(q, q̇).
 
-fn mixed_shape(tree: bool) -> Shape {
-    if tree {
-        Shape::Tree
-    } else {
-        Shape::Chain { prismatic: true }
-    }
+fn mixed_shape(tree: bool) -> RobotSpec {
+    if tree { TREE } else { CHAIN }
 }
 
 fn a_dot(model: &Model, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
@@ -709,7 +537,7 @@ fn a_dot_minus_two_c_is_skew_symmetric() {
         128,
         (robot_strategy(1..=16), any::<bool>()),
         |(params, tree)| {
-            let robot = build_robot(&params, mixed_shape(tree));
+            let robot = random_robot(&params, mixed_shape(tree));
             let (model, q, qd) = (&robot.model, &robot.q, &robot.qd);
             let n = model.dof();
             let mut data = model.create_data();
@@ -723,7 +551,7 @@ fn a_dot_minus_two_c_is_skew_symmetric() {
             let scale = a_dot
                 .amax()
                 .max(2.0 * c.amax())
-                .max(crba(model, q).amax() * qd_max);
+                .max(mass_matrix_of(model, q).amax() * qd_max);
             let e = (&s + s.transpose()).amax() / scale.max(1e-300);
             ensure(e < 1e-10, || format!("Ȧ − 2C not skew: {s}"))?;
             Ok(e)
@@ -738,14 +566,14 @@ fn a_dot_matches_finite_differences_along_qdot() {
         128,
         (robot_strategy(1..=16), any::<bool>()),
         |(params, tree)| {
-            let robot = build_robot(&params, mixed_shape(tree));
+            let robot = random_robot(&params, mixed_shape(tree));
             let (model, q, qd) = (&robot.model, &robot.q, &robot.qd);
             let a_dot = a_dot(model, q, qd);
             let h = 1e-5;
-            let qp: Vec<f64> = q.iter().zip(qd).map(|(a, b)| a + h * b).collect();
-            let qm: Vec<f64> = q.iter().zip(qd).map(|(a, b)| a - h * b).collect();
-            let fd = (crba(model, &qp) - crba(model, &qm)) / (2.0 * h);
-            let scale = fd.amax().max(crba(model, q).amax());
+            let fd = (mass_matrix_of(model, &along(q, qd, h))
+                - mass_matrix_of(model, &along(q, qd, -h)))
+                / (2.0 * h);
+            let scale = fd.amax().max(mass_matrix_of(model, q).amax());
             let e = relative_error(&a_dot, &fd, scale);
             ensure(e < 1e-6, || format!("Ȧ = {a_dot} ≠ FD {fd}"))?;
             Ok(e)
@@ -763,12 +591,12 @@ fn mass_matrix_sum_matches_crba() {
         128,
         (robot_strategy(1..=20), any::<bool>()),
         |(params, tree)| {
-            let robot = build_robot(&params, mixed_shape(tree));
+            let robot = random_robot(&params, mixed_shape(tree));
             let n = robot.model.dof();
             let mut data = robot.model.create_data();
             let mut a = DMatrix::zeros(n, n);
             mass_matrix_from_com_jacobians(&robot.model, &mut data, &robot.q, &mut a).unwrap();
-            let reference = crba(&robot.model, &robot.q);
+            let reference = mass_matrix_of(&robot.model, &robot.q);
             let e = relative_error(&a, &reference, reference.amax());
             ensure(e < 1e-12, || format!("eq. 3.12 {a} ≠ CRBA {reference}"))?;
             Ok(e)
@@ -783,12 +611,12 @@ fn mass_matrix_sum_matches_crba() {
 fn per_call_functions_do_not_allocate() {
     let params: Vec<Vec<f64>> = (0..7)
         .map(|i| {
-            (0..PARAMS)
-                .map(|k| ((i * PARAMS + k) as f64 * 0.618_034).fract() * 2.0 - 1.0)
+            (0..BODY_PARAMS)
+                .map(|k| ((i * BODY_PARAMS + k) as f64 * 0.618_034).fract() * 2.0 - 1.0)
                 .collect()
         })
         .collect();
-    let robot = build_robot(&params, Shape::Chain { prismatic: true });
+    let robot = random_robot(&params, CHAIN);
     let (model, q, qd) = (&robot.model, &robot.q, &robot.qd);
     let n = model.dof();
     let mut data = model.create_data();
@@ -800,26 +628,26 @@ fn per_call_functions_do_not_allocate() {
     let mut pairs = vec![0.0; coriolis_pair_count(n)];
     let mut all = vec![0.0; velocity_product_count(n)];
     let mut squares = vec![0.0; n];
-    let before = allocations();
-    mass_matrix_from_com_jacobians(model, &mut data, q, &mut square).unwrap();
-    mass_matrix_derivatives(model, &mut data, &mut ws, q, &mut partials).unwrap();
-    mass_matrix_time_derivative(model, &mut data, &mut ws, q, qd, &mut square).unwrap();
-    christoffel_symbols(model, &mut data, &mut ws, q).unwrap();
-    coriolis_matrix_b(model, &mut data, &mut ws, q, &mut b).unwrap();
-    centrifugal_matrix_c(model, &mut data, &mut ws, q, &mut square).unwrap();
-    coriolis_matrix_full(model, &mut data, &mut ws, q, &mut full).unwrap();
-    coriolis_matrix(model, &mut data, &mut ws, q, qd, &mut square).unwrap();
-    velocity_products(qd, &mut pairs).unwrap();
-    velocity_products_full(qd, &mut all).unwrap();
-    velocity_squares(qd, &mut squares).unwrap();
-    let after = allocations();
-    assert_eq!(after - before, 0, "heap allocations in per-call functions");
+    let count = allocations_during(|| {
+        mass_matrix_from_com_jacobians(model, &mut data, q, &mut square).unwrap();
+        mass_matrix_derivatives(model, &mut data, &mut ws, q, &mut partials).unwrap();
+        mass_matrix_time_derivative(model, &mut data, &mut ws, q, qd, &mut square).unwrap();
+        christoffel_symbols(model, &mut data, &mut ws, q).unwrap();
+        coriolis_matrix_b(model, &mut data, &mut ws, q, &mut b).unwrap();
+        centrifugal_matrix_c(model, &mut data, &mut ws, q, &mut square).unwrap();
+        coriolis_matrix_full(model, &mut data, &mut ws, q, &mut full).unwrap();
+        coriolis_matrix(model, &mut data, &mut ws, q, qd, &mut square).unwrap();
+        velocity_products(qd, &mut pairs).unwrap();
+        velocity_products_full(qd, &mut all).unwrap();
+        velocity_squares(qd, &mut squares).unwrap();
+    });
+    assert_eq!(count, 0, "heap allocations in per-call functions");
 }
 
 #[test]
 fn bad_inputs_return_typed_errors() {
-    let params: Vec<Vec<f64>> = (0..3).map(|i| vec![0.1 * i as f64; PARAMS]).collect();
-    let robot = build_robot(&params, Shape::Chain { prismatic: true });
+    let params: Vec<Vec<f64>> = (0..3).map(|i| vec![0.1 * i as f64; BODY_PARAMS]).collect();
+    let robot = random_robot(&params, CHAIN);
     let model = &robot.model;
     let n = model.dof();
     let mut data = model.create_data();
@@ -908,7 +736,7 @@ fn bad_inputs_return_typed_errors() {
     ));
 
     // Workspaces of another model; out-of-range symbol indices.
-    let other = build_robot(&params[..2], Shape::Chain { prismatic: true }).model;
+    let other = random_robot(&params[..2], CHAIN).model;
     let mut other_ws = ChristoffelWorkspace::new(&other);
     assert!(matches!(
         christoffel_symbols(model, &mut data, &mut other_ws, &q),

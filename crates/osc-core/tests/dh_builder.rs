@@ -8,7 +8,9 @@
 //!   table (standard DH) against `models/puma560_corke.urdf`: body poses and A(q) (CRBA) at
 //!   random q. Corke's table also reproduces the Robotics Toolbox's published M(qn).
 
-use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
+mod support;
+
+use std::f64::consts::{FRAC_PI_2, PI};
 
 use nalgebra::{DMatrix, Matrix3, Matrix4, Vector3};
 use osc_core::dynamics::mass_matrix;
@@ -16,24 +18,10 @@ use osc_core::kinematics::forward_kinematics;
 use osc_core::model::dh::{DhRow, StandardDhRow, from_modified_dh, from_standard_dh};
 use osc_core::model::{JointKind, Model};
 use osc_core::spatial::{SpatialInertia, Transform};
-
-/// A small deterministic generator of uniform numbers (xorshift64*), so the tests need no
-/// random crate and always see the same q.
-struct Lcg(u64);
-
-impl Lcg {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
-        lo + (hi - lo) * (x as f64 / (1u64 << 53) as f64)
-    }
-
-    fn vector(&mut self, n: usize, lo: f64, hi: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(lo, hi)).collect()
-    }
-}
+use support::dynamics::mass_matrix_of;
+use support::model_files::load_model_file;
+use support::puma560;
+use support::rng::{UniformSource, XorShift64Star};
 
 /// Eq. 1.8 of the notes, entry by entry as printed (T_(i−1)i for α_{i−1}, a_{i−1}, θ_i, ρ_i).
 fn eq_1_8(alpha: f64, a: f64, theta: f64, rho: f64) -> Matrix4<f64> {
@@ -81,17 +69,6 @@ fn trans(x: f64, y: f64, z: f64) -> Matrix4<f64> {
     t
 }
 
-fn models_dir() -> std::path::PathBuf {
-    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")
-}
-
-/// Loads a model file, failing with a clear message when it is missing.
-fn load_model_file(name: &str) -> Model {
-    let path = models_dir().join(name);
-    assert!(path.exists(), "model file {} is missing", path.display());
-    Model::from_urdf_file(&path).unwrap_or_else(|e| panic!("loading {}: {e}", path.display()))
-}
-
 fn max_abs(a: &Matrix4<f64>, b: &Matrix4<f64>) -> f64 {
     (a - b).amax()
 }
@@ -127,10 +104,10 @@ fn modified_dh_forward_kinematics_is_the_product_of_eq_1_8() {
         ["link0", "link1", "link2", "link3", "tool"]
     );
     let mut data = model.create_data();
-    let mut rng = Lcg(0x9e37_79b9_7f4a_7c15);
+    let mut rng = XorShift64Star(0x9e37_79b9_7f4a_7c15);
     let mut worst: f64 = 0.0;
     for _ in 0..50 {
-        let q = rng.vector(3, -PI, PI);
+        let q = rng.vector(3, PI);
         forward_kinematics(&model, &mut data, &q).unwrap();
         // q1 = θ1 − 0.1, q2 = ρ2 − 0.05, q3 = θ3 + 0.3 (eq. 1.10 with the offsets).
         let t01 = eq_1_8(0.0, 0.0, 0.1 + q[0], 0.3);
@@ -174,10 +151,10 @@ fn standard_dh_frames_com_and_inertia() {
     let tool = Transform::from_xyz_rpy([0.0, 0.0, 0.1], [0.0, 0.3, 0.0]);
     let model = from_standard_dh("sdh3", &rows, Some(tool)).unwrap();
     let mut data = model.create_data();
-    let mut rng = Lcg(0x1234_5678_9abc_def1);
+    let mut rng = XorShift64Star(0x1234_5678_9abc_def1);
     let (mut worst_t, mut worst_c, mut worst_i): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for _ in 0..50 {
-        let q = rng.vector(3, -PI, PI);
+        let q = rng.vector(3, PI);
         forward_kinematics(&model, &mut data, &q).unwrap();
         // T = Rz(θ) Tz(d) Tx(a) Rx(α), from elementary matrices.
         let t01 = rot_z(0.2 + q[0]) * trans(0.0, 0.0, 0.4) * trans(0.1, 0.0, 0.0) * rot_x(1.2);
@@ -227,8 +204,8 @@ fn rotor_inertia_of_a_dh_row_adds_g2_jm_to_the_diagonal() {
     let a = from_modified_dh("bare", &bare, None).unwrap();
     let b = from_modified_dh("geared", &geared, None).unwrap();
     let q = [0.3, -0.7];
-    let ma = mass_matrix(&a, &mut a.create_data(), &q).unwrap().clone();
-    let mb = mass_matrix(&b, &mut b.create_data(), &q).unwrap().clone();
+    let ma = mass_matrix_of(&a, &q);
+    let mb = mass_matrix_of(&b, &q);
     let diff = &mb - &ma;
     assert!((diff[(1, 1)] - 1600.0 * 3e-4).abs() < 1e-13, "{diff}");
     assert!(diff[(0, 0)].abs() < 1e-15 && diff[(0, 1)].abs() < 1e-15);
@@ -387,10 +364,10 @@ fn compare_with_urdf(dh: &Model, urdf: &Model, ee_dh: &str, ee_urdf: &str) -> (f
     let n = dh.dof();
     let (mut dd, mut du) = (dh.create_data(), urdf.create_data());
     let (fd, fu) = (dh.frame_id(ee_dh).unwrap(), urdf.frame_id(ee_urdf).unwrap());
-    let mut rng = Lcg(0xdead_beef_cafe_f00d);
+    let mut rng = XorShift64Star(0xdead_beef_cafe_f00d);
     let (mut pose, mut ee, mut a): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for _ in 0..40 {
-        let q = rng.vector(n, -PI, PI);
+        let q = rng.vector(n, PI);
         forward_kinematics(dh, &mut dd, &q).unwrap();
         forward_kinematics(urdf, &mut du, &q).unwrap();
         for i in 0..n {
@@ -432,23 +409,10 @@ fn puma_corke_standard_dh_equals_the_corke_urdf_and_rtb_mass_matrix() {
     assert!(pose < 1e-14 && ee < 1e-14, "{pose} {ee}");
     assert!(a < 1e-12, "{a}");
 
-    // Published: RTB-python tests/test_DHRobot.py test_inertia, M(qn) incl. G²Jm, 4 decimals
-    // (puma560.json reference_values.rtb_python_tests.inertia_qn).
-    let published = DMatrix::from_row_slice(
-        6,
-        6,
-        &[
-            3.6594, -0.4044, 0.1006, -0.0025, 0.0, -0.0, //
-            -0.4044, 4.4137, 0.3509, 0.0, 0.0024, 0.0, //
-            0.1006, 0.3509, 0.9378, 0.0, 0.0015, 0.0, //
-            -0.0025, 0.0, 0.0, 0.1925, 0.0, 0.0, //
-            0.0, 0.0024, 0.0015, 0.0, 0.1713, 0.0, //
-            -0.0, 0.0, 0.0, 0.0, 0.0, 0.1941,
-        ],
-    );
-    let qn = [0.0, FRAC_PI_4, PI, 0.0, FRAC_PI_4, 0.0];
+    // Published: RTB-python tests/test_DHRobot.py test_inertia, M(qn) incl. G²Jm, 4 decimals.
+    let published = puma560::rtb_inertia_at_qn();
     let mut data = dh.create_data();
-    let m = mass_matrix(&dh, &mut data, &qn).unwrap();
+    let m = mass_matrix(&dh, &mut data, &puma560::QN).unwrap();
     let err = (m - &published).amax();
     println!("PUMA Corke standard DH: max |M(qn) − RTB| = {err:.3e}");
     assert!(err <= 5.1e-5, "{err}\n{m}");

@@ -4,57 +4,26 @@
 //! conditions, Theorem 1 on matrices whose range is known by construction, nalgebra's dense
 //! inverse for the Cholesky paths, and forward kinematics for the inverse kinematics.
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
+mod support;
 
 use approx::assert_relative_eq;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector3};
 use osc_core::kinematics::generalized_inverse::*;
 use osc_core::kinematics::{frame_jacobian, frame_pose};
 use osc_core::model::{JointKind, ModelBuilder};
-use osc_core::spatial::{SpatialInertia, Transform};
+use osc_core::spatial::Transform;
 use osc_core::{FrameId, Model, OscError};
+use support::bodies::rod;
+use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
+use support::model_files::models_dir;
+use support::rng::{SplitMix64, UniformSource};
+
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 // ---------------------------------------------------------------------------------------------
 // Helpers
 // ---------------------------------------------------------------------------------------------
-
-/// SplitMix64: a small deterministic generator, so that every run tests the same numbers.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [lo, hi).
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn matrix(&mut self, rows: usize, cols: usize) -> DMatrix<f64> {
-        DMatrix::from_fn(rows, cols, |_, _| self.uniform(-1.0, 1.0))
-    }
-    fn vector(&mut self, n: usize) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(-1.0, 1.0)).collect()
-    }
-}
-
-fn rod(length: f64) -> SpatialInertia {
-    let m = 1.0;
-    SpatialInertia::from_com(
-        m,
-        Vector3::new(length / 2.0, 0.0, 0.0),
-        Matrix3::from_diagonal(&Vector3::new(
-            1e-3,
-            m * length * length / 12.0,
-            m * length * length / 12.0,
-        )),
-    )
-    .unwrap()
-}
 
 /// The planar 3R arm of Example 4 (§2.2.4): l1 = l2 = l3 = 1, joints about z, links along x,
 /// frame `ee` at the tip of link 3.
@@ -74,7 +43,7 @@ fn planar_3r() -> (Model, FrameId) {
                 parent,
                 placement,
                 Vector3::z(),
-                rod(1.0),
+                rod(1.0, 1.0),
             )
             .unwrap();
         parent = Some(j);
@@ -113,7 +82,7 @@ fn puma_like(redundant: bool) -> (Model, FrameId) {
                 parent,
                 Transform::modified_dh(alpha, a, 0.0, d),
                 Vector3::z(),
-                rod(0.2),
+                rod(0.2, 1.0),
             )
             .unwrap();
         parent = Some(j);
@@ -126,7 +95,7 @@ fn puma_like(redundant: bool) -> (Model, FrameId) {
                 parent,
                 Transform::from_translation(Vector3::new(0.0, 0.0, 0.05)),
                 Vector3::x(),
-                rod(0.1),
+                rod(0.1, 1.0),
             )
             .unwrap();
         parent = Some(j);
@@ -150,8 +119,8 @@ fn planar_jacobian(model: &Model, frame: FrameId, q: &[f64]) -> DMatrix<f64> {
 }
 
 /// A random m × n matrix of rank r (product of random m × r and r × n factors).
-fn random_rank(rng: &mut Rng, m: usize, n: usize, r: usize) -> DMatrix<f64> {
-    rng.matrix(m, r) * rng.matrix(r, n)
+fn random_rank(rng: &mut SplitMix64, m: usize, n: usize, r: usize) -> DMatrix<f64> {
+    rng.matrix(m, r, 1.0) * rng.matrix(r, n, 1.0)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -175,7 +144,7 @@ fn example_4_jacobian_matches_the_closed_form() {
 fn example_4_general_jacobian_matches_the_notes() {
     // The full expression of Example 4 at arbitrary (q1, q2, q3).
     let (model, ee) = planar_3r();
-    let mut rng = Rng(4);
+    let mut rng = SplitMix64(4);
     for _ in 0..20 {
         let q = [
             rng.uniform(-3.0, 3.0),
@@ -285,7 +254,7 @@ fn example_4_null_space_projector_is_the_printed_matrix_over_six() {
     let mut ws3 = GeneralizedInverseWorkspace::new(3, 3);
     let mut pinv = DMatrix::zeros(3, 2);
     let mut projector = DMatrix::zeros(3, 3);
-    let mut rng = Rng(44);
+    let mut rng = SplitMix64(44);
     for &q3 in &Q3_SAMPLES {
         let j = planar_jacobian(&model, ee, &[0.0, 0.0, q3]);
         pseudo_inverse(&j, DEFAULT_RANK_TOLERANCE, &mut pinv, &mut ws).unwrap();
@@ -295,8 +264,8 @@ fn example_4_null_space_projector_is_the_printed_matrix_over_six() {
 
         // The general solution (eq. 2.46) solves δx = J δq for every δq0, and its null-space
         // part moves along n = (1, −2, 1) only.
-        let dx = rng.vector(2);
-        let dq0 = rng.vector(3);
+        let dx = rng.vector(2, 1.0);
+        let dq0 = rng.vector(3, 1.0);
         let mut dq = vec![0.0; 3];
         general_solution(&pinv, &projector, &dx, &dq0, &mut dq).unwrap();
         let dq = DVector::from_column_slice(&dq);
@@ -315,12 +284,15 @@ fn example_4_null_space_projector_is_the_printed_matrix_over_six() {
 
 #[test]
 fn example_4_urdf_model_gives_the_same_pseudo_inverse() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planar_3r.urdf");
-    if !std::path::Path::new(path).exists() {
-        eprintln!("{path} not present; covered by the ModelBuilder arm");
+    let path = models_dir().join("planar_3r.urdf");
+    if !path.exists() {
+        eprintln!(
+            "{} not present; covered by the ModelBuilder arm",
+            path.display()
+        );
         return;
     }
-    let model = Model::from_urdf_file(path).unwrap();
+    let model = Model::from_urdf_file(&path).unwrap();
     let ee = model.frame_id("ee").unwrap();
     let mut ws = GeneralizedInverseWorkspace::new(2, 3);
     let mut pinv = DMatrix::zeros(3, 2);
@@ -433,13 +405,13 @@ fn theorem_1_on_the_stretched_arm() {
 
 #[test]
 fn theorem_1_on_random_rank_deficient_matrices() {
-    let mut rng = Rng(1);
+    let mut rng = SplitMix64(1);
     for &(m, n, r) in &[(6, 7, 4), (6, 3, 2), (5, 5, 3), (3, 8, 1), (6, 6, 6)] {
         let mut ws = GeneralizedInverseWorkspace::new(m, n);
         for _ in 0..10 {
             let j = random_rank(&mut rng, m, n, r);
             // δx = J δq is in the range by construction.
-            let dq = DVector::from_column_slice(&rng.vector(n));
+            let dq = DVector::from_column_slice(&rng.vector(n, 1.0));
             let inside = &j * dq;
             assert!(is_consistent(&j, inside.as_slice(), 1e-9, &mut ws).unwrap());
             if r < m {
@@ -459,7 +431,7 @@ fn theorem_1_on_random_rank_deficient_matrices() {
                 let tiny = &dx * 1e-8;
                 assert!(!is_consistent(&j, tiny.as_slice(), 1e-9, &mut ws).unwrap());
             } else {
-                let dx = rng.vector(m);
+                let dx = rng.vector(m, 1.0);
                 assert!(is_consistent(&j, &dx, 1e-9, &mut ws).unwrap());
             }
         }
@@ -478,7 +450,7 @@ fn theorem_1_on_random_rank_deficient_matrices() {
 
 #[test]
 fn pseudo_inverse_satisfies_the_penrose_conditions() {
-    let mut rng = Rng(2);
+    let mut rng = SplitMix64(2);
     let shapes = [
         (6, 7, 6),
         (6, 7, 4),
@@ -517,10 +489,10 @@ fn pseudo_inverse_satisfies_the_penrose_conditions() {
 
 #[test]
 fn singular_values_match_nalgebra() {
-    let mut rng = Rng(3);
+    let mut rng = SplitMix64(3);
     for &(m, n) in &[(6, 7), (6, 3), (3, 3), (2, 5)] {
         let mut ws = GeneralizedInverseWorkspace::new(m, n);
-        let j = rng.matrix(m, n);
+        let j = rng.matrix(m, n, 1.0);
         let ours = singular_values(&j, &mut ws).unwrap().to_vec();
         let mut reference: Vec<f64> = j
             .clone()
@@ -539,13 +511,13 @@ fn singular_values_match_nalgebra() {
 
 #[test]
 fn right_pseudo_inverse_is_the_moore_penrose_inverse_at_full_row_rank() {
-    let mut rng = Rng(5);
+    let mut rng = SplitMix64(5);
     for &(m, n) in &[(6, 7), (6, 6), (3, 7), (2, 3)] {
         let mut ws = GeneralizedInverseWorkspace::new(m, n);
         let mut p = DMatrix::zeros(n, m);
         let mut r = DMatrix::zeros(n, m);
         for _ in 0..10 {
-            let j = rng.matrix(m, n);
+            let j = rng.matrix(m, n, 1.0);
             pseudo_inverse(&j, 1e-12, &mut p, &mut ws).unwrap();
             right_pseudo_inverse(&j, &mut r, &mut ws).unwrap();
             assert_relative_eq!(r, p, max_relative = 1e-9, epsilon = 1e-10);
@@ -564,7 +536,7 @@ fn right_pseudo_inverse_is_the_moore_penrose_inverse_at_full_row_rank() {
 
 #[test]
 fn damped_pseudo_inverse_matches_its_definition_and_its_svd_form() {
-    let mut rng = Rng(6);
+    let mut rng = SplitMix64(6);
     let (m, n) = (6, 7);
     let mut ws = GeneralizedInverseWorkspace::new(m, n);
     let mut d = DMatrix::zeros(n, m);
@@ -596,7 +568,7 @@ fn damped_pseudo_inverse_matches_its_definition_and_its_svd_form() {
         }
     }
     assert!(matches!(
-        damped_pseudo_inverse(&rng.matrix(m, n), -1.0, &mut d, &mut ws),
+        damped_pseudo_inverse(&rng.matrix(m, n, 1.0), -1.0, &mut d, &mut ws),
         Err(OscError::InvalidArgument { .. })
     ));
 }
@@ -607,7 +579,7 @@ fn damped_pseudo_inverse_matches_its_definition_and_its_svd_form() {
 
 #[test]
 fn null_space_projector_is_idempotent_and_annihilated_by_j() {
-    let mut rng = Rng(7);
+    let mut rng = SplitMix64(7);
     for &(m, n, r) in &[(6, 7, 6), (3, 7, 3), (6, 7, 4), (2, 3, 2), (6, 3, 2)] {
         let mut ws = GeneralizedInverseWorkspace::new(m, n);
         let mut p = DMatrix::zeros(n, m);
@@ -630,12 +602,12 @@ fn null_space_projector_is_idempotent_and_annihilated_by_j() {
 fn null_space_projector_of_a_weighted_generalized_inverse() {
     // J# = W⁻¹Jᵀ(J W⁻¹ Jᵀ)⁻¹ (W symmetric positive definite) is a generalized inverse that is not
     // the Moore–Penrose one: N = I − J#J is still idempotent with J N = 0, but not symmetric.
-    let mut rng = Rng(8);
+    let mut rng = SplitMix64(8);
     let (m, n) = (3, 7);
     let mut nproj = DMatrix::zeros(n, n);
     for _ in 0..10 {
-        let j = rng.matrix(m, n);
-        let a = rng.matrix(n, n);
+        let j = rng.matrix(m, n, 1.0);
+        let a = rng.matrix(n, n, 1.0);
         let w = &a * a.transpose() + DMatrix::identity(n, n);
         let w_inv = w.try_inverse().unwrap();
         let j_sharp = &w_inv * j.transpose() * (&j * &w_inv * j.transpose()).try_inverse().unwrap();
@@ -644,8 +616,8 @@ fn null_space_projector_of_a_weighted_generalized_inverse() {
         assert!((&nproj * &nproj - &nproj).amax() < 1e-10);
         assert!((&j * &nproj).amax() < 1e-10);
         assert!((&nproj - nproj.transpose()).amax() > 1e-3);
-        let dx = rng.vector(m);
-        let dq0 = rng.vector(n);
+        let dx = rng.vector(m, 1.0);
+        let dq0 = rng.vector(n, 1.0);
         let mut dq = vec![0.0; n];
         general_solution(&j_sharp, &nproj, &dx, &dq0, &mut dq).unwrap();
         assert_relative_eq!(
@@ -704,10 +676,10 @@ fn square_resolved_rate_step_inverts_j0() {
     let (model, tool) = puma_like(false);
     let mut data = model.create_data();
     let mut ws = ResolvedRateWorkspace::new(&model);
-    let mut rng = Rng(9);
+    let mut rng = SplitMix64(9);
     let mut dq = vec![0.0; 6];
     for _ in 0..10 {
-        let dx0 = rng.vector(6);
+        let dx0 = rng.vector(6, 1.0);
         let rank_used = resolved_motion_rate_step(
             &model,
             &mut data,
@@ -802,13 +774,13 @@ fn redundant_resolved_rate_step_is_the_general_solution() {
     assert_eq!(model.dof(), 7);
     let mut data = model.create_data();
     let mut ws = ResolvedRateWorkspace::new(&model);
-    let mut rng = Rng(10);
+    let mut rng = SplitMix64(10);
     let q = [0.3, -0.6, 0.4, 0.5, 0.8, -0.3, 0.7];
     let mut ginv = GeneralizedInverseWorkspace::new(6, 7);
     let mut pinv = DMatrix::zeros(7, 6);
     for _ in 0..10 {
-        let dx0 = rng.vector(6);
-        let dq0 = rng.vector(7);
+        let dx0 = rng.vector(6, 1.0);
+        let dq0 = rng.vector(7, 1.0);
         let mut dq = vec![0.0; 7];
         let mut dq_particular = vec![0.0; 7];
         resolved_motion_rate_step(
@@ -898,7 +870,7 @@ fn inverse_kinematics_converges_on_the_puma_like_arm() {
     let (model, tool) = puma_like(false);
     let mut data = model.create_data();
     let mut ws = ResolvedRateWorkspace::new(&model);
-    let mut rng = Rng(11);
+    let mut rng = SplitMix64(11);
     let mut worst = (0.0_f64, 0.0_f64);
     let mut most_iterations = 0;
     for method in [
@@ -1005,7 +977,7 @@ fn inverse_kinematics_reports_an_unreachable_target() {
 
 #[test]
 fn rotation_vector_inverts_rodrigues() {
-    let mut rng = Rng(12);
+    let mut rng = SplitMix64(12);
     for _ in 0..100 {
         let axis = Vector3::new(
             rng.uniform(-1.0, 1.0),
@@ -1030,49 +1002,22 @@ fn rotation_vector_inverts_rodrigues() {
 // No allocation after the workspaces are built
 // ---------------------------------------------------------------------------------------------
 
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-unsafe impl GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
-
-fn allocations(mut f: impl FnMut()) -> usize {
-    f(); // warm-up (lazy initialisation in dependencies)
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
-
 #[test]
 fn the_counting_allocator_counts() {
-    assert_eq!(allocations(|| drop(std::hint::black_box(vec![1u8; 16]))), 1);
+    assert_eq!(
+        allocations_after_warm_up(|| drop(std::hint::black_box(vec![1u8; 16]))),
+        1
+    );
 }
 
 #[test]
 fn per_cycle_functions_do_not_allocate() {
     let (model, tool) = puma_like(true);
     let mut data = model.create_data();
-    let mut rng = Rng(13);
-    let j = rng.matrix(6, 7);
-    let dx = rng.vector(6);
-    let dq0 = rng.vector(7);
+    let mut rng = SplitMix64(13);
+    let j = rng.matrix(6, 7, 1.0);
+    let dx = rng.vector(6, 1.0);
+    let dq0 = rng.vector(7, 1.0);
     let mut ws = GeneralizedInverseWorkspace::new(6, 7);
     let mut p = DMatrix::zeros(7, 6);
     let mut nproj = DMatrix::zeros(7, 7);
@@ -1084,55 +1029,55 @@ fn per_cycle_functions_do_not_allocate() {
     let mut counts: Vec<(&str, usize)> = Vec::new();
     counts.push((
         "singular_values",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             singular_values(&j, &mut ws).unwrap();
         }),
     ));
     counts.push((
         "rank",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             rank(&j, 1e-10, &mut ws).unwrap();
         }),
     ));
     counts.push((
         "is_consistent",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             is_consistent(&j, &dx, 1e-9, &mut ws).unwrap();
         }),
     ));
     counts.push((
         "pseudo_inverse",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             pseudo_inverse(&j, 1e-10, &mut p, &mut ws).unwrap();
         }),
     ));
     counts.push((
         "right_pseudo_inverse",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             right_pseudo_inverse(&j, &mut p, &mut ws).unwrap();
         }),
     ));
     counts.push((
         "damped_pseudo_inverse",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             damped_pseudo_inverse(&j, 0.1, &mut p, &mut ws).unwrap();
         }),
     ));
     counts.push((
         "null_space_projector",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             null_space_projector(&j, &p, &mut nproj).unwrap();
         }),
     ));
     counts.push((
         "general_solution",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             general_solution(&p, &nproj, &dx, &dq0, &mut dq).unwrap();
         }),
     ));
     counts.push((
         "resolved_motion_rate_step",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             resolved_motion_rate_step(
                 &model,
                 &mut data,
@@ -1149,7 +1094,7 @@ fn per_cycle_functions_do_not_allocate() {
     ));
     counts.push((
         "inverse_kinematics",
-        allocations(|| {
+        allocations_after_warm_up(|| {
             let mut q_ik = [0.4, -0.5, 0.3, 0.6, 0.7, -0.2, 0.6];
             inverse_kinematics(
                 &model, &mut data, tool, &target, &mut q_ik, None, &options, &mut rate,
@@ -1168,7 +1113,7 @@ fn per_cycle_functions_do_not_allocate() {
     let mut data6 = model6.create_data();
     let mut rate6 = ResolvedRateWorkspace::new(&model6);
     let mut dq6 = vec![0.0; 6];
-    let count = allocations(|| {
+    let count = allocations_after_warm_up(|| {
         resolved_motion_rate_step(
             &model6,
             &mut data6,

@@ -5,6 +5,8 @@
 //! representation on a 6-dof chain, at configurations away from the representation
 //! singularities; the coordinates themselves against the pose from forward kinematics.
 
+mod support;
+
 use approx::assert_relative_eq;
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use osc_core::kinematics::geometric_model::*;
@@ -15,34 +17,13 @@ use osc_core::spatial::representation::{
 };
 use osc_core::spatial::{SpatialInertia, Transform};
 use osc_core::{FrameId, Model, OscError};
+use support::coordinates::{ORIENTATIONS, POSITIONS, wrap_angle};
+use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
+use support::finite_difference::shifted;
+use support::rng::{SplitMix64, UniformSource};
 
-const POSITIONS: [PositionRepresentation; 3] = [
-    PositionRepresentation::Cartesian,
-    PositionRepresentation::Cylindrical,
-    PositionRepresentation::Spherical,
-];
-
-const ORIENTATIONS: [OrientationRepresentation; 3] = [
-    OrientationRepresentation::DirectionCosines,
-    OrientationRepresentation::EulerAngles,
-    OrientationRepresentation::EulerParameters,
-];
-
-/// SplitMix64, deterministic.
-struct Rng(u64);
-
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-}
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn body() -> SpatialInertia {
     SpatialInertia::from_com(
@@ -126,7 +107,7 @@ fn six_dof_chain() -> (Model, FrameId) {
 /// (cylindrical), ρ sin φ > 0.2 (spherical), sin θ > 0.3 (Euler angles), λ0 > 0.2 (the sign
 /// convention λ0 ≥ 0 does not flip within a finite-difference step).
 fn regular_configurations(model: &Model, frame: FrameId, count: usize) -> Vec<Vec<f64>> {
-    let mut rng = Rng(21);
+    let mut rng = SplitMix64(21);
     let mut data = model.create_data();
     let mut out = Vec::new();
     while out.len() < count {
@@ -144,13 +125,6 @@ fn regular_configurations(model: &Model, frame: FrameId, count: usize) -> Vec<Ve
     out
 }
 
-/// Difference of two coordinate vectors with angle wrap-around: every component is taken
-/// modulo 2π into (−π, π] (harmless for the non-angular ones, whose differences are tiny).
-fn wrapped_difference(a: f64, b: f64) -> f64 {
-    let d = a - b;
-    d - (2.0 * std::f64::consts::PI) * (d / (2.0 * std::f64::consts::PI)).round()
-}
-
 #[test]
 fn representation_jacobian_matches_finite_differences_of_the_geometric_model() {
     let (model, tool) = six_dof_chain();
@@ -166,9 +140,7 @@ fn representation_jacobian_matches_finite_differences_of_the_geometric_model() {
                 representation_jacobian(&model, &mut data, &q, tool, pos, rot, &mut j).unwrap();
                 let mut fd = DMatrix::zeros(m, n);
                 for k in 0..n {
-                    let (mut qp, mut qm) = (q.clone(), q.clone());
-                    qp[k] += h;
-                    qm[k] -= h;
+                    let (qp, qm) = (shifted(&q, k, h), shifted(&q, k, -h));
                     let mut xp = [0.0; MAX_COORDINATES];
                     let mut xm = [0.0; MAX_COORDINATES];
                     assert_eq!(
@@ -176,8 +148,10 @@ fn representation_jacobian_matches_finite_differences_of_the_geometric_model() {
                         m
                     );
                     geometric_model(&model, &mut data, &qm, tool, pos, rot, &mut xm).unwrap();
+                    // Every component is taken modulo 2π: harmless for the non-angular ones,
+                    // whose differences are tiny.
                     for i in 0..m {
-                        fd[(i, k)] = wrapped_difference(xp[i], xm[i]) / (2.0 * h);
+                        fd[(i, k)] = wrap_angle(xp[i] - xm[i]) / (2.0 * h);
                     }
                 }
                 let err = (&j - &fd).amax();
@@ -277,7 +251,7 @@ fn basic_displacement_inverts_e() {
     let (model, tool) = six_dof_chain();
     let n = model.dof();
     let mut data = model.create_data();
-    let mut rng = Rng(22);
+    let mut rng = SplitMix64(22);
     for q in regular_configurations(&model, tool, 5) {
         let j0 = frame_jacobian(&model, &mut data, &q, tool).unwrap().clone();
         let dq = DVector::from_fn(n, |_, _| rng.uniform(-1.0, 1.0));
@@ -467,40 +441,12 @@ fn singular_representations_are_reported() {
 // No allocation in the per-cycle calls
 // ---------------------------------------------------------------------------------------------
 
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
-
-/// Heap allocations made on this thread by the second of two calls of `f`.
-fn allocations(mut f: impl FnMut()) -> usize {
-    f();
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
-
 #[test]
 fn geometric_model_functions_do_not_allocate() {
-    assert_eq!(allocations(|| drop(std::hint::black_box(vec![1u8; 8]))), 1);
+    assert_eq!(
+        allocations_after_warm_up(|| drop(std::hint::black_box(vec![1u8; 8]))),
+        1
+    );
     let (model, tool) = six_dof_chain();
     let mut data = model.create_data();
     let q = regular_configurations(&model, tool, 1).remove(0);
@@ -512,7 +458,7 @@ fn geometric_model_functions_do_not_allocate() {
             let mut j = DMatrix::zeros(m, 6);
             let dx = vec![0.1; m];
             let mut dx0 = [0.0; 6];
-            let count = allocations(|| {
+            let count = allocations_after_warm_up(|| {
                 geometric_model(&model, &mut data, &q, tool, pos, rot, &mut x).unwrap();
                 representation_jacobian(&model, &mut data, &q, tool, pos, rot, &mut j).unwrap();
                 jacobian_from_basic(pos, &x[..3], rot, &x[3..m], &j0, &mut j).unwrap();

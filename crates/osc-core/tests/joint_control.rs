@@ -6,6 +6,8 @@
 //! 1-dof plant under PID and of the decoupled error dynamics ë + k_v ė + k_p e = 0, and closed
 //! loops integrated by RK4 in this file.
 
+mod support;
+
 use approx::assert_relative_eq;
 use nalgebra::{DVector, Matrix3, Vector3};
 use osc_core::control::{ComputedTorque, JointPid, JointReference};
@@ -13,88 +15,26 @@ use osc_core::dynamics::{coriolis_centrifugal, forward_dynamics, gravity_torques
 use osc_core::model::{JointKind, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
 use osc_core::{Model, OscError};
+use support::bodies::rod;
+use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
+use support::random_robot::{
+    ALL_PARAMS, Joints, RobotSpec, Topology, random_joint_params, random_robot,
+};
+use support::rng::{SplitMix64, UniformSource};
 
-/// SplitMix64, deterministic.
-struct Rng(u64);
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
-impl Rng {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn vector(&mut self, n: usize, range: f64) -> Vec<f64> {
-        (0..n).map(|_| self.uniform(-range, range)).collect()
-    }
-    fn vector3(&mut self, range: f64) -> Vector3<f64> {
-        Vector3::new(
-            self.uniform(-range, range),
-            self.uniform(-range, range),
-            self.uniform(-range, range),
-        )
-    }
-}
-
-/// A random physical inertia: random mass and COM, principal moments in [0.5, 1] × scale (so
-/// that the triangle inequalities hold), random principal axes.
-fn random_inertia(rng: &mut Rng) -> SpatialInertia {
-    let mass = rng.uniform(0.5, 3.0);
-    let scale = rng.uniform(0.01, 0.2);
-    let d = Matrix3::from_diagonal(&Vector3::new(
-        scale * rng.uniform(0.5, 1.0),
-        scale * rng.uniform(0.5, 1.0),
-        scale * rng.uniform(0.5, 1.0),
-    ));
-    let axis = rng.vector3(1.0).normalize();
-    let r = Transform::rotation_about(&axis, rng.uniform(0.0, 3.0));
-    SpatialInertia::from_com(mass, rng.vector3(0.2), r * d * r.transpose()).unwrap()
-}
-
-/// A random serial chain of n joints: random kinds, general axes, placements, inertias and
-/// rotor inertias.
-fn random_chain(rng: &mut Rng, n: usize) -> Model {
-    let mut b = ModelBuilder::new("random");
-    let mut parent = None;
-    for i in 0..n {
-        let kind = if rng.uniform(0.0, 1.0) < 0.3 {
-            JointKind::Prismatic
-        } else {
-            JointKind::Revolute
-        };
-        let xyz = rng.vector3(0.4);
-        let rpy = rng.vector3(1.5);
-        let j = b
-            .add_joint(
-                format!("j{i}"),
-                kind,
-                parent,
-                Transform::from_xyz_rpy([xyz.x, xyz.y, xyz.z], [rpy.x, rpy.y, rpy.z]),
-                rng.vector3(1.0),
-                random_inertia(rng),
-            )
-            .unwrap();
-        b.set_armature(j, rng.uniform(0.0, 0.1)).unwrap();
-        parent = Some(j);
-    }
-    b.build().unwrap()
-}
-
-fn rod(length: f64, mass: f64) -> SpatialInertia {
-    SpatialInertia::from_com(
-        mass,
-        Vector3::new(length / 2.0, 0.0, 0.0),
-        Matrix3::from_diagonal(&Vector3::new(
-            1e-3,
-            mass * length * length / 12.0,
-            mass * length * length / 12.0,
-        )),
-    )
-    .unwrap()
+/// A random serial chain of n joints (`support::random_robot`): random joint kinds, general or
+/// coordinate axes, placements, valid inertias and rotor inertias.
+fn random_chain(rng: &mut SplitMix64, n: usize) -> Model {
+    let spec = RobotSpec {
+        topology: Topology::Chain,
+        joints: Joints::Random,
+        frames: false,
+        armature: true,
+    };
+    random_robot(&random_joint_params(rng, n, ALL_PARAMS), spec).model
 }
 
 /// A 3-dof arm working against gravity (−z): base yaw about z, then shoulder and elbow about y
@@ -145,7 +85,7 @@ fn arm_3dof() -> Model {
 #[test]
 fn exact_computed_torque_decouples_the_random_chain() {
     // With Â = A, b̂ = b, ĝ = g, the plant's forward dynamics under Γ is q̈ = Γ*.
-    let mut rng = Rng(31);
+    let mut rng = SplitMix64(31);
     let mut worst: f64 = 0.0;
     for trial in 0..20 {
         let n = 3 + trial % 5;
@@ -194,7 +134,7 @@ fn rnea_form_equals_the_literal_eq_3_23() {
     // Γ = RNEA(q, q̇, Γ*) versus Â Γ* + b̂ + ĝ, with Â from CRBA, b̂ from RNEA without gravity
     // and ĝ from the composite-COM gravity algorithm (three other algorithms), and versus
     // compute_explicit.
-    let mut rng = Rng(32);
+    let mut rng = SplitMix64(32);
     let mut worst: f64 = 0.0;
     for trial in 0..20 {
         let n = 2 + trial % 6;
@@ -240,7 +180,7 @@ fn rnea_form_equals_the_literal_eq_3_23() {
 #[test]
 fn perturbed_estimates_break_the_decoupling() {
     // The estimates really come from the model given at construction.
-    let mut rng = Rng(33);
+    let mut rng = SplitMix64(33);
     let n = 4;
     let plant_model = random_chain(&mut rng, n);
     let estimate = plant_model.map_inertias(|_, inertia| {
@@ -625,41 +565,13 @@ fn computed_torque_with_wrong_estimates_needs_the_integral_term() {
 // No allocation in the per-cycle calls
 // ---------------------------------------------------------------------------------------------
 
-struct CountingAllocator;
-
-thread_local! {
-    static ALLOCATIONS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
-}
-
-unsafe impl std::alloc::GlobalAlloc for CountingAllocator {
-    unsafe fn alloc(&self, layout: std::alloc::Layout) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: std::alloc::Layout) {
-        unsafe { std::alloc::System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: std::alloc::Layout, new_size: usize) -> *mut u8 {
-        let _ = ALLOCATIONS.try_with(|c| c.set(c.get() + 1));
-        unsafe { std::alloc::System.realloc(ptr, layout, new_size) }
-    }
-}
-
-#[global_allocator]
-static GLOBAL: CountingAllocator = CountingAllocator;
-
-/// Heap allocations made on this thread by the second of two calls of `f`.
-fn allocations(mut f: impl FnMut()) -> usize {
-    f();
-    let before = ALLOCATIONS.with(|c| c.get());
-    f();
-    ALLOCATIONS.with(|c| c.get()) - before
-}
-
 #[test]
 fn controllers_do_not_allocate() {
-    assert_eq!(allocations(|| drop(std::hint::black_box(vec![1u8; 8]))), 1);
-    let mut rng = Rng(34);
+    assert_eq!(
+        allocations_after_warm_up(|| drop(std::hint::black_box(vec![1u8; 8]))),
+        1
+    );
+    let mut rng = SplitMix64(34);
     let model = random_chain(&mut rng, 7);
     let mut controller = ComputedTorque::new(model, &[10.0; 7], &[5.0; 7])
         .unwrap()
@@ -674,11 +586,11 @@ fn controllers_do_not_allocate() {
     };
     let mut tau = vec![0.0; 7];
     assert_eq!(
-        allocations(|| controller.compute(&q, &qd, &reference, &mut tau).unwrap()),
+        allocations_after_warm_up(|| controller.compute(&q, &qd, &reference, &mut tau).unwrap()),
         0
     );
     assert_eq!(
-        allocations(|| controller
+        allocations_after_warm_up(|| controller
             .compute_explicit(&q, &qd, &reference, &mut tau)
             .unwrap()),
         0
@@ -690,7 +602,7 @@ fn controllers_do_not_allocate() {
         .with_output_limit(&[50.0; 7])
         .unwrap();
     assert_eq!(
-        allocations(|| pid.compute(&q, &qd, &q_d, &qd_d, 1e-3, &mut tau).unwrap()),
+        allocations_after_warm_up(|| pid.compute(&q, &qd, &q_d, &qd_d, 1e-3, &mut tau).unwrap()),
         0
     );
 }

@@ -13,10 +13,9 @@
 //!
 //! Run with `--nocapture` to see the worst errors observed.
 
-use std::cell::RefCell;
-use std::f64::consts::PI;
+mod support;
 
-use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector3};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
 use osc_core::dynamics::ltdl::{ltdl_solve_l_columns, ltdl_solve_lt_columns};
 use osc_core::dynamics::mass_matrix_sum::mass_matrix_from_com_jacobians;
 use osc_core::dynamics::{
@@ -27,236 +26,57 @@ use osc_core::kinematics::{
     com_jacobians, frame_jacobian, frame_jacobian_dot_qdot, frame_pose, point_jacobian,
     point_jacobian_derivatives,
 };
-use osc_core::model::{JointKind, ModelBuilder};
-use osc_core::spatial::{SpatialInertia, Transform};
 use osc_core::{FrameId, Model};
 use proptest::prelude::*;
-use proptest::test_runner::{Config, TestCaseError, TestRunner};
+use support::dynamics::mass_matrix_of;
+use support::finite_difference::{along, pose_jacobian_fd, shifted};
+use support::property::{ensure, run_property};
+use support::random_robot::{
+    ALL_PARAMS, Joints, RandomRobot, RobotSpec, Topology, joint_params, random_robot,
+};
 
 // ---------------------------------------------------------------------------------------------
-// Property-test driver that reports the worst error of a run.
+// Random robots (support::random_robot): every body i carries a frame `f{i}`, the base a frame
+// `fixed`; the rotor inertias are on or off.
 
-/// Named error ratios observed in one case.
-type Errors = Vec<(&'static str, f64)>;
-
-/// Runs `test` on `cases` values of `strategy`; `test` returns the error ratios it observed,
-/// each reported as the worst over the run.
-fn run_property<S: Strategy>(
-    name: &str,
-    cases: u32,
-    strategy: S,
-    test: impl Fn(S::Value) -> Result<Errors, TestCaseError>,
-) {
-    let worst: RefCell<Errors> = RefCell::new(Vec::new());
-    let mut runner = TestRunner::new(Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    });
-    let result = runner.run(&strategy, |value| {
-        let errors = test(value)?;
-        let mut worst = worst.borrow_mut();
-        for (label, e) in errors {
-            match worst.iter_mut().find(|(l, _)| *l == label) {
-                Some((_, w)) => *w = w.max(e),
-                None => worst.push((label, e)),
-            }
-        }
-        Ok(())
-    });
-    if let Err(e) = result {
-        panic!("{name}: {e}");
-    }
-    for (label, e) in worst.borrow().iter() {
-        eprintln!("{name} [{label}]: worst relative error {e:.3e}");
-    }
-}
-
-fn ensure(ok: bool, message: impl FnOnce() -> String) -> Result<(), TestCaseError> {
-    if ok {
-        Ok(())
-    } else {
-        Err(TestCaseError::fail(message()))
-    }
-}
-
-// ---------------------------------------------------------------------------------------------
-// Random robots.
-
-/// Parameters per joint, each in [−1, 1] (see `build_robot`).
-const PARAMS: usize = 36;
-
-#[derive(Debug, Clone, Copy, PartialEq)]
-enum Shape {
-    /// Serial chain.
-    Chain,
-    /// The parent of body i is any earlier body (or the base for body 0).
-    Tree,
-    /// Two branches off joint 1 (body 0): bodies 1, 3, 5, … and 2, 4, 6, ….
-    TwoBranches,
-}
-
-impl Shape {
-    fn parent(self, i: usize, choice: f64) -> Option<usize> {
-        match (self, i) {
-            (_, 0) => None,
-            (Shape::Chain, _) => Some(i - 1),
-            (Shape::Tree, _) => Some((((choice + 1.0) / 2.0 * i as f64) as usize).min(i - 1)),
-            (Shape::TwoBranches, _) => Some(i.saturating_sub(2)),
-        }
-    }
-}
-
-struct Robot {
-    model: Model,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    qdd: Vec<f64>,
-    /// The link-side rotor inertia each joint gets when armature is on.
-    armature: Vec<f64>,
-}
-
-fn unit(v: Vector3<f64>, fallback: Vector3<f64>) -> Vector3<f64> {
-    let n = v.norm();
-    if n < 0.1 { fallback } else { v / n }
-}
-
-/// Rotation from axis p[0..3] and angle π p[3].
-fn random_rotation(p: &[f64]) -> Matrix3<f64> {
-    let axis = unit(Vector3::new(p[0], p[1], p[2]), Vector3::z());
-    Transform::rotation_about(&axis, PI * p[3])
-}
-
-/// A physically valid inertia: mass in [0.1, 3], COM within 0.3 of the origin, the principal
-/// moments of a solid box of sides in [0.05, 0.55], principal axes rotated at random.
-fn random_inertia(p: &[f64]) -> SpatialInertia {
-    let mass = 0.1 + 1.45 * (p[0] + 1.0);
-    let com = Vector3::new(p[1], p[2], p[3]) * 0.3;
-    let side = |x: f64| 0.05 + 0.25 * (x + 1.0);
-    let (a, b, c) = (side(p[4]), side(p[5]), side(p[6]));
-    let principal = Vector3::new(b * b + c * c, a * a + c * c, a * a + b * b) * (mass / 12.0);
-    let r = random_rotation(&p[7..11]);
-    let inertia = r * Matrix3::from_diagonal(&principal) * r.transpose();
-    SpatialInertia::from_com(mass, com, inertia).expect("a box inertia is physical")
-}
-
-/// Joint axis: arbitrary from p[0..3], or a coordinate axis when p[3] < −0.6.
-fn random_axis(p: &[f64]) -> Vector3<f64> {
-    if p[3] < -0.6 {
-        match ((p[4] + 1.0) * 1.5) as usize {
-            0 => Vector3::x(),
-            1 => Vector3::y(),
-            _ => Vector3::z(),
-        }
-    } else {
-        unit(Vector3::new(p[0], p[1], p[2]), Vector3::z())
-    }
-}
-
-/// Builds a robot from one parameter vector per joint. Layout of a joint's parameters:
-/// 0 joint type (prismatic when > 0.4), 1–5 axis, 6–9 placement rotation, 10–12 placement
-/// translation, 13–23 inertia, 24 q, 25 q̇, 26 q̈, 27 parent choice (trees), 28–34 placement of
-/// the frame `f{i}` on body i, 35 armature. Every robot also has a frame `fixed` on the base.
-fn build_robot(params: &[Vec<f64>], shape: Shape, with_armature: bool) -> Robot {
-    let mut builder = ModelBuilder::new("random");
-    let (mut q, mut qd, mut qdd, mut armature) = (vec![], vec![], vec![], vec![]);
-    for (i, p) in params.iter().enumerate() {
-        let kind = if p[0] > 0.4 {
-            JointKind::Prismatic
-        } else {
-            JointKind::Revolute
-        };
-        let placement = Transform::new(
-            random_rotation(&p[6..10]),
-            Vector3::new(p[10], p[11], p[12]) * 0.5,
-        );
-        let body = builder
-            .add_joint(
-                format!("j{i}"),
-                kind,
-                shape.parent(i, p[27]),
-                placement,
-                random_axis(&p[1..6]),
-                random_inertia(&p[13..24]),
-            )
-            .unwrap();
-        let frame = Transform::new(
-            random_rotation(&p[28..32]),
-            Vector3::new(p[32], p[33], p[34]) * 0.4,
-        );
-        builder
-            .add_frame(format!("f{i}"), Some(body), frame)
-            .unwrap();
-        armature.push(0.5 * (p[35] + 1.0));
-        if with_armature {
-            builder.set_armature(body, armature[i]).unwrap();
-        }
-        q.push(match kind {
-            JointKind::Revolute => PI * p[24],
-            JointKind::Prismatic => 0.5 * p[24],
-        });
-        qd.push(2.0 * p[25]);
-        qdd.push(3.0 * p[26]);
-    }
-    builder
-        .add_frame(
-            "fixed",
-            None,
-            Transform::from_translation(Vector3::new(0.1, 0.2, 0.3)),
-        )
-        .unwrap();
-    Robot {
-        model: builder.build().unwrap(),
-        q,
-        qd,
-        qdd,
+/// The robot of `topology` with frames, and armature when `armature`.
+fn spec(topology: Topology, armature: bool) -> RobotSpec {
+    RobotSpec {
+        topology,
+        joints: Joints::Random,
+        frames: true,
         armature,
     }
 }
 
-fn shape_strategy() -> impl Strategy<Value = Shape> {
+fn shape_strategy() -> impl Strategy<Value = Topology> {
     prop_oneof![
-        2 => Just(Shape::Chain),
-        1 => Just(Shape::Tree),
-        1 => Just(Shape::TwoBranches),
+        2 => Just(Topology::Chain),
+        1 => Just(Topology::Tree),
+        1 => Just(Topology::TwoBranches),
     ]
 }
 
-/// (joint parameters, shape, armature on).
+/// (joint parameters, topology, armature on).
 fn robot_strategy(
     joints: std::ops::RangeInclusive<usize>,
-) -> impl Strategy<Value = (Vec<Vec<f64>>, Shape, bool)> {
+) -> impl Strategy<Value = (Vec<Vec<f64>>, Topology, bool)> {
     (
-        prop::collection::vec(prop::collection::vec(-1.0..1.0_f64, PARAMS), joints),
+        joint_params(ALL_PARAMS, joints),
         shape_strategy(),
         any::<bool>(),
     )
 }
 
-fn robot_from((params, shape, armature): &(Vec<Vec<f64>>, Shape, bool)) -> Robot {
-    build_robot(params, *shape, *armature)
+fn robot_from((params, topology, armature): &(Vec<Vec<f64>>, Topology, bool)) -> RandomRobot {
+    random_robot(params, spec(*topology, *armature))
 }
 
 // ---------------------------------------------------------------------------------------------
 // Small helpers.
 
-fn crba(model: &Model, q: &[f64]) -> DMatrix<f64> {
-    let mut data = model.create_data();
-    mass_matrix(model, &mut data, q).unwrap().clone()
-}
-
 fn vamax(v: &DVector<f64>) -> f64 {
     v.amax()
-}
-
-fn shifted(q: &[f64], k: usize, h: f64) -> Vec<f64> {
-    let mut out = q.to_vec();
-    out[k] += h;
-    out
-}
-
-fn along(q: &[f64], qd: &[f64], h: f64) -> Vec<f64> {
-    q.iter().zip(qd).map(|(a, b)| a + h * b).collect()
 }
 
 fn frame_ids(model: &Model) -> Vec<FrameId> {
@@ -275,7 +95,7 @@ fn rnea_equals_a_qdd_plus_b_plus_g() {
         let tau = inverse_dynamics(m, &mut data, &r.q, &r.qd, &r.qdd)
             .unwrap()
             .clone();
-        let a = crba(m, &r.q);
+        let a = mass_matrix_of(m, &r.q);
         let b = coriolis_centrifugal(m, &mut data, &r.q, &r.qd)
             .unwrap()
             .clone();
@@ -315,7 +135,7 @@ fn aba_inverts_rnea() {
             let expected = DVector::from_column_slice(&r.qdd);
             // The error of a linear solve grows with cond(A): measure it against
             // cond(A) ε |q̈|, and also in torque space.
-            let a = crba(m, &r.q);
+            let a = mass_matrix_of(m, &r.q);
             let eig = a.clone().symmetric_eigenvalues();
             let cond = eig.max() / eig.min();
             let e_raw = (&qdd - &expected).amax() / vamax(&expected).max(1e-12);
@@ -347,7 +167,7 @@ fn crba_equals_sum_of_link_terms() {
         let mut data = r.model.create_data();
         let mut sum = DMatrix::zeros(n, n);
         mass_matrix_from_com_jacobians(&r.model, &mut data, &r.q, &mut sum).unwrap();
-        let a = crba(&r.model, &r.q);
+        let a = mass_matrix_of(&r.model, &r.q);
         let e = (&a - &sum).amax() / a.amax();
         ensure(e < 1e-12, || format!("CRBA {a} ≠ eq. 3.12 {sum}"))?;
         ensure((&a - a.transpose()).amax() == 0.0, || {
@@ -362,16 +182,14 @@ fn rotor_inertia_adds_to_the_diagonal_only() {
     run_property(
         "A(armature) − A = diag(armature)",
         128,
-        (
-            prop::collection::vec(prop::collection::vec(-1.0..1.0_f64, PARAMS), 1..=30),
-            shape_strategy(),
-        ),
-        |(params, shape)| {
-            let with = build_robot(&params, shape, true);
-            let without = build_robot(&params, shape, false);
-            let diff = crba(&with.model, &with.q) - crba(&without.model, &without.q);
+        (joint_params(ALL_PARAMS, 1..=30), shape_strategy()),
+        |(params, topology)| {
+            let with = random_robot(&params, spec(topology, true));
+            let without = random_robot(&params, spec(topology, false));
+            let diff =
+                mass_matrix_of(&with.model, &with.q) - mass_matrix_of(&without.model, &without.q);
             let expected = DMatrix::from_diagonal(&DVector::from_column_slice(&with.armature));
-            let e = (&diff - &expected).amax() / crba(&without.model, &with.q).amax();
+            let e = (&diff - &expected).amax() / mass_matrix_of(&without.model, &with.q).amax();
             ensure(e < 1e-13, || {
                 format!("A difference {diff} ≠ diag(armature)")
             })?;
@@ -527,7 +345,7 @@ fn kinetic_energy_is_the_quadratic_form_of_a() {
         let mut data = r.model.create_data();
         let t = kinetic_energy(&r.model, &mut data, &r.q, &r.qd).unwrap();
         let qd = DVector::from_column_slice(&r.qd);
-        let expected = 0.5 * qd.dot(&(crba(&r.model, &r.q) * &qd));
+        let expected = 0.5 * qd.dot(&(mass_matrix_of(&r.model, &r.q) * &qd));
         let e = (t - expected).abs() / expected.abs().max(1e-12);
         ensure(e < 1e-12, || format!("T = {t} ≠ ½ q̇ᵀ A q̇ = {expected}"))?;
         Ok(vec![("T − ½ q̇ᵀAq̇", e)])
@@ -537,46 +355,20 @@ fn kinetic_energy_is_the_quadratic_form_of_a() {
 // ---------------------------------------------------------------------------------------------
 // Jacobians against finite differences of forward kinematics.
 
-/// log(R_plus R_minusᵀ) / (2h): the angular velocity that turns R_minus into R_plus.
-///
-/// The logarithm is taken as θ u with sin θ u = vee(R − Rᵀ)/2 and cos θ = (tr R − 1)/2,
-/// θ = atan2(sin, cos): accurate for the tiny angles of a finite difference, where the acos of
-/// the trace (as in `Rotation3::scaled_axis`) loses half the digits.
-fn rotation_rate(plus: &Matrix3<f64>, minus: &Matrix3<f64>, h: f64) -> Vector3<f64> {
-    let r = plus * minus.transpose();
-    let sin_axis = Vector3::new(
-        r[(2, 1)] - r[(1, 2)],
-        r[(0, 2)] - r[(2, 0)],
-        r[(1, 0)] - r[(0, 1)],
-    ) * 0.5;
-    let sin = sin_axis.norm();
-    let cos = 0.5 * (r.trace() - 1.0);
-    if sin == 0.0 {
-        return Vector3::zeros();
-    }
-    sin_axis * (sin.atan2(cos) / sin) / (2.0 * h)
-}
-
 #[test]
 fn frame_jacobian_matches_finite_differences_of_forward_kinematics() {
     run_property("J0 vs FD of FK", 96, robot_strategy(1..=30), |case| {
         let r = robot_from(&case);
         let m = &r.model;
-        let n = m.dof();
         let mut data = m.create_data();
         let h = 1e-6;
         let mut worst: f64 = 0.0;
         for frame in frame_ids(m) {
             let j = frame_jacobian(m, &mut data, &r.q, frame).unwrap().clone();
-            let mut fd = Matrix6xX::zeros(n);
-            for k in 0..n {
-                let up = frame_pose(m, &mut data, &shifted(&r.q, k, h), frame).unwrap();
-                let down = frame_pose(m, &mut data, &shifted(&r.q, k, -h), frame).unwrap();
-                let v = (up.translation - down.translation) / (2.0 * h);
-                let w = rotation_rate(&up.rotation, &down.rotation, h);
-                fd.fixed_view_mut::<3, 1>(0, k).copy_from(&v);
-                fd.fixed_view_mut::<3, 1>(3, k).copy_from(&w);
-            }
+            let fd = pose_jacobian_fd(&r.q, h, |q| {
+                let pose = frame_pose(m, &mut data, q, frame).unwrap();
+                (pose.translation, pose.rotation)
+            });
             let e = (&j - &fd).amax() / j.amax().max(1.0);
             ensure(e < 1e-6, || format!("frame {}: J0 {j} ≠ FD {fd}", frame.0))?;
             worst = worst.max(e);
@@ -682,15 +474,7 @@ fn com_jacobians_match_finite_differences_of_the_centres_of_mass() {
         let mut worst: f64 = 0.0;
         for i in 0..n {
             let j = com_jacobians(m, &mut data, &r.q, i).unwrap().clone();
-            let mut fd = Matrix6xX::zeros(n);
-            for k in 0..n {
-                let (pu, ru) = com_pose(&mut data, &shifted(&r.q, k, h), i);
-                let (pd, rd) = com_pose(&mut data, &shifted(&r.q, k, -h), i);
-                fd.fixed_view_mut::<3, 1>(0, k)
-                    .copy_from(&((pu - pd) / (2.0 * h)));
-                fd.fixed_view_mut::<3, 1>(3, k)
-                    .copy_from(&rotation_rate(&ru, &rd, h));
-            }
+            let fd = pose_jacobian_fd(&r.q, h, |q| com_pose(&mut data, q, i));
             let e = (&j - &fd).amax() / j.amax().max(1.0);
             ensure(e < 1e-6, || format!("body {i}: COM Jacobian {j} ≠ FD {fd}"))?;
             worst = worst.max(e);

@@ -5,64 +5,32 @@
 //! central finite differences of the coordinate maps, and the elementary rotations of eq. 1.18
 //! written out by hand.
 
+mod support;
+
 use std::f64::consts::PI;
 
 use approx::{abs_diff_eq, assert_abs_diff_eq, assert_relative_eq};
 use nalgebra::{
-    DMatrix, DVector, Matrix3, Quaternion, Rotation3, SVector, Unit, UnitQuaternion, Vector3,
-    Vector6,
+    DMatrix, DVector, Matrix3, Rotation3, SVector, Unit, UnitQuaternion, Vector3, Vector6,
 };
 use osc_core::OscError;
 use osc_core::spatial::representation::*;
 use proptest::prelude::*;
+use support::coordinates::{ORIENTATIONS, POSITIONS, wrap_angle};
+use support::strategies::{rotation, unit_vector, vector};
 
 // ---------------------------------------------------------------------------------------------
 // Helpers and strategies
 // ---------------------------------------------------------------------------------------------
 
-const POSITIONS: [PositionRepresentation; 3] = [
-    PositionRepresentation::Cartesian,
-    PositionRepresentation::Cylindrical,
-    PositionRepresentation::Spherical,
-];
-
-const ORIENTATIONS: [OrientationRepresentation; 3] = [
-    OrientationRepresentation::DirectionCosines,
-    OrientationRepresentation::EulerAngles,
-    OrientationRepresentation::EulerParameters,
-];
-
 /// Central-difference step.
 const H: f64 = 1e-6;
-
-/// A random rotation matrix (from a random quaternion, via nalgebra).
-fn rotation() -> impl Strategy<Value = Matrix3<f64>> {
-    prop::array::uniform4(-1.0f64..1.0)
-        .prop_filter("quaternion away from zero", |q| {
-            q.iter().map(|v| v * v).sum::<f64>() > 0.01
-        })
-        .prop_map(|q| {
-            UnitQuaternion::from_quaternion(Quaternion::new(q[0], q[1], q[2], q[3]))
-                .to_rotation_matrix()
-                .into_inner()
-        })
-}
 
 /// A random rotation whose ZXZ Euler angles are well away from their singularity.
 fn regular_rotation() -> impl Strategy<Value = Matrix3<f64>> {
     rotation().prop_filter("sin²θ away from 0", |r| {
         1.0 - r[(2, 2)] * r[(2, 2)] > 0.01
     })
-}
-
-fn vector(range: f64) -> impl Strategy<Value = Vector3<f64>> {
-    prop::array::uniform3(-range..range).prop_map(|v| Vector3::new(v[0], v[1], v[2]))
-}
-
-fn unit_vector() -> impl Strategy<Value = Vector3<f64>> {
-    vector(1.0)
-        .prop_filter("away from zero", |v| v.norm() > 0.1)
-        .prop_map(|v| v.normalize())
 }
 
 /// A point at distance ≥ 0.5 from the z axis (off the singular set of cylindrical and spherical
@@ -76,11 +44,6 @@ fn rotate(omega: &Vector3<f64>, t: f64, r0: &Matrix3<f64>) -> Matrix3<f64> {
     Rotation3::new(omega * t).into_inner() * r0
 }
 
-/// `a` wrapped into [−π, π).
-fn wrap(a: f64) -> f64 {
-    (a + PI).rem_euclid(2.0 * PI) - PI
-}
-
 /// (f(h) − f(−h)) / 2h, with the entries listed in `angles` differenced modulo 2π.
 fn central_difference(f: impl Fn(f64) -> Vec<f64>, angles: &[usize]) -> DVector<f64> {
     let plus = f(H);
@@ -89,7 +52,7 @@ fn central_difference(f: impl Fn(f64) -> Vec<f64>, angles: &[usize]) -> DVector<
         plus.len(),
         plus.iter().zip(&minus).enumerate().map(|(i, (p, m))| {
             let d = if angles.contains(&i) {
-                wrap(p - m)
+                wrap_angle(p - m)
             } else {
                 p - m
             };
@@ -846,14 +809,14 @@ proptest! {
         // Eq. 1.28 inverted agrees with eq. 1.21, whatever the sign of λ.
         let from_lambda = EulerAngles::from_euler_parameters(&lambda).unwrap();
         for (a, b) in from_lambda.to_array().iter().zip(angles.to_array()) {
-            prop_assert!(wrap(a - b).abs() < 1e-12, "{from_lambda:?} vs {angles:?}");
+            prop_assert!(wrap_angle(a - b).abs() < 1e-12, "{from_lambda:?} vs {angles:?}");
         }
         // EA → λ → EA and λ → EA → λ (up to sign).
         let there = angles.to_euler_parameters();
         prop_assert!(distance(&there, &lambda).min(distance(&there, &-lambda)) < 1e-12);
         let back = EulerAngles::from_euler_parameters(&there).unwrap();
         for (a, b) in back.to_array().iter().zip(angles.to_array()) {
-            prop_assert!(wrap(a - b).abs() < 1e-12);
+            prop_assert!(wrap_angle(a - b).abs() < 1e-12);
         }
     }
 }

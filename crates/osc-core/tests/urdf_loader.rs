@@ -9,9 +9,11 @@
 //! * Error cases from inline URDF: each asserts the `OscError::Urdf` variant and that the
 //!   message names the offending element.
 
+mod support;
+
 use std::collections::BTreeSet;
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use nalgebra::{DMatrix, Matrix3, Rotation3, Vector3};
 use osc_core::OscError;
@@ -20,32 +22,13 @@ use osc_core::kinematics::forward_kinematics;
 use osc_core::model::urdf::UrdfOptions;
 use osc_core::model::{JointKind, Model, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
-
-fn models_dir() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models")
-}
-
-fn model_path(name: &str) -> PathBuf {
-    let path = models_dir().join(name);
-    assert!(path.exists(), "model file {} is missing", path.display());
-    path
-}
+use support::dynamics::mass_matrix_of;
+use support::model_files::{load_model_file, model_path, models_dir};
+use support::puma560;
+use support::rng::{UniformSource, XorShift64Star};
 
 fn read_model_text(name: &str) -> String {
     std::fs::read_to_string(model_path(name)).unwrap()
-}
-
-/// A tiny deterministic generator (xorshift64*), for random q without a random crate.
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let x = self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11;
-        lo + (hi - lo) * (x as f64 / (1u64 << 53) as f64)
-    }
 }
 
 /// URDF's R = Rz(yaw) Ry(pitch) Rx(roll), from nalgebra's own Euler-angle constructor
@@ -361,7 +344,7 @@ fn branching_total_mass_drops_only_what_is_rigid_with_the_root() {
 
 #[test]
 fn branching_merged_inertias_equal_the_hand_computed_sums() {
-    let model = Model::from_urdf_file(model_path("branching_test.urdf")).unwrap();
+    let model = load_model_file("branching_test.urdf");
     // q order: torso_joint, l_shoulder_joint, l_elbow_joint, r_shoulder_joint, r_elbow_joint.
     for (body, parent, child, origin) in [
         (0, torso(), head(), head_origin()),
@@ -387,7 +370,7 @@ fn branching_merged_inertias_equal_the_hand_computed_sums() {
 
 #[test]
 fn branching_joint_data_limits_friction_and_plain_transmission() {
-    let model = Model::from_urdf_file(model_path("branching_test.urdf")).unwrap();
+    let model = load_model_file("branching_test.urdf");
     let j = model.joints();
     assert_eq!(model.parents(), &[None, Some(0), Some(1), Some(0), Some(3)]);
     // Continuous: revolute without position limits, effort/velocity kept.
@@ -507,15 +490,15 @@ fn branching_by_hand() -> Model {
 
 #[test]
 fn branching_crba_gravity_and_frames_equal_the_unmerged_tree() {
-    let urdf = Model::from_urdf_file(model_path("branching_test.urdf")).unwrap();
+    let urdf = load_model_file("branching_test.urdf");
     let hand = branching_by_hand();
     let (mut du, mut dh) = (urdf.create_data(), hand.create_data());
     // URDF dof k is hand body `map[k]`; hand bodies 1 and 6 are the locked joints.
     let map = [0usize, 2, 3, 4, 5];
-    let mut rng = Rng(0x5eed_1234_abcd_0001);
+    let mut rng = XorShift64Star(0x5eed_1234_abcd_0001);
     let (mut err_a, mut err_g, mut err_f): (f64, f64, f64) = (0.0, 0.0, 0.0);
     for _ in 0..40 {
-        let q: Vec<f64> = (0..5).map(|_| rng.uniform(-2.0, 2.0)).collect();
+        let q = rng.vector(5, 2.0);
         let mut q_full = vec![0.0; 7];
         for (k, &i) in map.iter().enumerate() {
             q_full[i] = q[k];
@@ -775,12 +758,6 @@ fn two_link(extra: &str) -> String {
     )
 }
 
-fn mass_matrix_of(model: &Model, q: &[f64]) -> DMatrix<f64> {
-    mass_matrix(model, &mut model.create_data(), q)
-        .unwrap()
-        .clone()
-}
-
 #[test]
 fn transmission_rotor_inertia_adds_g2_j_to_the_diagonal() {
     let q = [0.4, -1.1];
@@ -850,22 +827,8 @@ fn puma_corke_transmissions_give_the_published_reflected_rotor_inertia() {
     // The json rounds G²Jm to 6 decimals.
     assert!(worst < 1e-6, "{worst}");
 
-    // Published M(qn) of RTB-python test_inertia (incl. G²Jm), 4 decimals
-    // (puma560.json reference_values.rtb_python_tests.inertia_qn).
-    let published = DMatrix::from_row_slice(
-        6,
-        6,
-        &[
-            3.6594, -0.4044, 0.1006, -0.0025, 0.0, -0.0, //
-            -0.4044, 4.4137, 0.3509, 0.0, 0.0024, 0.0, //
-            0.1006, 0.3509, 0.9378, 0.0, 0.0015, 0.0, //
-            -0.0025, 0.0, 0.0, 0.1925, 0.0, 0.0, //
-            0.0, 0.0024, 0.0015, 0.0, 0.1713, 0.0, //
-            -0.0, 0.0, 0.0, 0.0, 0.0, 0.1941,
-        ],
-    );
-    let qn = [0.0, FRAC_PI_4, PI, 0.0, FRAC_PI_4, 0.0];
-    let err = (mass_matrix_of(&with, &qn) - published).amax();
+    // Published M(qn) of RTB-python test_inertia (incl. G²Jm), 4 decimals.
+    let err = (mass_matrix_of(&with, &puma560::QN) - puma560::rtb_inertia_at_qn()).amax();
     println!("PUMA Corke URDF: max |M(qn) − RTB| = {err:.3e}");
     assert!(err <= 5.1e-5, "{err}");
 }
