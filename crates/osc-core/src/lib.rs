@@ -13,6 +13,8 @@
 //! * [`control`]: §3.1.3 and §3.3, joint-space PID and computed-torque control.
 //! * [`operational`]: chapter 4 and §5.1, operational-space dynamics Λ, μ, p, the dynamically
 //!   consistent inverse J̄ and null-space projection, and operational-space control.
+//! * [`redundancy`]: §5.1, null-space potentials and torques, the combined dissipation of
+//!   §5.1.3, and prioritized task hierarchies with dynamically consistent projection.
 //!
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
 
@@ -22,6 +24,7 @@ mod error;
 pub mod kinematics;
 pub mod model;
 pub mod operational;
+pub mod redundancy;
 pub mod spatial;
 
 pub use error::{OscError, Result};
