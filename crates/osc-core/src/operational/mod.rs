@@ -10,11 +10,15 @@
 //!   singularities ([`InversionPolicy`], [`TaskConditioning`]).
 //! * [`representation_inertia`]: Λ(x) = E⁻ᵀ Λ0 E⁻¹ for a chosen representation (eq. 4.45).
 //! * [`christoffel_bias`]: μ in the Christoffel form of eq. 4.17, the reference for μ.
+//! * [`controllers`]: passive control (eq. 4.19–4.20), dynamic decoupling (eq. 4.21), goal
+//!   position with velocity saturation (eq. 4.29–4.33), trajectory tracking (eq. 4.34, 4.60–4.68),
+//!   unified motion and force control (eq. 4.48–4.53) and the two-rate scheme of §4.4.5.
 //! * [`orientation_error`], [`selection`], [`reference`](mod@reference): δΦ (eq. 4.60–4.61), Ω and Ω̄
 //!   (eq. 4.35–4.40), the velocity-saturated goal law (eq. 4.29–4.33) and desired ω, ω̇ from
 //!   orientation trajectories (eq. 4.62–4.68).
 
 pub mod christoffel_bias;
+pub mod controllers;
 pub mod orientation_error;
 pub mod reference;
 pub mod representation_inertia;

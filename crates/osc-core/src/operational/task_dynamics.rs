@@ -1,7 +1,6 @@
-use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6};
+use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Vector6};
 
-use super::Task;
-use crate::dynamics::ltdl::{solve_d, solve_l, solve_lt};
+use super::{Task, TaskSelection};
 use crate::error::check_vector;
 use crate::kinematics::jacobian::fill_point_jacobian;
 use crate::kinematics::jacobian_dot::frame_bias_acceleration;
@@ -14,12 +13,17 @@ use crate::{Data, Model, OscError, Result};
 /// singularity module; this enum is where it plugs in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum InversionPolicy {
-    /// Cholesky inverse while the conditioning estimate is above `threshold`; below it (or
-    /// when Cholesky fails), the damped inverse Λ = V diag(σ/(σ² + ε²)) Vᵀ of the eigen-
-    /// decomposition Λ⁻¹ = V diag(σ) Vᵀ with ε = `threshold` · σ_max. Λ stays finite and
-    /// continuous; along directions with σ ≫ ε it equals the exact inverse.
+    /// Cholesky inverse while the lower bound 1/(‖Λ‖_F ‖Λ⁻¹‖_F) of σ_min/σ_max is above
+    /// `threshold`; below it (or when Cholesky fails), the damped inverse
+    /// Λ = V diag(σ/(σ² + ε²)) Vᵀ of the eigen-decomposition Λ⁻¹ = V diag(σ) Vᵀ with the
+    /// variable damping ε² = max(0, σ0² − σ_min²), σ0 = `threshold` · σ_max (the usual
+    /// damping schedule of damped least squares). ε = 0, the exact inverse, while
+    /// σ_min ≥ σ0, and ε = σ0 at a singularity, so Λ is a continuous function of Λ⁻¹ (no jump
+    /// where the policy switches paths), bounded by about 1/σ0; along directions with σ ≫ ε it
+    /// equals the exact inverse.
     Damped { threshold: f64 },
-    /// Always the exact Cholesky inverse; a non-positive-definite Λ⁻¹ is an error
+    /// Always the exact Cholesky inverse; a Λ⁻¹ that is not positive definite to working
+    /// precision (Cholesky fails, or 1/(‖Λ‖_F ‖Λ⁻¹‖_F) ≤ machine epsilon) is an error
     /// ([`OscError::SingularMatrix`]), never inf or NaN.
     Exact,
 }
@@ -33,11 +37,12 @@ impl Default for InversionPolicy {
 /// Conditioning of the last Λ⁻¹ that was inverted.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TaskConditioning {
-    /// Cheap estimate of 1/cond(Λ⁻¹) from the Cholesky pivots: (min L_ii / max L_ii)².
-    /// It is within a factor of m of the true reciprocal condition number for well-scaled
-    /// problems and 0 when Cholesky fails.
+    /// Estimate of 1/cond(Λ⁻¹) = σ_min/σ_max: on the Cholesky path the cheap lower bound
+    /// 1/(‖Λ‖_F ‖Λ⁻¹‖_F), which lies in [1/(m cond), 1/cond] (λ_max ≤ ‖·‖_F ≤ √m λ_max for
+    /// a symmetric matrix); when the eigen-decomposition was computed (the damped path,
+    /// `eigenvalue_range` is `Some`), σ_min/σ_max itself.
     pub reciprocal_condition_estimate: f64,
-    /// Smallest and largest eigenvalue of Λ⁻¹, when the regularised path computed them
+    /// Smallest and largest eigenvalue of Λ⁻¹, when the damped path computed them
     /// (otherwise `None`; see [`TaskDynamics::inertia_inverse_eigenvalues`]).
     pub eigenvalue_range: Option<(f64, f64)>,
     /// True when Λ is the regularised (damped) inverse rather than the exact one.
@@ -63,7 +68,10 @@ pub struct TaskDynamics {
     policy: InversionPolicy,
     jacobian: DMatrix<f64>,
     bias_acceleration: DVector<f64>,
-    half_solve: DMatrix<f64>,
+    /// Row k of Y = L⁻ᵀ Jᵀ (n × m), padded with zeros to 6: Yᵀ = J L⁻¹ column by column.
+    half_solve: Vec<Vector6<f64>>,
+    /// Row k of D⁻¹ Y and then of A⁻¹ Jᵀ = L⁻¹ D⁻¹ Y (padded to 6).
+    solve_rows: Vec<Vector6<f64>>,
     a_inv_jt: DMatrix<f64>,
     dyn_inverse: DMatrix<f64>,
     inertia_inverse: Matrix6<f64>,
@@ -85,7 +93,8 @@ impl TaskDynamics {
             policy: InversionPolicy::default(),
             jacobian: DMatrix::zeros(m, n),
             bias_acceleration: DVector::zeros(m),
-            half_solve: DMatrix::zeros(n, m),
+            half_solve: vec![Vector6::zeros(); n],
+            solve_rows: vec![Vector6::zeros(); n],
             a_inv_jt: DMatrix::zeros(n, m),
             dyn_inverse: DMatrix::zeros(n, m),
             inertia_inverse: Matrix6::identity(),
@@ -124,16 +133,31 @@ impl TaskDynamics {
     /// [`crate::dynamics::update_joint_space_model`] must have updated at the current state).
     pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<TaskConditioning> {
         self.check(model, data)?;
-        let body = model.frames[self.task.frame.0].body;
+        let body = model.frame(self.task.frame)?.body;
         let point = data.frame_poses[self.task.frame.0].translation;
         fill_point_jacobian(model, data, body, &point);
-        let j0 = &data.jacobian;
+        // J = S J0, column by column (both column-major: column c of J0 is j0[6c..6c + 6]).
+        let j0 = data.jacobian.as_slice();
         let selection = &self.task.selection;
-        let mut col6 = [0.0; 6];
-        for c in 0..self.n {
-            col6.copy_from_slice(j0.column(c).as_slice());
-            for r in 0..self.m {
-                self.jacobian[(r, c)] = selection.select(r, &col6);
+        let out = self.jacobian.as_mut_slice();
+        match selection {
+            TaskSelection::Pose => out.copy_from_slice(j0),
+            TaskSelection::Position | TaskSelection::Orientation => {
+                let offset = if matches!(selection, TaskSelection::Position) {
+                    0
+                } else {
+                    3
+                };
+                for (o, col) in out.chunks_exact_mut(3).zip(j0.chunks_exact(6)) {
+                    o.copy_from_slice(&col[offset..offset + 3]);
+                }
+            }
+            TaskSelection::Directions { .. } => {
+                for (o, col) in out.chunks_exact_mut(self.m).zip(j0.chunks_exact(6)) {
+                    for (r, v) in o.iter_mut().enumerate() {
+                        *v = selection.select(r, col);
+                    }
+                }
             }
         }
         let h0 = frame_bias_acceleration(model, data, self.task.frame, true);
@@ -189,54 +213,74 @@ impl TaskDynamics {
         data: &Data,
     ) -> Result<TaskConditioning> {
         let (m, n) = (self.m, self.n);
-        // Y = L⁻ᵀ Jᵀ.
-        for r in 0..m {
-            for c in 0..n {
-                self.half_solve[(c, r)] = self.jacobian[(r, c)];
+        // The solves with the factor A = Lᵀ D L run on the rows of Y = L⁻ᵀ Jᵀ (n × m), i.e.
+        // on the columns of J: row k of Y is an m-vector (padded to 6), so that every step of
+        // the sparse solves is one fixed-size axpy. L_ij is at ltdl[j n + i].
+        let l = data.ltdl.as_slice();
+        let jacobian = self.jacobian.as_slice();
+        for (k, y) in self.half_solve.iter_mut().enumerate() {
+            *y = Vector6::zeros();
+            y.as_mut_slice()[..m].copy_from_slice(&jacobian[k * m..(k + 1) * m]);
+        }
+        // Y = L⁻ᵀ Jᵀ: Lᵀ Y = Jᵀ from the leaves to the base (row k of L is non-zero only at the
+        // ancestors of k).
+        for k in (0..n).rev() {
+            let yk = self.half_solve[k];
+            let support = model.support(k);
+            for &a in &support[..support.len() - 1] {
+                self.half_solve[a].axpy(-l[a * n + k], &yk, 1.0);
             }
         }
-        solve_lt(model, data, &mut self.half_solve);
-        // Λ⁻¹ = Yᵀ D⁻¹ Y (eq. 5.1), padded with the identity to 6 × 6.
-        self.inertia_inverse = Matrix6::identity();
-        for i in 0..m {
-            for j in 0..=i {
-                let mut s = 0.0;
-                for k in 0..n {
-                    s += self.half_solve[(k, i)] * self.half_solve[(k, j)] / data.ltdl[(k, k)];
+        // W = D⁻¹ Y and Λ⁻¹ = Yᵀ D⁻¹ Y = Σ_k y_k w_kᵀ (eq. 5.1), padded with the identity.
+        let mut lambda_inv = Matrix6::zeros();
+        for k in 0..n {
+            let w = self.half_solve[k] / l[k * n + k];
+            lambda_inv.ger(1.0, &self.half_solve[k], &w, 1.0);
+            self.solve_rows[k] = w;
+        }
+        for i in m..6 {
+            lambda_inv[(i, i)] = 1.0;
+        }
+        self.inertia_inverse = lambda_inv;
+        // A⁻¹ Jᵀ = L⁻¹ W: L X = W from the base to the leaves.
+        for k in 0..n {
+            let support = model.support(k);
+            let mut x = self.solve_rows[k];
+            for &a in &support[..support.len() - 1] {
+                x.axpy(-l[a * n + k], &self.solve_rows[a], 1.0);
+            }
+            self.solve_rows[k] = x;
+        }
+        {
+            let out = self.a_inv_jt.as_mut_slice();
+            for (k, x) in self.solve_rows.iter().enumerate() {
+                for c in 0..m {
+                    out[c * n + k] = x[c];
                 }
-                self.inertia_inverse[(i, j)] = s;
-                self.inertia_inverse[(j, i)] = s;
             }
         }
-        // A⁻¹ Jᵀ = L⁻¹ D⁻¹ Y.
-        self.a_inv_jt.copy_from(&self.half_solve);
-        solve_d(data, &mut self.a_inv_jt);
-        solve_l(model, data, &mut self.a_inv_jt);
         self.conditioning = self.invert()?;
-        // J̄ = A⁻¹ Jᵀ Λ (eq. 5.6).
-        for r in 0..n {
-            for c in 0..m {
-                let mut s = 0.0;
-                for k in 0..m {
-                    s += self.a_inv_jt[(r, k)] * self.inertia[(k, c)];
+        // J̄ = A⁻¹ Jᵀ Λ (eq. 5.6): row k of J̄ is Λ x_k (Λ symmetric); p = J̄ᵀ g (eq. 5.9) and
+        // μ = J̄ᵀ b − Λ J̇q̇ (eq. 5.8), with b = (b + g) − g from `data`.
+        let (mut jbar_g, mut jbar_bg) = (Vector6::zeros(), Vector6::zeros());
+        {
+            let out = self.dyn_inverse.as_mut_slice();
+            for (k, x) in self.solve_rows.iter().enumerate() {
+                let row = self.inertia * x;
+                for c in 0..m {
+                    out[c * n + k] = row[c];
                 }
-                self.dyn_inverse[(r, c)] = s;
+                jbar_g.axpy(data.gravity_torque[k], &row, 1.0);
+                jbar_bg.axpy(data.bias[k], &row, 1.0);
             }
         }
-        // p = J̄ᵀ g (eq. 5.9); μ = J̄ᵀ b − Λ J̇q̇ (eq. 5.8), with b = (b + g) − g from `data`.
         for c in 0..m {
-            let (mut jb, mut jg) = (0.0, 0.0);
-            for k in 0..n {
-                let jbar = self.dyn_inverse[(k, c)];
-                jg += jbar * data.gravity_torque[k];
-                jb += jbar * (data.bias[k] - data.gravity_torque[k]);
-            }
             let mut lh = 0.0;
             for k in 0..m {
                 lh += self.inertia[(c, k)] * self.bias_acceleration[k];
             }
-            self.gravity[c] = jg;
-            self.coriolis[c] = jb - lh;
+            self.gravity[c] = jbar_g[c];
+            self.coriolis[c] = (jbar_bg[c] - jbar_g[c]) - lh;
         }
         Ok(self.conditioning)
     }
@@ -244,35 +288,33 @@ impl TaskDynamics {
     /// Λ from Λ⁻¹ under the inversion policy.
     fn invert(&mut self) -> Result<TaskConditioning> {
         let m = self.m;
-        let cholesky = nalgebra::Cholesky::new(self.inertia_inverse);
-        let estimate = cholesky.as_ref().map_or(0.0, |c| {
-            let l = c.l_dirty();
-            let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
-            for i in 0..m {
-                lo = lo.min(l[(i, i)]);
-                hi = hi.max(l[(i, i)]);
-            }
-            if hi > 0.0 { (lo / hi).powi(2) } else { 0.0 }
-        });
+        let exact = matches!(self.policy, InversionPolicy::Exact);
         let threshold = match self.policy {
             InversionPolicy::Damped { threshold } => threshold,
             InversionPolicy::Exact => 0.0,
         };
-        if let Some(c) = cholesky {
-            if estimate > threshold || matches!(self.policy, InversionPolicy::Exact) {
-                if !(estimate > 0.0) {
-                    return Err(OscError::SingularMatrix {
-                        what: "task inertia inverse Λ⁻¹",
-                    });
+        if let Some(inverse) = cholesky_inverse(&self.inertia_inverse, m) {
+            // σ_min/σ_max ≥ 1/(‖Λ‖_F ‖Λ⁻¹‖_F): above `threshold`, σ_min > σ0 and the damped
+            // inverse would be the exact one anyway.
+            let (mut norm2, mut norm2_inv) = (0.0, 0.0);
+            for j in 0..m {
+                for i in 0..m {
+                    norm2 += inverse[(i, j)] * inverse[(i, j)];
+                    norm2_inv += self.inertia_inverse[(i, j)] * self.inertia_inverse[(i, j)];
                 }
-                self.inertia = c.inverse();
+            }
+            let bound = 1.0 / (norm2 * norm2_inv).sqrt();
+            let bound = if bound.is_finite() { bound } else { 0.0 };
+            if bound > threshold.max(f64::EPSILON) {
+                self.inertia = inverse;
                 return Ok(TaskConditioning {
-                    reciprocal_condition_estimate: estimate,
+                    reciprocal_condition_estimate: bound,
                     eigenvalue_range: None,
                     regularized: false,
                 });
             }
-        } else if matches!(self.policy, InversionPolicy::Exact) {
+        }
+        if exact {
             return Err(OscError::SingularMatrix {
                 what: "task inertia inverse Λ⁻¹",
             });
@@ -289,10 +331,12 @@ impl TaskDynamics {
             lo = lo.min(sigma[i]);
             hi = hi.max(sigma[i]);
         }
-        let eps = threshold * hi;
+        // Variable damping: ε² = σ0² − σ_min² below σ0, zero above (continuous at σ_min = σ0).
+        let sigma0 = threshold * hi;
+        let eps2 = (sigma0 * sigma0 - lo * lo).max(0.0);
         let damped = sigma.map(|s| {
-            if s > 0.0 || eps > 0.0 {
-                s / (s * s + eps * eps)
+            if s > 0.0 || eps2 > 0.0 {
+                s / (s * s + eps2)
             } else {
                 0.0
             }
@@ -300,9 +344,10 @@ impl TaskDynamics {
         self.inertia =
             eig.eigenvectors * Matrix6::from_diagonal(&damped) * eig.eigenvectors.transpose();
         Ok(TaskConditioning {
-            reciprocal_condition_estimate: estimate,
+            reciprocal_condition_estimate: if hi > 0.0 { lo / hi } else { 0.0 },
             eigenvalue_range: Some((lo, hi)),
-            regularized: true,
+            // ε = 0 with σ_min > 0 is the exact inverse, computed by the eigen-decomposition.
+            regularized: eps2 > 0.0 || !(lo > 0.0),
         })
     }
 
@@ -441,6 +486,57 @@ impl TaskDynamics {
         }
         Ok(())
     }
+}
+
+/// The inverse of the leading m × m block of the symmetric `a` by its Cholesky factor,
+/// a = L Lᵀ, a⁻¹ = L⁻ᵀ L⁻¹, padded with the identity to 6 × 6; `None` when a pivot is not
+/// positive (or not finite). Fixed-size loops over the m × m block only.
+fn cholesky_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
+    // L (lower triangle), column by column.
+    let mut l = [[0.0f64; 6]; 6];
+    for j in 0..m {
+        let mut d = a[(j, j)];
+        for k in 0..j {
+            d -= l[j][k] * l[j][k];
+        }
+        if !(d > 0.0) || !d.is_finite() {
+            return None;
+        }
+        let ljj = d.sqrt();
+        l[j][j] = ljj;
+        for i in j + 1..m {
+            let mut s = a[(i, j)];
+            for k in 0..j {
+                s -= l[i][k] * l[j][k];
+            }
+            l[i][j] = s / ljj;
+        }
+    }
+    // L⁻¹ (lower triangle), row by row.
+    let mut li = [[0.0f64; 6]; 6];
+    for i in 0..m {
+        li[i][i] = 1.0 / l[i][i];
+        for j in 0..i {
+            let mut s = 0.0;
+            for k in j..i {
+                s += l[i][k] * li[k][j];
+            }
+            li[i][j] = -s * li[i][i];
+        }
+    }
+    // a⁻¹ = L⁻ᵀ L⁻¹: (a⁻¹)_ij = Σ_{k ≥ max(i, j)} (L⁻¹)_ki (L⁻¹)_kj.
+    let mut out = Matrix6::identity();
+    for i in 0..m {
+        for j in 0..=i {
+            let mut s = 0.0;
+            for row in li.iter().take(m).skip(i) {
+                s += row[i] * row[j];
+            }
+            out[(i, j)] = s;
+            out[(j, i)] = s;
+        }
+    }
+    Some(out)
 }
 
 fn check_len(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
