@@ -867,13 +867,16 @@ fn singular_configurations_are_regularised_or_reported() {
         eprintln!("{name}: damped conditioning {cond:?}");
         assert!(cond.regularized, "{name}: {cond:?}");
         assert!(all_finite(&damped), "{name}: non-finite damped model");
-        let (lo, hi) = cond
-            .eigenvalue_range
-            .expect("eigenvalues of the damped path");
         assert!(
-            lo.is_finite() && hi.is_finite() && lo <= 1e-9 * hi,
-            "{name}: {lo} {hi}"
+            cond.reciprocal_condition_estimate <= 1e-12,
+            "{name}: {cond:?}"
         );
+        if let Some((lo, hi)) = cond.eigenvalue_range {
+            assert!(
+                lo.is_finite() && hi.is_finite() && lo <= 1e-9 * hi,
+                "{name}: {lo} {hi}"
+            );
+        }
         let mut f = vec![0.0; task.dim()];
         let mut tau = vec![0.0; n];
         damped
@@ -956,6 +959,66 @@ fn damped_inertia_converges_to_the_exact_one_near_the_singularity() {
     }
 }
 
+/// The damped Λ is the documented function of Λ⁻¹: V diag(σ/(σ² + ε²)) Vᵀ (nalgebra's
+/// eigen-decomposition of the dense J A⁻¹ Jᵀ) with ε² = max(0, σ0² − σ̂_min²),
+/// σ0 = threshold · ‖Λ⁻¹‖_F, σ̂_min = 1/‖Λ‖_F (0 at the singularity), near and at the PUMA
+/// wrist singularity and at the stretched 3R arm.
+#[test]
+fn damped_inertia_is_the_damped_least_squares_inverse() {
+    let mut worst = Worst::new();
+    let puma = load_model_file("puma560_akb.urdf");
+    let puma_task = Task::new(&puma, "flange", TaskSelection::Pose).unwrap();
+    let (planar, planar_task) = planar_3r();
+    let cases: Vec<(&Model, Task, Vec<f64>)> = vec![
+        (&puma, puma_task, vec![0.3, -0.5, 0.8, 0.4, 1e-2, -0.2]),
+        (&puma, puma_task, vec![0.3, -0.5, 0.8, 0.4, 1e-3, -0.2]),
+        (&puma, puma_task, vec![0.3, -0.5, 0.8, 0.4, 0.0, -0.2]),
+        (&planar, planar_task, vec![0.7, 1e-3, 0.0]),
+        (&planar, planar_task, vec![0.0, 0.0, 0.0]),
+    ];
+    for (model, task, q) in cases {
+        let mut data = model.create_data();
+        update_joint_space_model(model, &mut data, &q, &vec![0.1; q.len()]).unwrap();
+        let mut a_data = model.create_data();
+        let a = mass_matrix(model, &mut a_data, &q).unwrap().clone();
+        let j = reference_jacobian(model, &task, &q);
+        let lambda_inv = &j * a.try_inverse().unwrap() * j.transpose();
+        let eig = lambda_inv.clone().symmetric_eigen();
+        let sigma_max = lambda_inv.norm();
+        let sigma_min = lambda_inv
+            .clone()
+            .cholesky()
+            .map_or(0.0, |c| 1.0 / c.inverse().norm());
+        for threshold in [1e-2, 1e-4, 1e-6] {
+            let mut td = TaskDynamics::new(model, task)
+                .unwrap()
+                .with_policy(InversionPolicy::Damped { threshold })
+                .unwrap();
+            let cond = td.update(model, &mut data).unwrap();
+            let sigma0 = threshold * sigma_max;
+            let eps2 = (sigma0 * sigma0 - sigma_min * sigma_min).max(0.0);
+            if eps2 == 0.0 {
+                continue;
+            }
+            assert!(
+                cond.regularized,
+                "q = {q:?}, threshold {threshold}: {cond:?}"
+            );
+            let damped = eig
+                .eigenvalues
+                .map(|s| s.max(0.0) / (s.max(0.0).powi(2) + eps2));
+            let reference =
+                &eig.eigenvectors * DMatrix::from_diagonal(&damped) * eig.eigenvectors.transpose();
+            worst.check(
+                "damped Λ vs V diag(σ/(σ² + ε²)) Vᵀ",
+                rel(&lambda_of(&td), &reference, 0.0),
+                1e-7,
+                &format!("q = {q:?}, threshold {threshold}, {cond:?}"),
+            );
+        }
+    }
+}
+
 /// With the default policy, Λ is a continuous function of q through the switch from the
 /// Cholesky inverse to the damped one: along q5 → 0 at the PUMA wrist, in steps of 1 %, the
 /// largest eigenvalue of Λ changes by at most 10 % from one step to the next (the exact Λ
@@ -992,10 +1055,12 @@ fn damped_inertia_is_continuous_across_the_policy_switch() {
     assert!(previous.unwrap().1, "the sweep must end on the damped path");
 }
 
-/// The reported conditioning: on the Cholesky path `reciprocal_condition_estimate` is a lower
-/// bound of σ_min/σ_max of Λ⁻¹ within a factor m (1/(‖Λ‖_F ‖Λ⁻¹‖_F)), on the damped path it is
-/// σ_min/σ_max itself, with `eigenvalue_range` = (σ_min, σ_max); checked against nalgebra's
-/// eigenvalues at random states and along q5 → 0 at the PUMA wrist.
+/// The reported conditioning: while Λ⁻¹ has a Cholesky factor `reciprocal_condition_estimate`
+/// is a lower bound of σ_min/σ_max of Λ⁻¹ within a factor m (1/(‖Λ‖_F ‖Λ⁻¹‖_F)), on the exact
+/// and on the damped inverse; where the eigen-decomposition was computed it is σ_min/σ_max
+/// itself, with `eigenvalue_range` = (σ_min, σ_max) (see the singular configurations test).
+/// Checked against nalgebra's eigenvalues at random states and along q5 → 0 at the PUMA wrist,
+/// which crosses from the exact to the damped inverse.
 #[test]
 fn conditioning_estimate_bounds_the_reciprocal_condition_number() {
     let mut worst = Worst::new();
@@ -1059,12 +1124,12 @@ fn conditioning_estimate_bounds_the_reciprocal_condition_number() {
         )
         .unwrap();
         let cond = td.update(&model, &mut data).unwrap();
-        paths[usize::from(cond.eigenvalue_range.is_some())] += 1;
+        paths[usize::from(cond.regularized)] += 1;
         check("PUMA q5 sweep", &td, cond);
     }
     assert!(
         paths[0] > 0 && paths[1] > 0,
-        "the sweep must use both paths: {paths:?}"
+        "the sweep must cover the exact and the damped inverse: {paths:?}"
     );
 }
 

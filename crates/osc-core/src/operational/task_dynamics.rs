@@ -13,14 +13,16 @@ use crate::{Data, Model, OscError, Result};
 /// singularity module; this enum is where it plugs in.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum InversionPolicy {
-    /// Cholesky inverse while the lower bound 1/(‖Λ‖_F ‖Λ⁻¹‖_F) of σ_min/σ_max is above
-    /// `threshold`; below it (or when Cholesky fails), the damped inverse
-    /// Λ = V diag(σ/(σ² + ε²)) Vᵀ of the eigen-decomposition Λ⁻¹ = V diag(σ) Vᵀ with the
-    /// variable damping ε² = max(0, σ0² − σ_min²), σ0 = `threshold` · σ_max (the usual
-    /// damping schedule of damped least squares). ε = 0, the exact inverse, while
-    /// σ_min ≥ σ0, and ε = σ0 at a singularity, so Λ is a continuous function of Λ⁻¹ (no jump
-    /// where the policy switches paths), bounded by about 1/σ0; along directions with σ ≫ ε it
-    /// equals the exact inverse.
+    /// Cholesky inverse while the lower bound σ̂_min/σ̂_max = 1/(‖Λ‖_F ‖Λ⁻¹‖_F) of
+    /// σ_min/σ_max is above `threshold`; below it, the damped inverse
+    /// Λ = V diag(σ/(σ² + ε²)) Vᵀ = (Λ⁻¹ + ε² Λ)⁻¹ (Λ⁻¹ = V diag(σ) Vᵀ) with the variable
+    /// damping ε² = max(0, σ0² − σ̂_min²), σ0 = `threshold` · σ̂_max (the usual damping schedule
+    /// of damped least squares, with the Frobenius-norm estimates σ̂_max = ‖Λ⁻¹‖_F ∈
+    /// [σ_max, √m σ_max] and σ̂_min = 1/‖Λ‖_F ∈ [σ_min/√m, σ_min], 0 where Λ⁻¹ is singular to
+    /// working precision). ε = 0, the exact inverse, while σ̂_min ≥ σ0, and ε = σ0 at a
+    /// singularity, so Λ is a continuous function of Λ⁻¹ (no jump where the policy switches
+    /// paths), bounded by about 1/σ0; along directions with σ ≫ ε it equals the exact inverse.
+    /// An eigen-decomposition is computed only where Λ⁻¹ is singular to working precision.
     Damped { threshold: f64 },
     /// Always the exact Cholesky inverse; a Λ⁻¹ that is not positive definite to working
     /// precision (Cholesky fails, or 1/(‖Λ‖_F ‖Λ⁻¹‖_F) ≤ machine epsilon) is an error
@@ -37,13 +39,14 @@ impl Default for InversionPolicy {
 /// Conditioning of the last Λ⁻¹ that was inverted.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TaskConditioning {
-    /// Estimate of 1/cond(Λ⁻¹) = σ_min/σ_max: on the Cholesky path the cheap lower bound
-    /// 1/(‖Λ‖_F ‖Λ⁻¹‖_F), which lies in [1/(m cond), 1/cond] (λ_max ≤ ‖·‖_F ≤ √m λ_max for
-    /// a symmetric matrix); when the eigen-decomposition was computed (the damped path,
-    /// `eigenvalue_range` is `Some`), σ_min/σ_max itself.
+    /// Estimate of 1/cond(Λ⁻¹) = σ_min/σ_max: when Λ⁻¹ has a Cholesky factor, the cheap lower
+    /// bound 1/(‖Λ‖_F ‖Λ⁻¹‖_F), which lies in [1/(m cond), 1/cond] (λ_max ≤ ‖·‖_F ≤ √m λ_max
+    /// for a symmetric matrix); when the eigen-decomposition was computed (`eigenvalue_range`
+    /// is `Some`), σ_min/σ_max itself.
     pub reciprocal_condition_estimate: f64,
-    /// Smallest and largest eigenvalue of Λ⁻¹, when the damped path computed them
-    /// (otherwise `None`; see [`TaskDynamics::inertia_inverse_eigenvalues`]).
+    /// Smallest and largest eigenvalue of Λ⁻¹, when the damped path computed them (only where
+    /// Λ⁻¹ is singular to working precision; otherwise `None`, see
+    /// [`TaskDynamics::inertia_inverse_eigenvalues`]).
     pub eigenvalue_range: Option<(f64, f64)>,
     /// True when Λ is the regularised (damped) inverse rather than the exact one.
     pub regularized: bool,
@@ -286,6 +289,17 @@ impl TaskDynamics {
     }
 
     /// Λ from Λ⁻¹ under the inversion policy.
+    ///
+    /// With the estimates σ̂_max = ‖Λ⁻¹‖_F ∈ [σ_max, √m σ_max] and σ̂_min = 1/‖Λ‖_F ∈
+    /// [σ_min/√m, σ_min] (0 when Cholesky fails, i.e. Λ⁻¹ is singular to working precision),
+    /// σ0 = threshold · σ̂_max and ε² = max(0, σ0² − σ̂_min²):
+    /// * ε = 0: the exact Λ from the Cholesky factor;
+    /// * ε > 0, Cholesky succeeded: Λ = (Λ⁻¹ + ε² Λ)⁻¹ = V diag(σ/(σ² + ε²)) Vᵀ by a second
+    ///   Cholesky inverse (no eigen-decomposition; accurate, since it never squares Λ⁻¹);
+    /// * Cholesky failed: the same function from the eigen-decomposition of Λ⁻¹.
+    ///
+    /// Both estimates are continuous functions of Λ⁻¹ and ε → 0 where the paths meet, so Λ is
+    /// continuous across every switch.
     fn invert(&mut self) -> Result<TaskConditioning> {
         let m = self.m;
         let exact = matches!(self.policy, InversionPolicy::Exact);
@@ -293,17 +307,24 @@ impl TaskDynamics {
             InversionPolicy::Damped { threshold } => threshold,
             InversionPolicy::Exact => 0.0,
         };
+        let mut norm2_inv = 0.0;
+        for j in 0..m {
+            for i in 0..m {
+                norm2_inv += self.inertia_inverse[(i, j)] * self.inertia_inverse[(i, j)];
+            }
+        }
+        let sigma_max = norm2_inv.sqrt();
+        let sigma0 = threshold * sigma_max;
         if let Some(inverse) = cholesky_inverse(&self.inertia_inverse, m) {
-            // σ_min/σ_max ≥ 1/(‖Λ‖_F ‖Λ⁻¹‖_F): above `threshold`, σ_min > σ0 and the damped
-            // inverse would be the exact one anyway.
-            let (mut norm2, mut norm2_inv) = (0.0, 0.0);
+            let mut norm2 = 0.0;
             for j in 0..m {
                 for i in 0..m {
                     norm2 += inverse[(i, j)] * inverse[(i, j)];
-                    norm2_inv += self.inertia_inverse[(i, j)] * self.inertia_inverse[(i, j)];
                 }
             }
-            let bound = 1.0 / (norm2 * norm2_inv).sqrt();
+            let sigma_min = 1.0 / norm2.sqrt();
+            // σ̂_min/σ̂_max ≤ σ_min/σ_max: above `threshold` (and machine epsilon), the exact Λ.
+            let bound = sigma_min / sigma_max;
             let bound = if bound.is_finite() { bound } else { 0.0 };
             if bound > threshold.max(f64::EPSILON) {
                 self.inertia = inverse;
@@ -313,13 +334,31 @@ impl TaskDynamics {
                     regularized: false,
                 });
             }
+            if !exact && bound > 0.0 {
+                let eps2 = (sigma0 * sigma0 - sigma_min * sigma_min).max(0.0);
+                let mut damped_inverse = self.inertia_inverse;
+                for j in 0..m {
+                    for i in 0..m {
+                        damped_inverse[(i, j)] += eps2 * inverse[(i, j)];
+                    }
+                }
+                if let Some(damped) = cholesky_inverse(&damped_inverse, m) {
+                    self.inertia = damped;
+                    return Ok(TaskConditioning {
+                        reciprocal_condition_estimate: bound,
+                        eigenvalue_range: None,
+                        regularized: eps2 > 0.0,
+                    });
+                }
+            }
         }
         if exact {
             return Err(OscError::SingularMatrix {
                 what: "task inertia inverse Λ⁻¹",
             });
         }
-        // Damped inverse of the m × m block (the identity padding maps to itself).
+        // Λ⁻¹ singular to working precision (σ̂_min = 0, ε = σ0): damped inverse of the m × m
+        // block from the eigen-decomposition (the identity padding maps to itself).
         let eig = self.inertia_inverse.symmetric_eigen();
         let mut sigma = eig.eigenvalues;
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
@@ -331,9 +370,7 @@ impl TaskDynamics {
             lo = lo.min(sigma[i]);
             hi = hi.max(sigma[i]);
         }
-        // Variable damping: ε² = σ0² − σ_min² below σ0, zero above (continuous at σ_min = σ0).
-        let sigma0 = threshold * hi;
-        let eps2 = (sigma0 * sigma0 - lo * lo).max(0.0);
+        let eps2 = sigma0 * sigma0;
         let damped = sigma.map(|s| {
             if s > 0.0 || eps2 > 0.0 {
                 s / (s * s + eps2)
@@ -346,8 +383,7 @@ impl TaskDynamics {
         Ok(TaskConditioning {
             reciprocal_condition_estimate: if hi > 0.0 { lo / hi } else { 0.0 },
             eigenvalue_range: Some((lo, hi)),
-            // ε = 0 with σ_min > 0 is the exact inverse, computed by the eigen-decomposition.
-            regularized: eps2 > 0.0 || !(lo > 0.0),
+            regularized: true,
         })
     }
 

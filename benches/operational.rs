@@ -1,0 +1,266 @@
+//! Criterion benchmarks of the operational-space dynamics of osc-core (§4.2, §5.1 of the notes).
+//!
+//! Ids `puma560` (`puma560_akb.urdf`, frame `flange`), `panda` (`panda.urdf`, `flange`) and
+//! `ur5` (`ur5.urdf`, `tool0`), all with the full-pose task (m = 6). Every iteration evaluates
+//! the next of 1000 fixed random states (seeded, q uniform within ±π, q̇ within ±1), as in
+//! `kinematics_dynamics.rs` and Pinocchio's timing protocol. States where the default damped
+//! policy regularises Λ are kept: they are part of what a controller meets.
+//!
+//! Groups:
+//! * `task_inertia`: what a user calls to get Λ from (q, q̇):
+//!   `update_joint_space_model` (FK, CRBA, LᵀDL, RNEA b + g, g) + `TaskDynamics::update` (J0,
+//!   J̇q̇, Λ⁻¹ = J A⁻¹ Jᵀ, Λ, J̄, μ, p), reading Λ. This includes work that Λ alone does not
+//!   need (RNEA, g, μ, p); the ids with suffix `_lean` measure the minimal public path to Λ:
+//!   `mass_matrix` (CRBA) + `ltdl_factor` + `frame_jacobian` (FK + J0) +
+//!   `TaskDynamics::update_with_jacobian` (Λ⁻¹, Λ and, unavoidably, J̄, μ, p from the stale
+//!   b and g, which is a few dozen flops).
+//! * `dyn_consistent_inverse`: the same two pipelines, reading J̄ = A⁻¹ Jᵀ Λ (eq. 5.6).
+//! * `osc_step`: one full operational-space control step for the pose task with a posture
+//!   task in the null space: `update_joint_space_model`, `TaskDynamics::update`,
+//!   F* = −k_p (p − p_d; δΦ) − k_v J q̇ (δΦ = log(R R_dᵀ), the exact orientation error),
+//!   F = Λ F* + μ + p (eq. 4.21), Γ = Jᵀ F + Nᵀ Γ0 (eq. 5.11) with the posture torque
+//!   Γ0 = −A (k_p (q − q0) + k_v q̇) (A from `data.mass_matrix`).
+//!
+//! Run: `cargo bench --bench operational`.
+
+use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
+use nalgebra::{DMatrix, Matrix3, Vector3};
+use osc::dynamics::{ltdl_factor, mass_matrix, update_joint_space_model};
+use osc::kinematics::{frame_jacobian, frame_pose};
+use osc::operational::orientation_error::orientation_error;
+use osc::operational::{Task, TaskDynamics, TaskSelection};
+use osc::{Data, Model};
+use std::hint::black_box;
+
+const STATES: usize = 1000;
+
+struct Bench {
+    id: &'static str,
+    model: Model,
+    task: Task,
+    q: Vec<Vec<f64>>,
+    qd: Vec<Vec<f64>>,
+    /// Goal pose of the operational task (the pose at `posture`).
+    goal_position: Vector3<f64>,
+    goal_orientation: Matrix3<f64>,
+    /// Posture q0 of the null-space task.
+    posture: Vec<f64>,
+}
+
+/// Small deterministic generator (SplitMix64), so the states are the same on every run.
+struct SplitMix(u64);
+impl SplitMix {
+    fn uniform(&mut self, half_width: f64) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        z ^= z >> 31;
+        ((z >> 11) as f64 / (1u64 << 53) as f64 * 2.0 - 1.0) * half_width
+    }
+}
+
+fn load(id: &'static str, file: &str, frame: &str) -> Bench {
+    let path = format!("{}/models/{file}", env!("CARGO_MANIFEST_DIR"));
+    let model = Model::from_urdf_file(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    let task = Task::new(&model, frame, TaskSelection::Pose).expect("frame");
+    let n = model.dof();
+    let mut rng = SplitMix(42);
+    let mut states = |w: f64| -> Vec<Vec<f64>> {
+        (0..STATES)
+            .map(|_| (0..n).map(|_| rng.uniform(w)).collect())
+            .collect()
+    };
+    let q = states(std::f64::consts::PI);
+    let qd = states(1.0);
+    let posture: Vec<f64> = (0..n).map(|i| 0.3 - 0.1 * i as f64).collect();
+    let goal = frame_pose(&model, &mut model.create_data(), &posture, task.frame).unwrap();
+    Bench {
+        id,
+        model,
+        task,
+        q,
+        qd,
+        goal_position: goal.translation,
+        goal_orientation: goal.rotation,
+        posture,
+    }
+}
+
+fn robots() -> Vec<Bench> {
+    vec![
+        load("puma560", "puma560_akb.urdf", "flange"),
+        load("panda", "panda.urdf", "flange"),
+        load("ur5", "ur5.urdf", "tool0"),
+    ]
+}
+
+/// Buffers of one robot's pipelines, allocated once.
+struct Workspace {
+    data: Data,
+    td: TaskDynamics,
+    jacobian: DMatrix<f64>,
+    zero_bias: [f64; 6],
+    f_star: [f64; 6],
+    force: [f64; 6],
+    tau: Vec<f64>,
+    velocity_error: Vec<f64>,
+    gamma0: Vec<f64>,
+}
+
+impl Workspace {
+    fn new(b: &Bench) -> Self {
+        let n = b.model.dof();
+        Self {
+            data: b.model.create_data(),
+            td: TaskDynamics::new(&b.model, b.task).unwrap(),
+            jacobian: DMatrix::zeros(6, n),
+            zero_bias: [0.0; 6],
+            f_star: [0.0; 6],
+            force: [0.0; 6],
+            tau: vec![0.0; n],
+            velocity_error: vec![0.0; n],
+            gamma0: vec![0.0; n],
+        }
+    }
+
+    /// `update_joint_space_model` + `TaskDynamics::update`.
+    fn full(&mut self, b: &Bench, k: usize) {
+        update_joint_space_model(&b.model, &mut self.data, &b.q[k], &b.qd[k]).unwrap();
+        self.td.update(&b.model, &mut self.data).unwrap();
+    }
+
+    /// CRBA + LᵀDL + FK and J0 + `update_with_jacobian`.
+    fn lean(&mut self, b: &Bench, k: usize) {
+        mass_matrix(&b.model, &mut self.data, &b.q[k]).unwrap();
+        ltdl_factor(&b.model, &mut self.data).unwrap();
+        let j0 = frame_jacobian(&b.model, &mut self.data, &b.q[k], b.task.frame).unwrap();
+        self.jacobian.copy_from_slice(j0.as_slice());
+        self.td
+            .update_with_jacobian(
+                &b.model,
+                &self.data,
+                self.jacobian.as_view(),
+                &self.zero_bias,
+            )
+            .unwrap();
+    }
+
+    /// One operational-space control step (pose task + null-space posture task); returns Γ_0.
+    fn osc_step(&mut self, b: &Bench, k: usize) -> f64 {
+        const KP: f64 = 100.0;
+        const KV: f64 = 20.0;
+        const KP_POSTURE: f64 = 10.0;
+        const KV_POSTURE: f64 = 5.0;
+        let (q, qd) = (&b.q[k], &b.qd[k]);
+        let n = b.model.dof();
+        self.full(b, k);
+        // F* from a PD on the pose error, with ϑ = J q̇.
+        let pose = &self.data.frame_poses[b.task.frame.0];
+        let position_error = pose.translation - b.goal_position;
+        let orientation_error = orientation_error(&pose.rotation, &b.goal_orientation).unwrap();
+        let j = self.td.jacobian();
+        for r in 0..6 {
+            let mut velocity = 0.0;
+            for c in 0..n {
+                velocity += j[(r, c)] * qd[c];
+            }
+            let error = if r < 3 {
+                position_error[r]
+            } else {
+                orientation_error[r - 3]
+            };
+            self.f_star[r] = -KP * error - KV * velocity;
+        }
+        // F = Λ F* + μ + p, Γ = Jᵀ F.
+        self.td
+            .decoupling_force(&self.f_star, &mut self.force)
+            .unwrap();
+        self.td.joint_torque(&self.force, &mut self.tau).unwrap();
+        // Γ0 = −A (k_p (q − q0) + k_v q̇), projected by Nᵀ = I − Jᵀ J̄ᵀ.
+        for i in 0..n {
+            self.velocity_error[i] = KP_POSTURE * (q[i] - b.posture[i]) + KV_POSTURE * qd[i];
+        }
+        let a = &self.data.mass_matrix;
+        for i in 0..n {
+            let mut s = 0.0;
+            for c in 0..n {
+                s += a[(i, c)] * self.velocity_error[c];
+            }
+            self.gamma0[i] = -s;
+        }
+        self.td
+            .add_null_space_torque(&self.gamma0, &mut self.tau)
+            .unwrap();
+        self.tau[0]
+    }
+}
+
+/// One measured pipeline: evaluates state `k` and returns a value to keep alive.
+type Pipeline = fn(&Bench, &mut Workspace, usize) -> f64;
+
+/// Group `name` with one id per robot and variant (id = robot id + variant suffix).
+fn group(c: &mut Criterion, robots: &[Bench], name: &str, variants: &[(&str, Pipeline)]) {
+    let mut group = c.benchmark_group(name);
+    for b in robots {
+        for &(suffix, pipeline) in variants {
+            let mut ws = Workspace::new(b);
+            let mut k = 0usize;
+            let id = format!("{}{suffix}", b.id);
+            group.bench_function(BenchmarkId::from_parameter(id), |bencher| {
+                bencher.iter(|| {
+                    k = (k + 1) % STATES;
+                    black_box(pipeline(b, &mut ws, k))
+                })
+            });
+        }
+    }
+    group.finish();
+}
+
+fn benches(c: &mut Criterion) {
+    let robots = robots();
+    group(
+        c,
+        &robots,
+        "task_inertia",
+        &[
+            ("", |b, ws, k| {
+                ws.full(b, k);
+                ws.td.inertia()[(0, 0)]
+            }),
+            ("_lean", |b, ws, k| {
+                ws.lean(b, k);
+                ws.td.inertia()[(0, 0)]
+            }),
+        ],
+    );
+    group(
+        c,
+        &robots,
+        "dyn_consistent_inverse",
+        &[
+            ("", |b, ws, k| {
+                ws.full(b, k);
+                ws.td.dynamically_consistent_inverse()[(0, 0)]
+            }),
+            ("_lean", |b, ws, k| {
+                ws.lean(b, k);
+                ws.td.dynamically_consistent_inverse()[(0, 0)]
+            }),
+        ],
+    );
+    group(
+        c,
+        &robots,
+        "osc_step",
+        &[("", |b, ws, k| ws.osc_step(b, k))],
+    );
+}
+
+criterion_group! {
+    name = operational;
+    config = Criterion::default().sample_size(50).warm_up_time(std::time::Duration::from_millis(500)).measurement_time(std::time::Duration::from_secs(2));
+    targets = benches
+}
+criterion_main!(operational);
