@@ -1,0 +1,34 @@
+"""osc: Khatib's operational space framework (Rust core, numpy API).
+
+Robot models (:class:`Model`, :mod:`osc.models`), kinematics, joint-space dynamics
+(CRBA, RNEA, ABA, Christoffel symbols), operational-space dynamics (Lambda, mu, p, the
+dynamically consistent inverse and null-space projector), orientation representations and
+operational-space controllers, following the CS327A lecture notes.
+
+Quick start::
+
+    import numpy as np, osc
+    panda = osc.models.panda()
+    q = np.zeros(panda.dof)
+    A = panda.mass_matrix(q)                       # (7, 7)
+    J = panda.jacobian(q, "flange")                # (6, 7), rows [v; w], base frame
+    Lam = panda.task_inertia(q, "flange")          # (6, 6)
+
+Every function accepts numpy arrays or sequences of real numbers and returns new float64
+arrays; errors (wrong shapes or dtypes, NaN/inf, unknown frames, singular configurations)
+raise :class:`OscError`, a subclass of ``ValueError``.
+"""
+
+from . import _native
+from ._native import *  # noqa: F401,F403
+from ._native import Model, OscError, __version__  # noqa: F401
+from . import models  # noqa: F401
+
+#: Alias of :func:`rotation_to_euler_parameters`.
+euler_parameters = _native.rotation_to_euler_parameters
+
+__all__ = [name for name in dir(_native) if not name.startswith("_")] + [
+    "models",
+    "euler_parameters",
+    "__version__",
+]

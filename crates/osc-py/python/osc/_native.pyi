@@ -1,0 +1,788 @@
+"""Type stubs of the native extension ``osc._native`` (re-exported by ``osc``).
+
+Conventions: q, q̇, τ have the model's dof n, in the order of ``Model.joint_names``; Jacobians
+are 6 × n with rows [v; ω] (linear first) in the base frame; rotation matrices are 3 × 3 with
+the frame axes as columns; every array argument accepts anything ``numpy.asarray(x,
+dtype=float)`` accepts for real numbers; every result is a new C-ordered float64 array unless
+``out=`` (a float64, C-contiguous, writeable array of the result's shape) is given, which is
+then filled and returned. Errors raise :class:`OscError` (a ``ValueError``).
+"""
+
+import os
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+Array = npt.NDArray[np.float64]
+ArrayLike = npt.ArrayLike
+#: A frame name (see ``Model.frame_names``) or frame index.
+Frame = Union[str, int]
+#: "pose" (m = 6), "position" (m = 3, the v rows), "orientation" (m = 3, the ω rows), or an
+#: (m, 6) array of orthonormal rows S selecting directions of [v; ω] (task Jacobian S J0).
+TaskSpec = Union[str, ArrayLike, None]
+#: "cartesian", "cylindrical" (ρ, θ, z) or "spherical" (ρ, θ, φ).
+PositionRep = str
+#: "direction_cosines" (9), "euler_angles" (ZXZ, 3) or "euler_parameters" (4).
+OrientationRep = str
+
+__version__: str
+
+class OscError(ValueError):
+    """Error raised by osc: bad input (shape, dtype, NaN/inf, unknown frame, invalid
+    argument), a singular configuration or matrix, or a model that cannot be built."""
+
+class Model:
+    """A robot model (kinematic tree, inertias, rotor inertias, limits, frames, gravity) with
+    a hidden workspace reused by every method. Build it with ``Model.from_urdf``,
+    ``Model.from_urdf_string``, ``Model.from_dh`` or ``osc.models.<name>()``."""
+
+    # -- construction ---------------------------------------------------------------------
+    @staticmethod
+    def from_urdf(
+        path: Union[str, os.PathLike[str]],
+        *,
+        strict: bool = False,
+        gravity: Optional[ArrayLike] = None,
+    ) -> "Model":
+        """Loads a URDF file (revolute, continuous, prismatic and fixed joints; Drake-style
+        rotor inertias; meshes ignored)."""
+    @staticmethod
+    def from_urdf_string(
+        xml: str, *, strict: bool = False, gravity: Optional[ArrayLike] = None
+    ) -> "Model":
+        """Loads URDF text."""
+    @staticmethod
+    def from_dh(
+        rows: Sequence[Union[Sequence[float], Dict[str, Any]]],
+        *,
+        convention: Optional[str] = "modified",
+        tool: Optional[ArrayLike] = None,
+        name: Optional[str] = "dh_robot",
+        gravity: Optional[ArrayLike] = None,
+        strict: bool = False,
+    ) -> "Model":
+        """A serial chain from a modified (Craig, default) or standard (Paul) DH table; rows
+        are 4-tuples (modified: alpha_prev, a_prev, d, theta; standard: d, a, alpha, theta) or
+        dicts with kinematic keys, ``type``, ``mass``, ``com``, ``inertia``,
+        ``rotor_inertia``, ``gear_ratio``, ``lower``, ``upper``, ``velocity``, ``effort``."""
+    def copy(self) -> "Model":
+        """A copy with its own workspace."""
+    def __copy__(self) -> "Model": ...
+    def __deepcopy__(self, memo: Any) -> "Model": ...
+    def with_gravity(self, gravity: ArrayLike) -> "Model":
+        """A copy with another gravity vector (3)."""
+    def with_scaled_inertias(self, scale: Union[float, ArrayLike]) -> "Model":
+        """A copy with every link inertia scaled (a number or n factors): an estimate model."""
+
+    # -- attributes -----------------------------------------------------------------------
+    @property
+    def name(self) -> str: ...
+    @property
+    def dof(self) -> int:
+        """Number of degrees of freedom n."""
+    @property
+    def joint_names(self) -> List[str]:
+        """Joint names in the order of q."""
+    @property
+    def joint_types(self) -> List[str]:
+        """"revolute" or "prismatic" per joint."""
+    @property
+    def parents(self) -> List[int]:
+        """Parent body per body (-1: base)."""
+    @property
+    def frame_names(self) -> List[str]:
+        """Every frame (every URDF link), in index order."""
+    @property
+    def frame_bodies(self) -> List[int]:
+        """The body carrying each frame (-1: base)."""
+    @property
+    def lower_limits(self) -> Array: ...
+    @property
+    def upper_limits(self) -> Array: ...
+    @property
+    def velocity_limits(self) -> Array: ...
+    @property
+    def effort_limits(self) -> Array: ...
+    @property
+    def armature(self) -> Array:
+        """Link-side rotor inertias G² J_m (n)."""
+    @property
+    def damping(self) -> Array: ...
+    @property
+    def friction(self) -> Array: ...
+    @property
+    def total_mass(self) -> float: ...
+    @property
+    def link_masses(self) -> Array: ...
+    @property
+    def gravity_vector(self) -> Array:
+        """Gravity g0 in the base frame (3); settable."""
+    @gravity_vector.setter
+    def gravity_vector(self, value: ArrayLike) -> None: ...
+    def has_frame(self, name: str) -> bool: ...
+    def frame_index(self, name: str) -> int: ...
+    def frame_placement(self, frame: Frame) -> Array:
+        """Placement (4 × 4) of the frame in its body frame."""
+
+    # -- kinematics -----------------------------------------------------------------------
+    def frame_pose(self, q: ArrayLike, frame: Frame, *, out: Optional[Array] = None) -> Array:
+        """T_0f(q), 4 × 4."""
+    def frame_position(
+        self, q: ArrayLike, frame: Frame, *, out: Optional[Array] = None
+    ) -> Array:
+        """Origin of the frame (3)."""
+    def frame_rotation(
+        self, q: ArrayLike, frame: Frame, *, out: Optional[Array] = None
+    ) -> Array:
+        """Orientation of the frame (3 × 3)."""
+    def frame_poses(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
+        """Every frame pose, (F, 4, 4)."""
+    def jacobian(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """Basic Jacobian J0 (6 × n, rows [v; ω], base frame), or its task rows (m × n)."""
+    def point_jacobian(
+        self, q: ArrayLike, frame: Frame, point: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
+        """Basic Jacobian (6 × n) of the point with coordinates ``point`` in ``frame``."""
+    def jacobian_dot_qdot(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """J̇(q, q̇) q̇ (6, or m with ``task``)."""
+    def frame_velocity(
+        self, q: ArrayLike, qd: ArrayLike, frame: Frame, *, out: Optional[Array] = None
+    ) -> Array:
+        """[v; ω] = J0 q̇ (6)."""
+    def pose_coordinates(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        position_rep: Optional[PositionRep] = None,
+        orientation_rep: Optional[OrientationRep] = None,
+    ) -> Array:
+        """x = G(q) = (x_p; x_r) (3 + m_r); defaults Cartesian and Euler parameters."""
+    def representation_jacobian(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        position_rep: Optional[PositionRep] = None,
+        orientation_rep: Optional[OrientationRep] = None,
+    ) -> Array:
+        """J = E(x) J0 ((3 + m_r) × n)."""
+    def inverse_kinematics(
+        self,
+        frame: Frame,
+        target: ArrayLike,
+        q0: ArrayLike,
+        *,
+        posture: Optional[ArrayLike] = None,
+        max_iterations: int = 200,
+        position_tolerance: float = 1e-10,
+        orientation_tolerance: float = 1e-10,
+        damping: Optional[float] = None,
+    ) -> Tuple[Array, Dict[str, float]]:
+        """q with frame_pose(q, frame) = target (4 × 4), and convergence info."""
+
+    # -- dynamics -------------------------------------------------------------------------
+    def mass_matrix(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
+        """A(q) (n × n), rotor inertias included (CRBA)."""
+    def mass_matrix_inverse(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
+        """A(q)⁻¹ (n × n) from the LᵀDL factor."""
+    def gravity(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
+        """g(q) (n)."""
+    def coriolis(self, q: ArrayLike, qd: ArrayLike, *, out: Optional[Array] = None) -> Array:
+        """b(q, q̇) (n), without gravity."""
+    def nonlinear_effects(
+        self, q: ArrayLike, qd: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
+        """b(q, q̇) + g(q) (n) (RNEA at q̈ = 0)."""
+    def inverse_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, qdd: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
+        """Γ = A q̈ + b + g (n) (RNEA)."""
+    def forward_dynamics(
+        self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
+        """q̈ = A⁻¹(Γ − b − g) (n) (ABA)."""
+    def christoffel_b_c(self, q: ArrayLike) -> Tuple[Array, Array]:
+        """(B (n × n(n−1)/2), C (n × n)) of eq. 3.16-3.18: b = B[q̇q̇] + C[q̇²]."""
+    def coriolis_matrix_full(self, q: ArrayLike) -> Array:
+        """B (n × n(n+1)/2) of eq. 4.13: b = B[q̇q̇] with products j ≤ k."""
+    def christoffel_symbols(self, q: ArrayLike) -> Array:
+        """b_i,jk as an (n, n, n) array [i, j, k]."""
+    def mass_matrix_derivatives(self, q: ArrayLike) -> Array:
+        """∂A/∂q_k as an (n, n, n) array [k, i, j]."""
+    def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> Array:
+        """C(q, q̇) (n × n) with b = C q̇, Ȧ − 2C skew-symmetric."""
+    def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> float: ...
+    def potential_energy(self, q: ArrayLike) -> float: ...
+
+    # -- operational space ----------------------------------------------------------------
+    def task_inertia(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        singularity_threshold: Optional[float] = 1e-6,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """Λ = (J A⁻¹ Jᵀ)⁻¹ (6 × 6, Λ0; m × m with ``task``); damped near singularities
+        unless ``singularity_threshold=None``."""
+    def task_inertia_inverse(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """Λ⁻¹ = J A⁻¹ Jᵀ (m × m)."""
+    def task_bias(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> Tuple[Array, Array]:
+        """(μ, p): μ = J̄ᵀ b − Λ J̇q̇, p = J̄ᵀ g (m each)."""
+    def dyn_consistent_inverse(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        singularity_threshold: Optional[float] = 1e-6,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """J̄ = A⁻¹ Jᵀ Λ (n × m)."""
+    def null_space_projector(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        singularity_threshold: Optional[float] = 1e-6,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """Nᵀ = I − Jᵀ J̄ᵀ (n × n)."""
+    def operational_dynamics(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> Dict[str, Any]:
+        """jacobian, jacobian_dot_qdot, inertia, inertia_inverse, dyn_consistent_inverse,
+        coriolis (μ), gravity (p), null_space_projector, conditioning."""
+    def task_inertia_in_representation(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        position_rep: Optional[PositionRep] = None,
+        orientation_rep: Optional[OrientationRep] = None,
+        *,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> Array:
+        """Λ(x) = E⁺ᵀ Λ0 E⁺ ((3 + m_r) × (3 + m_r), eq. 4.45)."""
+
+    # -- redundancy -------------------------------------------------------------------------
+    def null_space_torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        posture: ArrayLike,
+        stiffness: Union[float, ArrayLike],
+        damping: float,
+        *,
+        joint_limit_margin: Optional[float] = None,
+        joint_limit_stiffness: float = 0.0,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """Γ0 = −A(∇V0 + k_vq q̇) (n) of a posture potential (+ joint-limit band)."""
+    def dissipative_torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        frame: Frame,
+        k_v: float,
+        k_vq: float,
+        *,
+        task: TaskSpec = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> Array:
+        """Γ_dis = −k_v JᵀΛJ q̇ + Nᵀ(−k_vq A q̇) = −D q̇ (n)."""
+    def dissipation_matrix(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        k_v: float,
+        k_vq: float,
+        *,
+        task: TaskSpec = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> Array:
+        """D = (k_v − k_vq) JᵀΛJ + k_vq A (n × n)."""
+
+# -- representations ----------------------------------------------------------------------
+def representation_matrix(
+    position_rep: PositionRep, orientation_rep: OrientationRep, x_p: ArrayLike, x_r: ArrayLike
+) -> Array:
+    """E(x) = diag(E_p, E_r), (3 + m_r) × 6: ẋ = E [v; ω]."""
+
+def representation_left_inverse(
+    position_rep: PositionRep, orientation_rep: OrientationRep, x_p: ArrayLike, x_r: ArrayLike
+) -> Array:
+    """E⁺(x), 6 × (3 + m_r): [v; ω] = E⁺ ẋ."""
+
+def position_to_coordinates(p: ArrayLike, rep: Optional[PositionRep] = None) -> Array: ...
+def coordinates_to_position(x_p: ArrayLike, rep: Optional[PositionRep] = None) -> Array: ...
+def rotation_to_coordinates(r: ArrayLike, rep: OrientationRep) -> Array: ...
+def coordinates_to_rotation(x_r: ArrayLike, rep: OrientationRep) -> Array: ...
+def rotation_to_euler_angles(r: ArrayLike) -> Array:
+    """ZXZ Euler angles (ψ, θ, φ); raises at θ = 0, π."""
+
+def euler_angles_to_rotation(angles: ArrayLike) -> Array: ...
+def rotation_to_euler_parameters(r: ArrayLike) -> Array:
+    """Euler parameters (λ0, λ1, λ2, λ3), λ0 ≥ 0."""
+
+def euler_parameters_to_rotation(lambda_: ArrayLike) -> Array: ...
+def axis_angle_to_euler_parameters(axis: ArrayLike, angle: float) -> Array: ...
+def axis_angle_to_rotation(axis: ArrayLike, angle: float) -> Array: ...
+def rotation_to_direction_cosines(r: ArrayLike) -> Array: ...
+def rotation_vector(r: ArrayLike) -> Array:
+    """θ u with exp(θ û) = r."""
+
+def skew(v: ArrayLike) -> Array: ...
+def orientation_error(r: ArrayLike, r_d: ArrayLike, kind: Optional[str] = None) -> Array:
+    """δΦ with R = exp(δΦ̂) R_d: "euler_parameters" (default), "direction_cosines", "exact"."""
+
+def angular_motion_from_euler_parameters(
+    lambda_d: ArrayLike, lambda_dot: ArrayLike, lambda_ddot: ArrayLike
+) -> Tuple[Array, Array]:
+    """(ω_d, ω̇_d) from (λ_d, λ̇_d, λ̈_d)."""
+
+def angular_motion_from_direction_cosines(
+    x_rd: ArrayLike, x_rd_dot: ArrayLike, x_rd_ddot: ArrayLike
+) -> Tuple[Array, Array]:
+    """(ω_d, ω̇_d) from (x_rd, ẋ_rd, ẍ_rd) (9 each)."""
+
+def euler_parameter_rates(
+    lambda_: ArrayLike, omega: ArrayLike, omega_dot: ArrayLike
+) -> Tuple[Array, Array]:
+    """(λ̇, λ̈) of λ moving with (ω, ω̇)."""
+
+def direction_cosine_rates(
+    r: ArrayLike, omega: ArrayLike, omega_dot: ArrayLike
+) -> Tuple[Array, Array]:
+    """(ẋ_r, ẍ_r) (9 each) of r moving with (ω, ω̇)."""
+
+def selection_matrices(
+    motion_axes: Sequence[bool],
+    rotation_axes: Sequence[bool],
+    force_frame: Optional[ArrayLike] = None,
+    moment_frame: Optional[ArrayLike] = None,
+) -> Tuple[Array, Array]:
+    """(Ω, Ω̄), 6 × 6 each (eq. 4.39-4.40)."""
+
+# -- bundled models -----------------------------------------------------------------------
+def bundled_model(name: str, *, gravity: Optional[ArrayLike] = None) -> Model: ...
+def bundled_model_names() -> List[Tuple[str, str]]: ...
+def bundled_urdf(name: str) -> str: ...
+
+# -- controllers --------------------------------------------------------------------------
+class _NullSpacePosture:
+    def set_posture(
+        self,
+        posture: ArrayLike,
+        stiffness: Union[float, ArrayLike],
+        damping: float,
+        *,
+        joint_limit_margin: Optional[float] = None,
+        joint_limit_stiffness: float = 0.0,
+    ) -> None:
+        """Null-space posture: q̈0 = −K (q − posture) − damping q̇ (− ∇V_limits)."""
+    def clear_posture(self) -> None: ...
+
+class PassiveController:
+    """Γ = Jᵀ F + ĝ, F = −k_p (x − x_goal) − k_v ẋ (§4.3.1)."""
+
+    def __init__(
+        self,
+        model: Model,
+        frame: Frame,
+        kp: float,
+        kv: float,
+        *,
+        kp_rot: Optional[float] = None,
+        kv_rot: Optional[float] = None,
+        task: TaskSpec = None,
+        orientation_error: Optional[str] = None,
+        gravity_compensation: bool = True,
+        estimate: Optional[Model] = None,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        position: ArrayLike,
+        orientation: Optional[ArrayLike] = None,
+        *,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    @property
+    def force(self) -> Array: ...
+    @property
+    def state(self) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+
+class DynamicDecoupling(_NullSpacePosture):
+    """F = Λ̂F* + μ̂ + p̂, Γ = JᵀF + NᵀΓ0 (eq. 4.21, 4.18, 5.11)."""
+
+    def __init__(
+        self,
+        model: Model,
+        frame: Frame,
+        *,
+        task: TaskSpec = None,
+        coriolis_compensation: bool = True,
+        gravity_compensation: bool = True,
+        estimate: Optional[Model] = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        f_star: ArrayLike,
+        *,
+        force: Optional[ArrayLike] = None,
+        null_space_torque: Optional[ArrayLike] = None,
+        null_space_acceleration: Optional[ArrayLike] = None,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def force(self) -> Array: ...
+    @property
+    def task_inertia(self) -> Array: ...
+    @property
+    def state(self) -> Dict[str, Array]: ...
+
+class GoalPositionController(_NullSpacePosture):
+    """Velocity-saturated goal-position control with decoupling (eq. 4.29-4.33)."""
+
+    def __init__(
+        self,
+        model: Model,
+        frame: Frame,
+        kp: float,
+        kv: float,
+        *,
+        v_max: Optional[float] = None,
+        kp_rot: Optional[float] = None,
+        kv_rot: Optional[float] = None,
+        omega_max: Optional[float] = None,
+        task: TaskSpec = None,
+        orientation_error: Optional[str] = None,
+        coriolis_compensation: bool = True,
+        gravity_compensation: bool = True,
+        estimate: Optional[Model] = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        position: ArrayLike,
+        orientation: Optional[ArrayLike] = None,
+        *,
+        null_space_torque: Optional[ArrayLike] = None,
+        null_space_acceleration: Optional[ArrayLike] = None,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    @property
+    def commanded_velocity(self) -> Array: ...
+    @property
+    def commanded_angular_velocity(self) -> Array: ...
+    @property
+    def v_max(self) -> float: ...
+    @property
+    def omega_max(self) -> float: ...
+    @property
+    def force(self) -> Array: ...
+    @property
+    def state(self) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+
+class TrajectoryTracking(_NullSpacePosture):
+    """F* = ẍ_d − k_p (x − x_d) − k_v (ẋ − ẋ_d), M* = ω̇_d − k_p,r δΦ − k_v,r (ω − ω_d)."""
+
+    def __init__(
+        self,
+        model: Model,
+        frame: Frame,
+        kp: float,
+        kv: float,
+        *,
+        kp_rot: Optional[float] = None,
+        kv_rot: Optional[float] = None,
+        task: TaskSpec = None,
+        orientation_error: Optional[str] = None,
+        coriolis_compensation: bool = True,
+        gravity_compensation: bool = True,
+        estimate: Optional[Model] = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        position: ArrayLike,
+        velocity: Optional[ArrayLike] = None,
+        acceleration: Optional[ArrayLike] = None,
+        orientation: Optional[ArrayLike] = None,
+        angular_velocity: Optional[ArrayLike] = None,
+        angular_acceleration: Optional[ArrayLike] = None,
+        *,
+        null_space_torque: Optional[ArrayLike] = None,
+        null_space_acceleration: Optional[ArrayLike] = None,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    @property
+    def position_error(self) -> Array: ...
+    @property
+    def orientation_error(self) -> Array: ...
+    @property
+    def acceleration_command(self) -> Array: ...
+    @property
+    def force(self) -> Array: ...
+    @property
+    def state(self) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+
+class UnifiedMotionForce(_NullSpacePosture):
+    """Unified motion and force control (eq. 4.48-4.53)."""
+
+    def __init__(
+        self,
+        model: Model,
+        frame: Frame,
+        kp: float,
+        kv: float,
+        kf: float,
+        kvf: float,
+        *,
+        kp_rot: Optional[float] = None,
+        kv_rot: Optional[float] = None,
+        kf_moment: Optional[float] = None,
+        kvf_moment: Optional[float] = None,
+        motion_axes: Optional[Sequence[bool]] = None,
+        rotation_axes: Optional[Sequence[bool]] = None,
+        force_frame: Optional[ArrayLike] = None,
+        moment_frame: Optional[ArrayLike] = None,
+        attachment: Optional[str] = None,
+        damping: Optional[str] = None,
+        sample_period: Optional[float] = None,
+        orientation_error: Optional[str] = None,
+        coriolis_compensation: bool = True,
+        gravity_compensation: bool = True,
+        estimate: Optional[Model] = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        position: ArrayLike,
+        orientation: ArrayLike,
+        desired_force: ArrayLike,
+        sensed_force: ArrayLike,
+        *,
+        velocity: Optional[ArrayLike] = None,
+        acceleration: Optional[ArrayLike] = None,
+        angular_velocity: Optional[ArrayLike] = None,
+        angular_acceleration: Optional[ArrayLike] = None,
+        sensed_force_rate: Optional[ArrayLike] = None,
+        null_space_torque: Optional[ArrayLike] = None,
+        null_space_acceleration: Optional[ArrayLike] = None,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    def reset(self) -> None: ...
+    @property
+    def selection_matrices(self) -> Tuple[Array, Array]: ...
+    @property
+    def force_command(self) -> Array: ...
+    @property
+    def motion_command(self) -> Array: ...
+    @property
+    def force(self) -> Array: ...
+    @property
+    def state(self) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+
+class TwoRateController(_NullSpacePosture):
+    """Low-rate coefficients (``refresh``), high-rate servo (``torque``) (§4.4.5)."""
+
+    def __init__(
+        self,
+        model: Model,
+        frame: Frame,
+        kp: float,
+        kv: float,
+        *,
+        kp_rot: Optional[float] = None,
+        kv_rot: Optional[float] = None,
+        task: TaskSpec = None,
+        refresh_period: int = 0,
+        orientation_error: Optional[str] = None,
+        coriolis_compensation: bool = True,
+        gravity_compensation: bool = True,
+        estimate: Optional[Model] = None,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> None: ...
+    def refresh(self, q: ArrayLike) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        position: ArrayLike,
+        velocity: Optional[ArrayLike] = None,
+        acceleration: Optional[ArrayLike] = None,
+        orientation: Optional[ArrayLike] = None,
+        angular_velocity: Optional[ArrayLike] = None,
+        angular_acceleration: Optional[ArrayLike] = None,
+        *,
+        null_space_torque: Optional[ArrayLike] = None,
+        null_space_acceleration: Optional[ArrayLike] = None,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    @property
+    def coriolis_coefficients(self) -> Array: ...
+    @property
+    def position_error(self) -> Array: ...
+    @property
+    def orientation_error(self) -> Array: ...
+    @property
+    def force(self) -> Array: ...
+    @property
+    def state(self) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+
+class TaskHierarchy:
+    """Prioritized tasks with dynamically consistent recursive projection (§5.1)."""
+
+    def __init__(
+        self,
+        model: Model,
+        tasks: Sequence[Union[Frame, Tuple[Frame, TaskSpec]]],
+        *,
+        singularity_threshold: Optional[float] = 1e-6,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        f_stars: Sequence[ArrayLike],
+        *,
+        null_space_torque: Optional[ArrayLike] = None,
+        posture_acceleration: Optional[ArrayLike] = None,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    @property
+    def forces(self) -> List[Array]: ...
+    def projected_jacobian(self, k: int) -> Array: ...
+    def __len__(self) -> int: ...
+
+class ComputedTorque:
+    """Γ = Â Γ* + b̂ + ĝ, Γ* = q̈_d + K_v ė + K_p e [+ K_i ∫e] (eq. 3.23)."""
+
+    def __init__(
+        self,
+        model: Model,
+        kp: Union[float, ArrayLike],
+        kv: Union[float, ArrayLike],
+        *,
+        ki: Optional[Union[float, ArrayLike]] = None,
+        integral_limit: Optional[Union[float, ArrayLike]] = None,
+        dt: Optional[float] = None,
+    ) -> None: ...
+    @staticmethod
+    def critically_damped(
+        model: Model, natural_frequency: Union[float, ArrayLike]
+    ) -> "ComputedTorque": ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        q_des: ArrayLike,
+        qd_des: Optional[ArrayLike] = None,
+        qdd_des: Optional[ArrayLike] = None,
+        *,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    def reset(self) -> None: ...
+    @property
+    def command(self) -> Array: ...
+    @property
+    def integral(self) -> Array: ...
+    @property
+    def kp(self) -> Array: ...
+    @property
+    def kv(self) -> Array: ...
+    @property
+    def dof(self) -> int: ...
+
+class JointPid:
+    """Independent-joint PID with integrator clamp and output saturation (§3.1.3)."""
+
+    def __init__(
+        self,
+        kp: Union[float, ArrayLike],
+        ki: Union[float, ArrayLike],
+        kd: Union[float, ArrayLike],
+        *,
+        integral_limit: Optional[Union[float, ArrayLike]] = None,
+        output_limit: Optional[Union[float, ArrayLike]] = None,
+        dt: Optional[float] = None,
+        dof: Optional[int] = None,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        q_des: ArrayLike,
+        qd_des: Optional[ArrayLike] = None,
+        dt: Optional[float] = None,
+        *,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    def reset(self) -> None: ...
+    @property
+    def integral(self) -> Array: ...
+    @property
+    def dof(self) -> int: ...

@@ -1,0 +1,225 @@
+//! `osc.GoalPositionController`: the velocity-saturated goal law of §4.3.3 (eq. 4.29-4.33)
+//! with dynamic decoupling.
+
+use osc_core::operational::controllers::GoalPositionController;
+use pyo3::prelude::*;
+
+use super::{
+    Plant, Posture, apply_null_space, array, decoupling_layer, gains, pose_reference, speed_limit,
+    state_dict, task_arg,
+};
+use crate::args;
+use crate::errors::IntoPyResult;
+use crate::model::PyModel;
+
+/// Goal-position control with dynamic decoupling and a speed limit (§4.3.3):
+///
+///     F* = −k_v (v − ν ẋ_d),   ẋ_d = (k_p/k_v)(x_goal − x),   ν = sat(V_max / |ẋ_d|)
+///
+/// (eq. 4.29-4.33), and the same for the orientation with ω, δΦ and Ω_max. Starting at rest,
+/// the frame moves on the straight line to the goal at most at V_max. F is then
+/// Λ̂F* + μ̂ + p̂ and Γ = JᵀF + NᵀΓ0.
+///
+/// Args:
+///     model, frame, task: as for `DynamicDecoupling`.
+///     kp, kv: translation gains (s⁻², s⁻¹).
+///     v_max: linear speed limit (m/s; default none).
+///     kp_rot, kv_rot: rotation gains (default kp, kv).
+///     omega_max: angular speed limit (rad/s; default none).
+///     orientation_error: δΦ formula ("euler_parameters", "direction_cosines", "exact").
+///     coriolis_compensation, gravity_compensation, estimate, singularity_threshold: as for
+///         `DynamicDecoupling`.
+#[pyclass(name = "GoalPositionController", module = "osc")]
+pub(crate) struct PyGoalPositionController {
+    plant: Plant,
+    controller: GoalPositionController,
+    posture: Option<Posture>,
+    scratch: Vec<f64>,
+}
+
+/// A speed limit for display: `inf` for none.
+fn limit(v: f64) -> String {
+    if v == f64::MAX {
+        "inf".into()
+    } else {
+        v.to_string()
+    }
+}
+
+#[pymethods]
+impl PyGoalPositionController {
+    #[new]
+    #[pyo3(signature = (model, frame, kp, kv, *, v_max = None, kp_rot = None, kv_rot = None, omega_max = None, task = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = Some(1e-6)), text_signature = "(model, frame, kp, kv, *, v_max=None, kp_rot=None, kv_rot=None, omega_max=None, task=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=1e-06)")]
+    #[allow(clippy::too_many_arguments)]
+    fn new(
+        model: PyRef<'_, PyModel>,
+        frame: &Bound<'_, PyAny>,
+        kp: f64,
+        kv: f64,
+        v_max: Option<f64>,
+        kp_rot: Option<f64>,
+        kv_rot: Option<f64>,
+        omega_max: Option<f64>,
+        task: Option<&Bound<'_, PyAny>>,
+        orientation_error: Option<&Bound<'_, PyAny>>,
+        coriolis_compensation: bool,
+        gravity_compensation: bool,
+        estimate: Option<PyRef<'_, PyModel>>,
+        singularity_threshold: Option<f64>,
+    ) -> PyResult<Self> {
+        let plant = Plant::new(&model);
+        let task = task_arg(&plant.model, frame, task)?;
+        let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
+        let decoupling = decoupling_layer(
+            &plant,
+            task,
+            coriolis_compensation,
+            gravity_compensation,
+            estimate,
+            singularity_threshold,
+        )?;
+        let controller = GoalPositionController::new(
+            decoupling,
+            translation,
+            speed_limit("v_max", v_max)?,
+            rotation,
+            speed_limit("omega_max", omega_max)?,
+        )
+        .py()?
+        .with_orientation_error(args::orientation_error_kind(orientation_error)?);
+        Ok(Self {
+            plant,
+            controller,
+            posture: None,
+            scratch: Vec::new(),
+        })
+    }
+
+    /// One control step: Γ (n) for the state (q, q̇) and the goal pose.
+    ///
+    /// Args:
+    ///     q, qd: joint positions and velocities (n).
+    ///     position: goal position (3, base frame).
+    ///     orientation: goal orientation (3 × 3); needed unless task="position".
+    ///     null_space_torque, null_space_acceleration: Γ0 or q̈0 (n) for the null space
+    ///         (default: the posture of `set_posture`, if any).
+    ///     out: optional (n,) float64 array for Γ.
+    #[pyo3(signature = (q, qd, position, orientation = None, *, null_space_torque = None, null_space_acceleration = None, out = None))]
+    #[allow(clippy::too_many_arguments)]
+    fn torque<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        position: &Bound<'py, PyAny>,
+        orientation: Option<&Bound<'py, PyAny>>,
+        null_space_torque: Option<&Bound<'py, PyAny>>,
+        null_space_acceleration: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let goal = pose_reference(
+            &self.controller.decoupling().task().selection,
+            Some(position),
+            None,
+            None,
+            orientation,
+            None,
+            None,
+        )?;
+        let p = &mut self.plant;
+        p.read_state(q, qd)?;
+        apply_null_space(
+            self.controller.decoupling_mut(),
+            self.posture.as_mut(),
+            null_space_torque,
+            null_space_acceleration,
+            &p.q,
+            &p.qd,
+            &mut self.scratch,
+        )?;
+        self.controller
+            .compute(&p.model, &mut p.data, &p.q, &p.qd, &goal, &mut p.tau)
+            .py()?;
+        p.output(py, out)
+    }
+
+    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
+    #[pyo3(signature = (posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0))]
+    fn set_posture(
+        &mut self,
+        posture: &Bound<'_, PyAny>,
+        stiffness: &Bound<'_, PyAny>,
+        damping: f64,
+        joint_limit_margin: Option<f64>,
+        joint_limit_stiffness: f64,
+    ) -> PyResult<()> {
+        self.posture = Some(Posture::new(
+            &self.plant.model,
+            posture,
+            stiffness,
+            damping,
+            joint_limit_margin,
+            joint_limit_stiffness,
+        )?);
+        Ok(())
+    }
+
+    /// Removes the posture of `set_posture`.
+    fn clear_posture(&mut self) {
+        self.posture = None;
+    }
+
+    /// ν ẋ_d (3) of the last step: the speed-limited commanded velocity.
+    #[getter]
+    fn commanded_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        array(py, self.controller.commanded_velocity().as_slice())
+    }
+
+    /// V_max (m/s; inf for none).
+    #[getter]
+    fn v_max(&self) -> f64 {
+        let v = self.controller.v_max();
+        if v == f64::MAX { f64::INFINITY } else { v }
+    }
+
+    /// Ω_max (rad/s; inf for none).
+    #[getter]
+    fn omega_max(&self) -> f64 {
+        let v = self.controller.omega_max();
+        if v == f64::MAX { f64::INFINITY } else { v }
+    }
+
+    /// ν_r ω_d (3) of the last step.
+    #[getter]
+    fn commanded_angular_velocity<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        array(py, self.controller.commanded_angular_velocity().as_slice())
+    }
+
+    /// F (m) of the last step.
+    #[getter]
+    fn force<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        array(py, self.controller.decoupling().force())
+    }
+
+    /// The measured task-frame state of the last step.
+    #[getter]
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+        state_dict(py, self.controller.decoupling().state())
+    }
+
+    /// Number of joints n.
+    #[getter]
+    fn dof(&self) -> usize {
+        self.plant.model.dof()
+    }
+
+    fn __repr__(&self) -> String {
+        format!(
+            "osc.GoalPositionController(model={:?}, task={}, v_max={}, omega_max={})",
+            self.plant.model.name(),
+            args::task_name(&self.controller.decoupling().task().selection),
+            limit(self.controller.v_max()),
+            limit(self.controller.omega_max())
+        )
+    }
+}

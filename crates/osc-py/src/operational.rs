@@ -1,0 +1,289 @@
+//! Operational-space methods of `osc.Model` (chapter 4 and §5.1 of the notes): Λ⁻¹ = J A⁻¹ Jᵀ
+//! (eq. 5.1), Λ, J̄ = A⁻¹ Jᵀ Λ (eq. 5.6), μ (eq. 5.8), p (eq. 5.9), Nᵀ = I − Jᵀ J̄ᵀ (eq. 5.11),
+//! and Λ(x) in a representation (eq. 4.45).
+
+use nalgebra::{DMatrix, Matrix6};
+use osc_core::dynamics::update_joint_space_model;
+use osc_core::kinematics::geometric_model::{MAX_COORDINATES, coordinate_count, geometric_model};
+use osc_core::operational::representation_inertia::task_inertia_in_representation;
+use osc_core::operational::{TaskConditioning, TaskDynamics, TaskSelection};
+use osc_core::spatial::representation::representation_left_inverse;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::args;
+use crate::arrays;
+use crate::errors::IntoPyResult;
+use crate::kinematics::representations;
+use crate::model::PyModel;
+
+impl PyModel {
+    /// The joint-space model at (q, q̇) (q̇ = 0 when `with_velocity` is false) and the task
+    /// dynamics of (`frame`, `task`) updated from it.
+    pub(crate) fn update_task(
+        &mut self,
+        q: &Bound<'_, PyAny>,
+        qd: Option<&Bound<'_, PyAny>>,
+        frame: &Bound<'_, PyAny>,
+        task: Option<&Bound<'_, PyAny>>,
+        singularity_threshold: Option<f64>,
+    ) -> PyResult<(&TaskDynamics, TaskConditioning)> {
+        let id = self.frame_id(frame)?;
+        let selection = args::task_selection(task)?;
+        let policy = args::inversion_policy(singularity_threshold)?;
+        self.read_q(q)?;
+        if let Some(qd) = qd {
+            arrays::read_vector(qd, "qd", &mut self.ws.qd)?;
+        }
+        let Self { model, data, ws } = self;
+        let velocity = if qd.is_some() { &ws.qd } else { &ws.zeros };
+        update_joint_space_model(model, data, &ws.q, velocity).py()?;
+        let td = ws.task_dynamics(model, id, selection, policy)?;
+        let conditioning = td.update(model, data).py()?;
+        Ok((&*td, conditioning))
+    }
+}
+
+/// A dict describing a [`TaskConditioning`].
+fn conditioning_dict<'py>(py: Python<'py>, c: &TaskConditioning) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item(
+        "reciprocal_condition_estimate",
+        c.reciprocal_condition_estimate,
+    )?;
+    d.set_item("eigenvalue_range", c.eigenvalue_range)?;
+    d.set_item("regularized", c.regularized)?;
+    Ok(d)
+}
+
+/// Λ, m × m, as an output array.
+fn inertia_output<'py>(
+    py: Python<'py>,
+    name: &str,
+    td: &TaskDynamics,
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let l = td.inertia();
+    arrays::output_matrix(py, name, l.nrows(), l.ncols(), out, |r, c| l[(r, c)])
+}
+
+/// Nᵀ = I − Jᵀ J̄ᵀ (n × n) as an output array.
+fn projector_output<'py>(
+    py: Python<'py>,
+    td: &TaskDynamics,
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let n = td.jacobian().ncols();
+    let mut n_t = DMatrix::zeros(n, n);
+    td.null_space_projector(&mut n_t).py()?;
+    arrays::output_dmatrix(py, "null_space_projector", &n_t, out)
+}
+
+#[pymethods]
+impl PyModel {
+    /// The operational-space kinetic energy matrix Λ(q) = (J A⁻¹ Jᵀ)⁻¹ (eq. 4.44, 5.1) of frame
+    /// `frame` (6 × 6 for the full pose, Λ0; m × m for a task selection), computed from the
+    /// sparse LᵀDL factor of A without forming A⁻¹.
+    ///
+    /// Near a kinematic singularity Λ⁻¹ loses rank; with the default `singularity_threshold`
+    /// (1e-6) Λ is then the damped inverse (bounded, continuous); with
+    /// `singularity_threshold=None` the exact inverse is required and a singular Λ⁻¹ raises.
+    ///
+    /// Args:
+    ///     q: joint positions (n).
+    ///     frame: frame name (or index).
+    ///     task: "pose" (default), "position", "orientation" or an (m, 6) selection.
+    ///     singularity_threshold: damping threshold on σ_min/σ_max of Λ⁻¹, or None.
+    ///     out: optional (m, m) float64 array to write into.
+    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = Some(1e-6), out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=1e-06, out=None)")]
+    fn task_inertia<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        task: Option<&Bound<'py, PyAny>>,
+        singularity_threshold: Option<f64>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (td, _) = self.update_task(q, None, frame, task, singularity_threshold)?;
+        inertia_output(py, "task_inertia", td, out)
+    }
+
+    /// Λ⁻¹(q) = J A⁻¹ Jᵀ (eq. 5.1), m × m (see `task_inertia`).
+    #[pyo3(signature = (q, frame, *, task = None, out = None))]
+    fn task_inertia_inverse<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        task: Option<&Bound<'py, PyAny>>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (td, _) = self.update_task(q, None, frame, task, Some(1e-6))?;
+        let l = td.inertia_inverse();
+        arrays::output_matrix(
+            py,
+            "task_inertia_inverse",
+            l.nrows(),
+            l.ncols(),
+            out,
+            |r, c| l[(r, c)],
+        )
+    }
+
+    /// The operational-space centrifugal/Coriolis and gravity forces (μ, p) (m each) of frame
+    /// `frame` at (q, q̇): μ = J̄ᵀ b − Λ J̇ q̇ (eq. 5.8, 4.9), p = J̄ᵀ g (eq. 5.9, 4.10), so that
+    /// Λ ẍ + μ + p = F for the task.
+    ///
+    /// Returns:
+    ///     (mu, p).
+    #[pyo3(signature = (q, qd, frame, *, task = None, singularity_threshold = Some(1e-6)), text_signature = "($self, q, qd, frame, *, task=None, singularity_threshold=1e-06)")]
+    fn task_bias<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        task: Option<&Bound<'py, PyAny>>,
+        singularity_threshold: Option<f64>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let (td, _) = self.update_task(q, Some(qd), frame, task, singularity_threshold)?;
+        Ok((
+            arrays::output_vector(py, "task_bias", td.coriolis_centrifugal().as_slice(), None)?,
+            arrays::output_vector(py, "task_bias", td.gravity().as_slice(), None)?,
+        ))
+    }
+
+    /// The dynamically consistent generalized inverse J̄ = A⁻¹ Jᵀ Λ (eq. 5.6) of the task
+    /// Jacobian of frame `frame`: n × m, with J J̄ = I.
+    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = Some(1e-6), out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=1e-06, out=None)")]
+    fn dyn_consistent_inverse<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        task: Option<&Bound<'py, PyAny>>,
+        singularity_threshold: Option<f64>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (td, _) = self.update_task(q, None, frame, task, singularity_threshold)?;
+        arrays::output_dmatrix(
+            py,
+            "dyn_consistent_inverse",
+            td.dynamically_consistent_inverse(),
+            out,
+        )
+    }
+
+    /// The dynamically consistent null-space projector Nᵀ = I − Jᵀ J̄ᵀ (eq. 5.11), n × n:
+    /// torques Nᵀ Γ0 produce no acceleration of the task (J A⁻¹ Nᵀ = 0).
+    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = Some(1e-6), out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=1e-06, out=None)")]
+    fn null_space_projector<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        task: Option<&Bound<'py, PyAny>>,
+        singularity_threshold: Option<f64>,
+        out: Option<&Bound<'py, PyAny>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (td, _) = self.update_task(q, None, frame, task, singularity_threshold)?;
+        projector_output(py, td, out)
+    }
+
+    /// Everything of the operational-space model of frame `frame` at (q, q̇) in one call, as a
+    /// dict: `jacobian` J (m × n), `jacobian_dot_qdot` J̇q̇ (m), `inertia` Λ, `inertia_inverse`
+    /// Λ⁻¹ (m × m), `dyn_consistent_inverse` J̄ (n × m), `coriolis` μ (m), `gravity` p (m),
+    /// `null_space_projector` Nᵀ (n × n) and `conditioning` (a dict: `regularized`,
+    /// `reciprocal_condition_estimate`, `eigenvalue_range`).
+    #[pyo3(signature = (q, qd, frame, *, task = None, singularity_threshold = Some(1e-6)), text_signature = "($self, q, qd, frame, *, task=None, singularity_threshold=1e-06)")]
+    fn operational_dynamics<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        qd: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        task: Option<&Bound<'py, PyAny>>,
+        singularity_threshold: Option<f64>,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        let (td, conditioning) =
+            self.update_task(q, Some(qd), frame, task, singularity_threshold)?;
+        let d = PyDict::new(py);
+        d.set_item(
+            "jacobian",
+            arrays::output_dmatrix(py, "jacobian", td.jacobian(), None)?,
+        )?;
+        d.set_item(
+            "jacobian_dot_qdot",
+            arrays::output_vector(
+                py,
+                "jacobian_dot_qdot",
+                td.bias_acceleration().as_slice(),
+                None,
+            )?,
+        )?;
+        d.set_item("inertia", inertia_output(py, "inertia", td, None)?)?;
+        let li = td.inertia_inverse();
+        d.set_item(
+            "inertia_inverse",
+            arrays::output_matrix(
+                py,
+                "inertia_inverse",
+                li.nrows(),
+                li.ncols(),
+                None,
+                |r, c| li[(r, c)],
+            )?,
+        )?;
+        d.set_item(
+            "dyn_consistent_inverse",
+            arrays::output_dmatrix(
+                py,
+                "dyn_consistent_inverse",
+                td.dynamically_consistent_inverse(),
+                None,
+            )?,
+        )?;
+        d.set_item(
+            "coriolis",
+            arrays::output_vector(py, "coriolis", td.coriolis_centrifugal().as_slice(), None)?,
+        )?;
+        d.set_item(
+            "gravity",
+            arrays::output_vector(py, "gravity", td.gravity().as_slice(), None)?,
+        )?;
+        d.set_item("null_space_projector", projector_output(py, td, None)?)?;
+        d.set_item("conditioning", conditioning_dict(py, &conditioning)?)?;
+        Ok(d)
+    }
+
+    /// The kinetic energy matrix in the operational coordinates x = (x_p; x_r) of a
+    /// representation, Λ(x) = E⁻ᵀ Λ0 E⁻¹ (eq. 4.45, with the left inverse E⁺ for the redundant
+    /// direction cosines and Euler parameters, whose Λ(x) is singular of rank 6):
+    /// (3 + m_r) × (3 + m_r). See `pose_coordinates` for the representation names.
+    #[pyo3(signature = (q, frame, position_rep = None, orientation_rep = None, *, singularity_threshold = Some(1e-6)), text_signature = "($self, q, frame, position_rep=None, orientation_rep=None, *, singularity_threshold=1e-06)")]
+    fn task_inertia_in_representation<'py>(
+        &mut self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        frame: &Bound<'py, PyAny>,
+        position_rep: Option<&Bound<'py, PyAny>>,
+        orientation_rep: Option<&Bound<'py, PyAny>>,
+        singularity_threshold: Option<f64>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let (pos, rot) = representations(position_rep, orientation_rep)?;
+        let (td, _) = self.update_task(q, None, frame, None, singularity_threshold)?;
+        let lambda0 = Matrix6::from_fn(|r, c| td.inertia()[(r, c)]);
+        let task_frame = td.task().frame;
+        debug_assert_eq!(td.task().selection, TaskSelection::Pose);
+        let mut x = [0.0; MAX_COORDINATES];
+        let m = coordinate_count(pos, rot);
+        let Self { model, data, ws } = self;
+        geometric_model(model, data, &ws.q, task_frame, pos, rot, &mut x).py()?;
+        let mut e_plus = DMatrix::zeros(6, m);
+        representation_left_inverse(pos, &x[..3], rot, &x[3..m], &mut e_plus).py()?;
+        let mut lambda_x = DMatrix::zeros(m, m);
+        task_inertia_in_representation(&lambda0, &e_plus, &mut lambda_x).py()?;
+        arrays::output_dmatrix(py, "task_inertia_in_representation", &lambda_x, None)
+    }
+}

@@ -1,0 +1,297 @@
+"""Bad-input sweep over every public function and method: wrong shapes, wrong dtypes, NaN,
+inf, empty arrays, strings, None, wrong frame names, huge values. Each must raise an
+exception (``osc.OscError``, a ``ValueError``; ``TypeError`` only where pyo3 parses a plain
+scalar parameter) and never crash or panic (a Rust panic would surface as
+``pyo3_runtime.PanicException``, a ``BaseException`` that these tests do not accept). Huge but
+finite values (1e300) must give an error or a finite result."""
+
+import numpy as np
+import pytest
+
+import osc
+
+N = 7
+PANDA = osc.models.panda()
+Q = np.array([0.1, -0.6, 0.2, -2.1, 0.3, 1.7, 0.5])
+T = PANDA.frame_pose(Q, "flange")
+R = T[:3, :3]
+P = T[:3, 3]
+
+
+class Arg:
+    """A placeholder for an array argument of the given shape, or a frame."""
+
+    def __init__(self, kind, shape=None, good=None, optional=False):
+        self.kind, self.shape, self.good = kind, shape, good
+        #: None is a valid value (an omitted optional argument)
+        self.optional = optional
+
+
+def vec(n, good=None, optional=False):
+    if good is None:
+        good = Q[:n].copy() if n <= N else np.zeros(n)
+    return Arg("array", (n,), good, optional)
+
+
+def mat(r, c, good, optional=False):
+    return Arg("array", (r, c), good, optional)
+
+
+FRAME = Arg("frame", good="flange")
+
+BAD_ARRAYS = [
+    ("too long", lambda a: np.zeros(a.shape[0] + 1) if len(a.shape) == 1 else np.zeros((a.shape[0] + 1, a.shape[1]))),
+    ("too short", lambda a: np.zeros(max(a.shape[0] - 1, 0)) if len(a.shape) == 1 else np.zeros((a.shape[0], a.shape[1] - 1))),
+    ("empty", lambda a: np.zeros(0)),
+    ("2-D", lambda a: np.zeros((1,) + a.shape)),
+    ("scalar", lambda a: 1.0),
+    ("nan", lambda a: np.where(np.arange(a.good.size).reshape(a.shape) == 0, np.nan, a.good)),
+    ("inf", lambda a: np.where(np.arange(a.good.size).reshape(a.shape) == 0, np.inf, a.good)),
+    ("-inf", lambda a: np.where(np.arange(a.good.size).reshape(a.shape) == a.good.size - 1, -np.inf, a.good)),
+    ("str", lambda a: "abc"),
+    ("str list", lambda a: ["1.0"] * a.shape[0]),
+    ("bytes", lambda a: b"\x00" * 8),
+    ("None", lambda a: None),
+    ("dict", lambda a: {"q": 1}),
+    ("object array", lambda a: np.array([object()] * a.shape[0])),
+    ("complex", lambda a: a.good.astype(complex) + 1j),
+    ("ragged", lambda a: [1.0, [2.0, 3.0]]),
+    ("datetime", lambda a: np.array(["2024-01-01"] * a.shape[0], dtype="datetime64[D]")),
+]
+
+BAD_FRAMES = ["nope", "", 999, -1, None, 3.5, b"flange", ["flange"], np.zeros(3), True]
+
+
+def model_calls():
+    """(label, callable taking the concrete args, placeholder args, kwargs)."""
+    m = PANDA
+    yield "frame_pose", m.frame_pose, [vec(N), FRAME]
+    yield "frame_position", m.frame_position, [vec(N), FRAME]
+    yield "frame_rotation", m.frame_rotation, [vec(N), FRAME]
+    yield "frame_poses", m.frame_poses, [vec(N)]
+    yield "frame_placement", m.frame_placement, [FRAME]
+    yield "jacobian", m.jacobian, [vec(N), FRAME]
+    yield "point_jacobian", m.point_jacobian, [vec(N), FRAME, vec(3, np.array([0.1, 0, 0]))]
+    yield "jacobian_dot_qdot", m.jacobian_dot_qdot, [vec(N), vec(N), FRAME]
+    yield "frame_velocity", m.frame_velocity, [vec(N), vec(N), FRAME]
+    yield "pose_coordinates", m.pose_coordinates, [vec(N), FRAME]
+    yield "representation_jacobian", m.representation_jacobian, [vec(N), FRAME]
+    yield "inverse_kinematics", lambda f, t, q0: m.inverse_kinematics(f, t, q0, max_iterations=5), [FRAME, mat(4, 4, T), vec(N)]
+    yield "mass_matrix", m.mass_matrix, [vec(N)]
+    yield "mass_matrix_inverse", m.mass_matrix_inverse, [vec(N)]
+    yield "gravity", m.gravity, [vec(N)]
+    yield "coriolis", m.coriolis, [vec(N), vec(N)]
+    yield "nonlinear_effects", m.nonlinear_effects, [vec(N), vec(N)]
+    yield "inverse_dynamics", m.inverse_dynamics, [vec(N), vec(N), vec(N)]
+    yield "forward_dynamics", m.forward_dynamics, [vec(N), vec(N), vec(N)]
+    yield "christoffel_b_c", m.christoffel_b_c, [vec(N)]
+    yield "coriolis_matrix_full", m.coriolis_matrix_full, [vec(N)]
+    yield "christoffel_symbols", m.christoffel_symbols, [vec(N)]
+    yield "mass_matrix_derivatives", m.mass_matrix_derivatives, [vec(N)]
+    yield "coriolis_matrix", m.coriolis_matrix, [vec(N), vec(N)]
+    yield "kinetic_energy", m.kinetic_energy, [vec(N), vec(N)]
+    yield "potential_energy", m.potential_energy, [vec(N)]
+    yield "task_inertia", m.task_inertia, [vec(N), FRAME]
+    yield "task_inertia_inverse", m.task_inertia_inverse, [vec(N), FRAME]
+    yield "task_bias", m.task_bias, [vec(N), vec(N), FRAME]
+    yield "dyn_consistent_inverse", m.dyn_consistent_inverse, [vec(N), FRAME]
+    yield "null_space_projector", m.null_space_projector, [vec(N), FRAME]
+    yield "operational_dynamics", m.operational_dynamics, [vec(N), vec(N), FRAME]
+    yield "task_inertia_in_representation", m.task_inertia_in_representation, [vec(N), FRAME]
+    yield "null_space_torque", lambda q, qd, p, k: m.null_space_torque(q, qd, p, k, 2.0, joint_limit_margin=0.1, joint_limit_stiffness=10.0), [vec(N), vec(N), vec(N, np.zeros(N)), vec(N, np.ones(N))]
+    yield "dissipative_torque", lambda q, qd, f: m.dissipative_torque(q, qd, f, 10.0, 2.0), [vec(N), vec(N), FRAME]
+    yield "dissipation_matrix", lambda q, f: m.dissipation_matrix(q, f, 10.0, 2.0), [vec(N), FRAME]
+    yield "with_gravity", m.with_gravity, [vec(3, np.array([0, 0, -9.81]))]
+    yield "with_scaled_inertias", m.with_scaled_inertias, [vec(N, np.ones(N))]
+
+
+LAMBDA = osc.rotation_to_euler_parameters(R)
+
+
+def function_calls():
+    yield "representation_matrix", lambda xp, xr: osc.representation_matrix("spherical", "euler_parameters", xp, xr), [vec(3, np.array([1.0, 0.3, 1.0])), vec(4, LAMBDA)]
+    yield "representation_left_inverse", lambda xp, xr: osc.representation_left_inverse("cylindrical", "euler_angles", xp, xr), [vec(3, np.array([1.0, 0.3, 1.0])), vec(3, np.array([0.1, 0.5, 0.2]))]
+    yield "position_to_coordinates", lambda p: osc.position_to_coordinates(p, "spherical"), [vec(3, P)]
+    yield "coordinates_to_position", lambda x: osc.coordinates_to_position(x, "cylindrical"), [vec(3, np.array([1.0, 0.3, 1.0]))]
+    yield "rotation_to_coordinates", lambda r: osc.rotation_to_coordinates(r, "direction_cosines"), [mat(3, 3, R)]
+    yield "coordinates_to_rotation", lambda x: osc.coordinates_to_rotation(x, "euler_parameters"), [vec(4, LAMBDA)]
+    yield "rotation_to_euler_angles", osc.rotation_to_euler_angles, [mat(3, 3, R)]
+    yield "euler_angles_to_rotation", osc.euler_angles_to_rotation, [vec(3, np.array([0.1, 0.5, 0.2]))]
+    yield "rotation_to_euler_parameters", osc.rotation_to_euler_parameters, [mat(3, 3, R)]
+    yield "euler_parameters", osc.euler_parameters, [mat(3, 3, R)]
+    yield "euler_parameters_to_rotation", osc.euler_parameters_to_rotation, [vec(4, LAMBDA)]
+    yield "axis_angle_to_euler_parameters", lambda a: osc.axis_angle_to_euler_parameters(a, 0.3), [vec(3, np.array([0, 0, 1.0]))]
+    yield "axis_angle_to_rotation", lambda a: osc.axis_angle_to_rotation(a, 0.3), [vec(3, np.array([0, 0, 1.0]))]
+    yield "rotation_to_direction_cosines", osc.rotation_to_direction_cosines, [mat(3, 3, R)]
+    yield "rotation_vector", osc.rotation_vector, [mat(3, 3, R)]
+    yield "skew", osc.skew, [vec(3, P)]
+    yield "orientation_error", osc.orientation_error, [mat(3, 3, R), mat(3, 3, np.eye(3))]
+    yield "angular_motion_from_euler_parameters", osc.angular_motion_from_euler_parameters, [vec(4, LAMBDA), vec(4, np.zeros(4)), vec(4, np.zeros(4))]
+    yield "angular_motion_from_direction_cosines", osc.angular_motion_from_direction_cosines, [vec(9, R.T.reshape(-1)), vec(9, np.zeros(9)), vec(9, np.zeros(9))]
+    yield "euler_parameter_rates", osc.euler_parameter_rates, [vec(4, LAMBDA), vec(3, P), vec(3, P)]
+    yield "direction_cosine_rates", osc.direction_cosine_rates, [mat(3, 3, R), vec(3, P), vec(3, P)]
+    yield "selection_matrices", lambda f, g: osc.selection_matrices([True, False, True], [True, True, False], f, g), [mat(3, 3, R, True), mat(3, 3, np.eye(3), True)]
+
+
+def controller_calls():
+    m = PANDA
+    dd = osc.DynamicDecoupling(m, "flange")
+    yield "DynamicDecoupling.torque", dd.torque, [vec(N), vec(N), vec(6, np.zeros(6))]
+    yield "DynamicDecoupling.torque(null)", lambda q, qd, g: dd.torque(q, qd, np.zeros(6), null_space_torque=g), [vec(N), vec(N), vec(N, None, True)]
+    yield "DynamicDecoupling.set_posture", lambda p, k: dd.set_posture(p, k, 1.0), [vec(N), vec(N, np.ones(N))]
+    pc = osc.PassiveController(m, "flange", 10.0, 2.0)
+    yield "PassiveController.torque", pc.torque, [vec(N), vec(N), vec(3, P), mat(3, 3, R)]
+    gp = osc.GoalPositionController(m, "flange", 10.0, 2.0, v_max=0.5)
+    yield "GoalPositionController.torque", gp.torque, [vec(N), vec(N), vec(3, P), mat(3, 3, R)]
+    tt = osc.TrajectoryTracking(m, "flange", 10.0, 2.0)
+    yield "TrajectoryTracking.torque", lambda q, qd, p, v, a, r, w, wd: tt.torque(q, qd, p, v, a, r, w, wd), [vec(N), vec(N), vec(3, P), vec(3, P, True), vec(3, P, True), mat(3, 3, R), vec(3, P, True), vec(3, P, True)]
+    uf = osc.UnifiedMotionForce(m, "flange", 10.0, 2.0, 0.01, 0.1, motion_axes=(True, True, False))
+    yield "UnifiedMotionForce.torque", uf.torque, [vec(N), vec(N), vec(3, P), mat(3, 3, R), vec(6, np.zeros(6)), vec(6, np.zeros(6))]
+    tr = osc.TwoRateController(m, "flange", 10.0, 2.0, refresh_period=3)
+    yield "TwoRateController.torque", lambda q, qd, p, r: tr.torque(q, qd, p, orientation=r), [vec(N), vec(N), vec(3, P), mat(3, 3, R)]
+    tr2 = osc.TwoRateController(m, "flange", 10.0, 2.0)
+    yield "TwoRateController.refresh", tr2.refresh, [vec(N)]
+    th = osc.TaskHierarchy(m, [("flange", "position"), ("flange", "orientation")])
+    yield "TaskHierarchy.torque", lambda q, qd, f1, f2: th.torque(q, qd, [f1, f2]), [vec(N), vec(N), vec(3, np.zeros(3)), vec(3, np.zeros(3))]
+    ct = osc.ComputedTorque(m, 10.0, 2.0)
+    yield "ComputedTorque.torque", ct.torque, [vec(N), vec(N), vec(N), vec(N, None, True), vec(N, None, True)]
+    pid = osc.JointPid(np.ones(N), 0.1, 0.2, dt=0.001)
+    yield "JointPid.torque", pid.torque, [vec(N), vec(N), vec(N), vec(N, None, True)]
+
+
+#: Arguments that accept a single number as well as an array.
+SCALAR_OK = ("with_scaled_inertias[0]", "DynamicDecoupling.set_posture[1]", "null_space_torque[3]")
+
+ALL_CALLS = list(model_calls()) + list(function_calls()) + list(controller_calls())
+
+
+def good_args(args):
+    return [a.good.copy() if isinstance(a.good, np.ndarray) else a.good for a in args]
+
+
+@pytest.mark.parametrize("label, fn, args", ALL_CALLS, ids=[c[0] for c in ALL_CALLS])
+def test_good_call_works(label, fn, args):
+    fn(*good_args(args))
+
+
+def cases():
+    for label, fn, args in ALL_CALLS:
+        for i, a in enumerate(args):
+            if a.kind == "array":
+                for bad_label, make in BAD_ARRAYS:
+                    if a.optional and bad_label == "None":
+                        continue
+                    yield f"{label}[{i}]-{bad_label}", fn, args, i, make
+            else:
+                for bad in BAD_FRAMES:
+                    yield f"{label}[{i}]-frame={bad!r}", fn, args, i, (lambda a, bad=bad: bad)
+
+
+CASES = list(cases())
+
+
+@pytest.mark.parametrize("label, fn, args, index, make", CASES, ids=[c[0] for c in CASES])
+def test_bad_input_raises(label, fn, args, index, make):
+    values = good_args(args)
+    values[index] = make(args[index])
+    if label.startswith(SCALAR_OK) and isinstance(values[index], float):
+        pytest.skip("a number is valid here (broadcast to every joint)")
+    with pytest.raises(osc.OscError):
+        fn(*values)
+
+
+HUGE_CASES = [
+    (f"{label}[{i}]", fn, args, i) for label, fn, args in ALL_CALLS for i, a in enumerate(args) if a.kind == "array"
+]
+
+
+@pytest.mark.parametrize("label, fn, args, index", HUGE_CASES, ids=[c[0] for c in HUGE_CASES])
+@pytest.mark.parametrize("huge", [1e300, -1e300, 1e154])
+def test_huge_values_error_or_finite(label, fn, args, index, huge):
+    values = good_args(args)
+    values[index] = np.full(args[index].shape, huge)
+    try:
+        result = fn(*values)
+    except osc.OscError:
+        return
+    flat = []
+
+    def collect(r):
+        if isinstance(r, dict):
+            for v in r.values():
+                collect(v)
+        elif isinstance(r, (tuple, list)):
+            for v in r:
+                collect(v)
+        elif isinstance(r, (np.ndarray, float, int)):
+            flat.append(np.asarray(r, dtype=float).ravel())
+
+    collect(result)
+    if flat:
+        assert np.all(np.isfinite(np.concatenate(flat))), label
+
+
+@pytest.mark.parametrize(
+    "make",
+    [
+        lambda: osc.DynamicDecoupling(PANDA, "nope"),
+        lambda: osc.DynamicDecoupling(PANDA, None),
+        lambda: osc.DynamicDecoupling(PANDA, "flange", task="knee"),
+        lambda: osc.DynamicDecoupling(PANDA, "flange", singularity_threshold=-1.0),
+        lambda: osc.DynamicDecoupling(PANDA, "flange", estimate=osc.models.ur5()),
+        lambda: osc.PassiveController(PANDA, "flange", -1.0, 1.0),
+        lambda: osc.PassiveController(PANDA, "flange", np.nan, 1.0),
+        lambda: osc.PassiveController(PANDA, "flange", 1.0, 1.0, orientation_error="nope"),
+        lambda: osc.GoalPositionController(PANDA, "flange", 1.0, 1.0, v_max=-1.0),
+        lambda: osc.GoalPositionController(PANDA, "flange", 1.0, 1.0, omega_max=np.nan),
+        lambda: osc.TrajectoryTracking(PANDA, "flange", 1.0, np.inf),
+        lambda: osc.UnifiedMotionForce(PANDA, "flange", 1.0, 1.0, -1.0, 1.0),
+        lambda: osc.UnifiedMotionForce(PANDA, "flange", 1.0, 1.0, 1.0, 1.0, motion_axes=(True,)),
+        lambda: osc.UnifiedMotionForce(PANDA, "flange", 1.0, 1.0, 1.0, 1.0, force_frame=np.ones((3, 3))),
+        lambda: osc.UnifiedMotionForce(PANDA, "flange", 1.0, 1.0, 1.0, 1.0, attachment="wall"),
+        lambda: osc.UnifiedMotionForce(PANDA, "flange", 1.0, 1.0, 1.0, 1.0, damping="viscous"),
+        lambda: osc.TwoRateController(PANDA, "nope", 1.0, 1.0),
+        lambda: osc.TaskHierarchy(PANDA, []),
+        lambda: osc.TaskHierarchy(PANDA, [("flange", "pose", 3)]),
+        lambda: osc.TaskHierarchy(PANDA, None),
+        lambda: osc.ComputedTorque(PANDA, [1.0, 2.0], 1.0),
+        lambda: osc.ComputedTorque(PANDA, "a", 1.0),
+        lambda: osc.ComputedTorque(PANDA, 1.0, -1.0),
+        lambda: osc.JointPid([1.0, 2.0], [1.0], 0.0),
+        lambda: osc.JointPid([1.0], [0.0], [0.0], output_limit=-1.0),
+        lambda: osc.Model.from_dh([(0, 0, 0, 0)], gravity=[np.nan, 0, 0]),
+        lambda: osc.models.load("panda", gravity="down"),
+        lambda: PANDA.inverse_kinematics("flange", np.eye(3), Q),
+        lambda: PANDA.pose_coordinates(Q, "flange", "polar"),
+        lambda: PANDA.pose_coordinates(Q, "flange", "cartesian", "rodrigues"),
+        lambda: PANDA.pose_coordinates(Q, "flange", 3),
+        lambda: osc.representation_matrix("cartesian", "euler_parameters", [0, 0, 0], [1, 0, 0]),
+        lambda: PANDA.jacobian(Q, "flange", out=np.empty((6, 6))),
+        lambda: PANDA.jacobian(Q, "flange", out="out"),
+        lambda: PANDA.mass_matrix(Q, out=np.empty((7, 7), dtype=np.int64)),
+    ],
+)
+def test_bad_constructor_and_option_arguments(make):
+    with pytest.raises(osc.OscError):
+        make()
+
+
+def test_pyo3_scalar_parameters_raise_type_error():
+    """Plain scalar parameters are parsed by pyo3: a wrong type is a TypeError (still an
+    exception, never a crash)."""
+    with pytest.raises(TypeError):
+        osc.PassiveController(PANDA, "flange", "stiff", 1.0)
+    with pytest.raises(TypeError):
+        PANDA.inverse_kinematics("flange", T, Q, max_iterations="many")
+    with pytest.raises(TypeError):
+        PANDA.task_inertia(Q, "flange", singularity_threshold="small")
+
+
+def test_state_survives_errors():
+    """A failed call leaves the model usable and its results unchanged."""
+    m = osc.models.panda()
+    ref = m.mass_matrix(Q)
+    for bad in (np.full(N, np.nan), "x", np.zeros(3)):
+        with pytest.raises(osc.OscError):
+            m.mass_matrix(bad)
+    np.testing.assert_array_equal(m.mass_matrix(Q), ref)

@@ -1,0 +1,26 @@
+//! The rapier backend: any `osc_core::Model` simulated by rapier3d-f64's reduced-coordinate
+//! multibody, the plant for contact-rich scenes and, later, closed kinematic loops
+//! (`../shared/notes/crates.md` §2).
+//!
+//! * [`builder`]: Model → multibody; the joint-frame mapping that makes rapier's link frames
+//!   osc's body frames and rapier's joint coordinates osc's q (same sign, no offset).
+//! * [`joint_torques`]: joint torques as equal and opposite wrenches on parent and child.
+//! * [`plant`]: [`RapierPlant`] — `new(model, dt, substeps)`, `set_state`, `state`, `step`.
+//! * [`plant_trait`]: [`RapierPlant`] as a [`crate::Plant`] of the servo loop.
+//! * [`colliders`]: a ground plane and a tool ball (density 0) for contact.
+//! * [`conversions`]: nalgebra ↔ glam.
+//!
+//! Errors are the crate's [`crate::SimError`] (backend failures: `SimError::Backend`);
+//! [`error::RapierError`] is a leftover kept for a conversion in `crate::error`.
+
+pub mod builder;
+pub mod colliders;
+pub mod conversions;
+pub mod error;
+pub mod joint_torques;
+pub mod plant;
+pub mod plant_trait;
+
+pub use builder::{BuildOptions, MultibodyLayout};
+pub use error::RapierError;
+pub use plant::{RapierOptions, RapierPlant, TorqueRefresh};

@@ -1,0 +1,568 @@
+//! [`RapierPlant`]: an `osc_core::Model` simulated by rapier's reduced-coordinate multibody.
+//!
+//! Set-up (`../shared/notes/crates.md` §2, "GOTCHA"s):
+//! * gravity: rapier's default (0, −9.81, 0) (Y up) is replaced by the model's gravity;
+//! * rapier moves a body's builder mass properties into its local mass properties only when a
+//!   step handles user changes; they are recomputed right after insertion, so that the first
+//!   forward kinematics (COM offsets in the link Jacobians) and M(q) read before stepping are
+//!   right;
+//! * the multibody's root starts as a 6-dof free joint; it is collapsed onto the fixed base
+//!   (`forward_kinematics(bodies, true)`) before any joint coordinate is written (GOTCHA 1);
+//! * rapier's default joint damping (0.1 N·m·s/rad on every angular dof) is zeroed (GOTCHA 2),
+//!   or replaced by the model's viscous coefficient `Joint::damping` if asked for;
+//! * rotor inertia: `Joint::armature` goes to rapier's per-dof armature, which rapier adds to
+//!   the diagonal of its joint-space mass matrix exactly as osc-core's CRBA adds it to A_ii;
+//! * every link has `can_sleep(false)` and no collider: no contact and no mass other than the
+//!   model's (see [`RapierPlant::add_ground_plane`], [`RapierPlant::add_tool_ball`]);
+//! * the state is read from the multibody: q from the joint coordinates, q̇ from the
+//!   generalized velocities, never from the rigid bodies' velocities, which lag one substep
+//!   (GOTCHA 3).
+//!
+//! Each step applies Γ = sat(Γ_cmd) + Γ_friction(q̇) + Γ_stop(q, q̇) (the simulator core's
+//! [`Actuation`], ideal by default, so that Γ = Γ_cmd), with the passive terms evaluated at the
+//! state at the start of each torque refresh ([`TorqueRefresh`]), as equal and opposite wrenches
+//! ([`super::joint_torques`]).
+//!
+//! rapier's integrator is first order: each substep of length h = dt / substeps assembles
+//! M(q), solves v ← v + h M̃⁻¹ f (M̃ with a linearised, semi-implicit gyroscopic/Coriolis term)
+//! and then q ← q + h v (semi-implicit Euler). Its error against an exact solution is O(h), and
+//! only h matters.
+
+use nalgebra::{DMatrix, DVector, Vector3};
+use osc_core::spatial::Transform;
+use osc_core::{FrameId, Model, OscError};
+use rapier3d_f64::math::Vector;
+use rapier3d_f64::prelude::{Multibody, PhysicsWorld, RigidBodyHandle};
+
+use super::builder::{BuildOptions, MultibodyLayout, insert_model, missing};
+use super::conversions::{transform_from_rapier, vector_to_rapier};
+use super::joint_torques::JointWrenches;
+use crate::actuation::Actuation;
+use crate::error::{Result, SimError, check_positive, check_vector};
+use crate::sensors::{EncoderModel, Encoders, SensorReadings};
+
+/// How often the joint torques are converted into body wrenches.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum TorqueRefresh {
+    /// One rapier step per plant step, split into `substeps` internal substeps
+    /// (`IntegrationParameters::num_solver_iterations`). The world-frame wrenches (and the
+    /// passive torques) are computed once, at the start of the step, and held over its
+    /// substeps: a revolute joint then receives Γⱼ cos δ, δ the rotation of its parent within
+    /// the step (an O(dt²) effect), a prismatic pair drifts apart by O(dt · v). Collision
+    /// detection runs once per step.
+    #[default]
+    PerStep,
+    /// `substeps` rapier steps of length dt / substeps (one internal substep each) per plant
+    /// step, with the wrenches recomputed before each: the joint torques are exactly held (a
+    /// zero-order hold in joint space), friction and stops are refreshed every substep, and
+    /// collision detection runs every substep, at the cost of rapier's per-step overhead.
+    PerSubstep,
+}
+
+/// Options of a [`RapierPlant`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RapierOptions {
+    /// Step dt of the plant (s), > 0.
+    pub dt: f64,
+    /// Substeps per step (≥ 1); rapier's integration step is h = dt / substeps.
+    pub substeps: usize,
+    /// When torques are turned into body wrenches.
+    pub torque_refresh: TorqueRefresh,
+    /// Use the model's `Joint::damping` as rapier's implicit joint damping (default `false`:
+    /// zero damping; viscous friction belongs to the [`Actuation`] model, explicit, like the
+    /// ABA simulator's).
+    pub model_damping: bool,
+    /// Build options (rapier joint limits).
+    pub build: BuildOptions,
+}
+
+impl RapierOptions {
+    /// `dt` and `substeps` with the defaults for everything else.
+    pub fn new(dt: f64, substeps: usize) -> Self {
+        Self {
+            dt,
+            substeps,
+            torque_refresh: TorqueRefresh::default(),
+            model_damping: false,
+            build: BuildOptions::default(),
+        }
+    }
+}
+
+/// An osc [`Model`] built as a rapier multibody with a fixed root, stepped with joint torques.
+pub struct RapierPlant {
+    pub(super) model: Model,
+    pub(super) options: RapierOptions,
+    pub(super) world: PhysicsWorld,
+    pub(super) layout: MultibodyLayout,
+    wrenches: JointWrenches,
+    pub(super) actuation: Actuation,
+    pub(super) encoders: Encoders,
+    pub(super) readings: SensorReadings,
+    /// Held motor command and its saturated version.
+    pub(super) command: Vec<f64>,
+    pub(super) applied: Vec<f64>,
+    /// Γ of the last torque refresh (applied + friction + stops).
+    total: Vec<f64>,
+    /// Scratch of length n for `apply_displacements`.
+    displacement: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    backup_q: Vec<f64>,
+    backup_qd: Vec<f64>,
+    start_time: f64,
+    step_count: u64,
+}
+
+impl std::fmt::Debug for RapierPlant {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RapierPlant")
+            .field("model", &self.model.name())
+            .field("options", &self.options)
+            .field("time", &self.time())
+            .field("q", &self.q)
+            .field("qd", &self.qd)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The plant's multibody (the layout's handles were returned by this world and are never
+/// removed).
+fn multibody_of<'w>(world: &'w PhysicsWorld, layout: &MultibodyLayout) -> Result<&'w Multibody> {
+    world
+        .multibody_joints
+        .get(layout.joints[0])
+        .map(|(mb, _)| mb)
+        .ok_or_else(|| missing("multibody"))
+}
+
+impl RapierPlant {
+    /// Builds `model` in a new rapier world, stepped by `dt` in `substeps` substeps, at rest at
+    /// q = 0, t = 0, with ideal actuation and encoders. Errors: `dt` not positive and finite,
+    /// `substeps` = 0, a model without joints.
+    pub fn new(model: &Model, dt: f64, substeps: usize) -> Result<Self> {
+        Self::with_options(model, RapierOptions::new(dt, substeps))
+    }
+
+    /// Builds `model` with explicit [`RapierOptions`].
+    pub fn with_options(model: &Model, options: RapierOptions) -> Result<Self> {
+        check_positive("dt", options.dt)?;
+        if options.substeps == 0 {
+            return Err(SimError::InvalidParameter {
+                name: "substeps",
+                reason: "must be at least 1".into(),
+            });
+        }
+        let n = model.dof();
+        let mut world = PhysicsWorld::new();
+        world.gravity = vector_to_rapier(&model.gravity());
+        match options.torque_refresh {
+            TorqueRefresh::PerStep => {
+                world.integration_parameters.dt = options.dt;
+                world.integration_parameters.num_solver_iterations = options.substeps;
+            }
+            TorqueRefresh::PerSubstep => {
+                world.integration_parameters.dt = options.dt / options.substeps as f64;
+                world.integration_parameters.num_solver_iterations = 1;
+            }
+        }
+        let mut layout = insert_model(model, &mut world, &options.build)?;
+        {
+            let PhysicsWorld {
+                bodies,
+                colliders,
+                multibody_joints,
+                ..
+            } = &mut world;
+            // rapier moves the builder's "additional" mass properties into the body's local
+            // mass properties only when the pipeline handles user changes (first `step`).
+            // Until then the links are massless with their COMs at the origin, which would
+            // corrupt the Jacobians of the first forward kinematics and any M(q) read before
+            // stepping.
+            for handle in &layout.bodies {
+                if let Some(rb) = bodies.get_mut(*handle) {
+                    rb.recompute_mass_properties_from_colliders(colliders);
+                }
+            }
+            let (mb, _) = multibody_joints
+                .get_mut(layout.joints[0])
+                .ok_or_else(|| missing("multibody"))?;
+            // GOTCHA 1: turn the 6-dof free root into the fixed base before touching q.
+            mb.forward_kinematics(bodies, true);
+            if mb.ndofs() != n {
+                return Err(SimError::Backend {
+                    backend: "rapier",
+                    message: format!(
+                        "the multibody has {} dofs after collapsing its root, expected {n}",
+                        mb.ndofs()
+                    ),
+                });
+            }
+            layout.dofs = layout
+                .link_ids
+                .iter()
+                .map(|id| mb.link(*id).map(|l| l.assembly_id()))
+                .collect::<Option<Vec<_>>>()
+                .ok_or_else(|| missing("multibody link"))?;
+            // GOTCHA 2: rapier's default damping is 0.1 on every angular dof.
+            mb.damping_mut().fill(0.0);
+            mb.armature_mut().fill(0.0);
+            for (i, joint) in model.joints().iter().enumerate() {
+                let dof = layout.dofs[i];
+                mb.armature_mut()[dof] = joint.armature;
+                if options.model_damping {
+                    mb.damping_mut()[dof] = joint.damping;
+                }
+            }
+        }
+        let mut plant = Self {
+            model: model.clone(),
+            options,
+            world,
+            wrenches: JointWrenches::new(n),
+            actuation: Actuation::ideal(model),
+            encoders: Encoders::new(EncoderModel::ideal())?,
+            readings: SensorReadings::zeros(n),
+            command: vec![0.0; n],
+            applied: vec![0.0; n],
+            total: vec![0.0; n],
+            displacement: vec![0.0; n],
+            q: vec![0.0; n],
+            qd: vec![0.0; n],
+            backup_q: vec![0.0; n],
+            backup_qd: vec![0.0; n],
+            start_time: 0.0,
+            step_count: 0,
+            layout,
+        };
+        let zeros = vec![0.0; n];
+        plant.set_state(&zeros, &zeros)?;
+        Ok(plant)
+    }
+
+    /// The simulated model.
+    pub fn model(&self) -> &Model {
+        &self.model
+    }
+
+    /// The options the plant was built with.
+    pub fn options(&self) -> &RapierOptions {
+        &self.options
+    }
+
+    /// Step length dt (s).
+    pub fn dt(&self) -> f64 {
+        self.options.dt
+    }
+
+    /// Simulated time t = t₀ + s dt (s steps since the last [`RapierPlant::set_time`] or
+    /// [`RapierPlant::set_state`], which restarts the count at the current t).
+    pub fn time(&self) -> f64 {
+        self.start_time + self.step_count as f64 * self.options.dt
+    }
+
+    /// Sets the simulated time (the state is left unchanged).
+    pub fn set_time(&mut self, time: f64) -> Result<()> {
+        check_vector("time", &[time], 1)?;
+        self.start_time = time;
+        self.step_count = 0;
+        Ok(())
+    }
+
+    /// The actuation model (ideal by default).
+    pub fn actuation(&self) -> &Actuation {
+        &self.actuation
+    }
+
+    /// Replaces the actuation model (saturation, friction, stops), validated for this model.
+    pub fn set_actuation(&mut self, actuation: Actuation) -> Result<()> {
+        actuation.validate(self.model.dof())?;
+        self.actuation = actuation;
+        self.actuation.saturate(&self.command, &mut self.applied);
+        Ok(())
+    }
+
+    /// Replaces the encoder model (ideal by default); the noise source restarts at its seed.
+    pub fn set_encoders(&mut self, model: EncoderModel) -> Result<()> {
+        self.encoders = Encoders::new(model)?;
+        Ok(())
+    }
+
+    /// Joint positions q, in osc's order and sign convention.
+    pub fn q(&self) -> &[f64] {
+        &self.q
+    }
+
+    /// Joint velocities q̇ (rapier's generalized velocities, reordered to osc's q order).
+    pub fn qd(&self) -> &[f64] {
+        &self.qd
+    }
+
+    /// The state (q, q̇).
+    pub fn state(&self) -> (&[f64], &[f64]) {
+        (&self.q, &self.qd)
+    }
+
+    /// Sets the state (q, q̇), keeping the time: joint coordinates and generalized velocities
+    /// of the multibody, then the link poses (forward kinematics), the rigid bodies' poses and
+    /// world mass properties, and their velocities (COM Jacobian × q̇, so that collision
+    /// prediction sees consistent body velocities). The step count restarts at the current t.
+    pub fn set_state(&mut self, q: &[f64], qd: &[f64]) -> Result<()> {
+        let n = self.model.dof();
+        check_vector("q", q, n)?;
+        check_vector("qd", qd, n)?;
+        self.start_time = self.time();
+        self.step_count = 0;
+        self.write_state(q, qd)
+    }
+
+    fn write_state(&mut self, q: &[f64], qd: &[f64]) -> Result<()> {
+        let n = self.model.dof();
+        let PhysicsWorld {
+            bodies,
+            multibody_joints,
+            ..
+        } = &mut self.world;
+        let (mb, _) = multibody_joints
+            .get_mut(self.layout.joints[0])
+            .ok_or_else(|| missing("multibody"))?;
+        // Coordinates are only writable by increments: first back to exactly 0, then to q
+        // (x + (−x) = 0 and 0 + q = q are exact in floating point).
+        for i in 0..n {
+            let link = mb
+                .link(self.layout.link_ids[i])
+                .ok_or_else(|| missing("multibody link"))?;
+            self.displacement[self.layout.dofs[i]] = -link.joint.coords()[self.layout.coords[i]];
+        }
+        mb.apply_displacements(&self.displacement);
+        for (&dof, &qi) in self.layout.dofs.iter().zip(q) {
+            self.displacement[dof] = qi;
+        }
+        mb.apply_displacements(&self.displacement);
+        {
+            let mut v = mb.generalized_velocity_mut();
+            for (&dof, &qdi) in self.layout.dofs.iter().zip(qd) {
+                v[dof] = qdi;
+            }
+        }
+        mb.forward_kinematics(bodies, false);
+        mb.update_rigid_bodies(bodies, true);
+        let velocities: DVector<f64> = mb.generalized_velocity().into_owned();
+        for i in 0..n {
+            let twist = mb.body_jacobian(self.layout.link_ids[i]) * &velocities;
+            if let Some(rb) = bodies.get_mut(self.layout.bodies[i]) {
+                rb.set_linvel(Vector::new(twist[0], twist[1], twist[2]), true);
+                rb.set_angvel(Vector::new(twist[3], twist[4], twist[5]), true);
+            }
+        }
+        self.read_state()
+    }
+
+    /// Sets the motor command Γ_cmd, held until the next call (zero-order hold) and saturated
+    /// per the actuation model.
+    pub fn set_command(&mut self, torque: &[f64]) -> Result<()> {
+        check_vector("torque", torque, self.model.dof())?;
+        self.command.copy_from_slice(torque);
+        self.actuation.saturate(&self.command, &mut self.applied);
+        Ok(())
+    }
+
+    /// Sets the command to `tau` and advances by dt: [`RapierPlant::set_command`] followed by
+    /// [`RapierPlant::step_held`]. With the default ideal actuation the joints receive exactly
+    /// `tau`, held over the step.
+    pub fn step(&mut self, tau: &[f64]) -> Result<()> {
+        self.set_command(tau)?;
+        self.step_held()
+    }
+
+    /// Advances the state by dt with the held command, gravity and, if colliders were added,
+    /// contact. The joint torques are applied as equal and opposite wrenches on each joint's
+    /// two bodies, replacing the previous ones ([`super::joint_torques`]). If the state becomes
+    /// non-finite, it is restored and [`SimError::Diverged`] returned.
+    pub fn step_held(&mut self) -> Result<()> {
+        self.backup_q.copy_from_slice(&self.q);
+        self.backup_qd.copy_from_slice(&self.qd);
+        let passes = match self.options.torque_refresh {
+            TorqueRefresh::PerStep => 1,
+            TorqueRefresh::PerSubstep => self.options.substeps,
+        };
+        for pass in 0..passes {
+            if pass > 0 {
+                self.read_state()?;
+            }
+            self.total.copy_from_slice(&self.applied);
+            self.actuation
+                .add_passive_torques(&self.q, &self.qd, &mut self.total);
+            let mb = multibody_of(&self.world, &self.layout)?;
+            self.wrenches
+                .compute(&self.model, &self.layout, mb, &self.total);
+            self.wrenches.apply(&self.layout, &mut self.world.bodies);
+            self.world.step();
+        }
+        self.read_state()?;
+        let bad = (0..self.model.dof()).find_map(|i| {
+            if !self.q[i].is_finite() {
+                Some(("q", i))
+            } else if !self.qd[i].is_finite() {
+                Some(("qd", i))
+            } else {
+                None
+            }
+        });
+        if let Some((quantity, joint)) = bad {
+            let time = self.time();
+            let (q, qd) = (self.backup_q.clone(), self.backup_qd.clone());
+            self.write_state(&q, &qd)?;
+            return Err(SimError::Diverged {
+                time,
+                quantity,
+                joint,
+            });
+        }
+        self.step_count += 1;
+        Ok(())
+    }
+
+    /// The held motor command (before saturation).
+    pub fn command(&self) -> &[f64] {
+        &self.command
+    }
+
+    /// The motor torque applied over the next step (the command after saturation).
+    pub fn applied_torque(&self) -> &[f64] {
+        &self.applied
+    }
+
+    /// The total joint torque Γ of the last torque refresh (motor after saturation, friction
+    /// and stops).
+    pub fn last_total_torque(&self) -> &[f64] {
+        &self.total
+    }
+
+    /// Samples the encoders at the current state (new noise at every call). The rapier plant
+    /// has no force/torque sensor (`force_torque` is `None`).
+    pub fn measure(&mut self) -> &SensorReadings {
+        self.readings.time = self.time();
+        self.encoders.measure(
+            &self.q,
+            &self.qd,
+            self.readings.q.as_mut_slice(),
+            self.readings.qd.as_mut_slice(),
+        );
+        self.readings.force_torque = None;
+        &self.readings
+    }
+
+    /// Copies q and q̇ out of the multibody.
+    fn read_state(&mut self) -> Result<()> {
+        let mb = multibody_of(&self.world, &self.layout)?;
+        let velocities = mb.generalized_velocity();
+        for i in 0..self.model.dof() {
+            let link = mb
+                .link(self.layout.link_ids[i])
+                .ok_or_else(|| missing("multibody link"))?;
+            self.q[i] = link.joint.coords()[self.layout.coords[i]];
+            self.qd[i] = velocities[self.layout.dofs[i]];
+        }
+        Ok(())
+    }
+
+    /// Pose of body i in the base frame, as rapier's rigid body holds it (the osc body frame,
+    /// see [`super::builder`]). `None` if i ≥ n.
+    pub fn body_pose(&self, i: usize) -> Option<Transform> {
+        let handle = self.layout.bodies.get(i)?;
+        self.world
+            .bodies
+            .get(*handle)
+            .map(|rb| transform_from_rapier(rb.position()))
+    }
+
+    /// Pose of body i as the multibody's link holds it (after the last forward kinematics).
+    pub fn link_pose(&self, i: usize) -> Option<Transform> {
+        let id = self.layout.link_ids.get(i)?;
+        multibody_of(&self.world, &self.layout)
+            .ok()?
+            .link(*id)
+            .map(|link| transform_from_rapier(link.local_to_world()))
+    }
+
+    /// Pose of model frame `frame` in the base frame from rapier's body poses (the frame's
+    /// placement on its body, eq. 1.12–1.13).
+    pub fn frame_pose(&self, frame: FrameId) -> Result<Transform> {
+        let f = self.model.frame(frame)?;
+        Ok(match f.body {
+            Some(b) => self.body_pose(b).ok_or_else(|| missing("rigid body"))? * f.placement,
+            None => f.placement,
+        })
+    }
+
+    /// Position of the origin of model frame `frame` in the base frame.
+    pub fn frame_position(&self, frame: FrameId) -> Result<Vector3<f64>> {
+        Ok(self.frame_pose(frame)?.translation)
+    }
+
+    /// rapier's joint-space inverse mass matrix M⁻¹(q) at the current q, armature included, in
+    /// osc's q order: the LU factor of M = Σ Jᵢᵀ Mᵢ Jᵢ + armature that rapier assembles
+    /// (`Multibody::dof_inverse_inertia` re-assembles it at dt = 0, i.e. without the implicit
+    /// damping term), applied to the identity. Allocates; for tests and diagnostics.
+    pub fn inverse_mass_matrix(&mut self) -> Result<DMatrix<f64>> {
+        let n = self.model.dof();
+        let PhysicsWorld {
+            bodies,
+            multibody_joints,
+            ..
+        } = &mut self.world;
+        let (mb, _) = multibody_joints
+            .get_mut(self.layout.joints[0])
+            .ok_or_else(|| missing("multibody"))?;
+        mb.forward_kinematics(bodies, false);
+        mb.update_rigid_bodies(bodies, true);
+        mb.dof_inverse_inertia(bodies);
+        let inverse = mb
+            .inv_augmented_mass()
+            .solve(&DMatrix::identity(n, n))
+            .ok_or(OscError::SingularMatrix {
+                what: "rapier's joint-space mass matrix",
+            })?;
+        let dofs = &self.layout.dofs;
+        Ok(DMatrix::from_fn(n, n, |i, k| inverse[(dofs[i], dofs[k])]))
+    }
+
+    /// rapier's joint-space mass matrix M(q) (armature included), the inverse of
+    /// [`RapierPlant::inverse_mass_matrix`]. Allocates; for tests and diagnostics.
+    pub fn mass_matrix(&mut self) -> Result<DMatrix<f64>> {
+        Ok(self
+            .inverse_mass_matrix()?
+            .try_inverse()
+            .ok_or(OscError::SingularMatrix {
+                what: "rapier's joint-space mass matrix",
+            })?)
+    }
+
+    /// The rapier world (bodies, colliders, narrow phase), e.g. to read contacts.
+    pub fn world(&self) -> &PhysicsWorld {
+        &self.world
+    }
+
+    /// Mutable access to the rapier world, for scenes that add their own objects. Changing the
+    /// multibody itself (joints, gravity, integration parameters) breaks the plant's
+    /// invariants.
+    pub fn world_mut(&mut self) -> &mut PhysicsWorld {
+        &mut self.world
+    }
+
+    /// The rigid body of osc body i.
+    pub fn body_handle(&self, i: usize) -> Option<RigidBodyHandle> {
+        self.layout.bodies.get(i).copied()
+    }
+
+    /// The fixed base body.
+    pub fn base_handle(&self) -> RigidBodyHandle {
+        self.layout.base
+    }
+
+    /// Where the osc bodies and joints are in the rapier world.
+    pub fn layout(&self) -> &MultibodyLayout {
+        &self.layout
+    }
+}
