@@ -2,7 +2,7 @@
 //! null-space oscillation, projected with the pseudo-inverse and with J̄.
 //!
 //! `cargo run --release -p osc-sim --example dynamic_consistency [CSV path]`
-//! (default `target/scenarios/dynamic_consistency.csv`).
+//! (default `target/scenarios/dynamic_consistency.csv`). Prints the one-line metric on stdout.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -15,13 +15,18 @@ fn main() -> ExitCode {
         .nth(1)
         .map(PathBuf::from)
         .unwrap_or_else(|| PathBuf::from("target/scenarios/dynamic_consistency.csv"));
+    let start = std::time::Instant::now();
     let result = run(&DynamicConsistencyConfig::default()).and_then(|report| {
         println!("{}", report.summary());
         report.write_csv(&path)
     });
     match result {
         Ok(()) => {
-            eprintln!("wrote {}", path.display());
+            eprintln!(
+                "wrote {} ({:.2} s wall)",
+                path.display(),
+                start.elapsed().as_secs_f64()
+            );
             ExitCode::SUCCESS
         }
         Err(e) => {

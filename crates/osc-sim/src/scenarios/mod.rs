@@ -15,8 +15,10 @@
 //! ([`default_models_dir`]), the duration, the plant step, the servo rate and the gains; the
 //! report holds the metrics as numbers and the recorded time series ([`ScenarioRun`], written
 //! as one CSV by [`ScenarioReport::write_csv`]). Each scenario wires a [`crate::Servo`] adapter
-//! around the osc-core controller and measures its metrics from the recorded **true** plant
-//! state (not from the controller's own estimate of it).
+//! around the osc-core controller and takes its metrics from the recording: the true plant
+//! state (frame positions, contact forces, velocities recomputed from the recorded q and q̇)
+//! or task errors that the adapter computes with its own forward kinematics from the ideal
+//! encoders (which read the true state), never from a controller's internal estimate.
 //!
 //! The examples `cargo run --release -p osc-sim --example <scenario>` print
 //! [`ScenarioReport::summary`] and write the CSV.
@@ -25,6 +27,7 @@ pub mod dynamic_consistency;
 pub mod force_control;
 pub mod goal_position;
 pub mod passive_vs_decoupling;
+pub mod robustness;
 pub mod trajectory_tracking;
 
 use std::fmt::Write as _;
@@ -107,7 +110,9 @@ pub fn runs_to_csv(runs: &[ScenarioRun]) -> Result<String> {
         name: "runs",
         reason,
     };
-    let first = runs.first().ok_or_else(|| invalid("no run to write".into()))?;
+    let first = runs
+        .first()
+        .ok_or_else(|| invalid("no run to write".into()))?;
     if runs.len() == 1 {
         return Ok(first.recorder.to_csv_string());
     }
@@ -129,8 +134,8 @@ pub fn runs_to_csv(runs: &[ScenarioRun]) -> Result<String> {
         }
     }
     s.push('\n');
-    for i in 0..rows {
-        let _ = write!(s, "{}", t_first[i]);
+    for (i, t) in t_first.iter().enumerate() {
+        let _ = write!(s, "{t}");
         for run in runs {
             let row = run.recorder.row(i).unwrap_or_default();
             for v in row.iter().skip(1) {
@@ -215,7 +220,7 @@ pub fn rms(values: impl IntoIterator<Item = f64>) -> f64 {
 /// The settling time: the first recorded time `times[i]` from which on every `errors[j]`,
 /// j ≥ i, is ≤ `tolerance`. `None` if the last error is above the tolerance.
 pub fn settling_time(times: &[f64], errors: &[f64], tolerance: f64) -> Option<f64> {
-    let last_out = errors.iter().rposition(|e| !(*e <= tolerance));
+    let last_out = errors.iter().rposition(|e| e.is_nan() || *e > tolerance);
     match last_out {
         None => times.first().copied(),
         Some(i) if i + 1 < errors.len().min(times.len()) => Some(times[i + 1]),
@@ -444,10 +449,12 @@ where
 /// The recorded task errors of a [`PoseServo`] run: per row, |x − x_d| and |δΦ|.
 pub(crate) fn recorded_pose_errors(recorder: &Recorder) -> Result<(Vec<f64>, Vec<f64>)> {
     let column = |name: &str| {
-        recorder.column(name).ok_or_else(|| SimError::InvalidParameter {
-            name: "recorder",
-            reason: format!("records no `{name}` column"),
-        })
+        recorder
+            .column(name)
+            .ok_or_else(|| SimError::InvalidParameter {
+                name: "recorder",
+                reason: format!("records no `{name}` column"),
+            })
     };
     let c: Vec<Vec<f64>> = POSE_ERROR_COLUMNS
         .iter()
@@ -464,7 +471,11 @@ pub(crate) fn recorded_pose_errors(recorder: &Recorder) -> Result<(Vec<f64>, Vec
 }
 
 /// The pose of `frame` at q (position, rotation).
-pub(crate) fn pose_at(model: &Model, frame: FrameId, q: &[f64]) -> Result<(Vector3<f64>, Matrix3<f64>)> {
+pub(crate) fn pose_at(
+    model: &Model,
+    frame: FrameId,
+    q: &[f64],
+) -> Result<(Vector3<f64>, Matrix3<f64>)> {
     let mut data = model.create_data();
     let pose = frame_pose(model, &mut data, q, frame)?;
     Ok((pose.translation, pose.rotation))
@@ -477,8 +488,14 @@ mod tests {
     #[test]
     fn segment_distance_and_settling() {
         let (a, b) = (Vector3::zeros(), Vector3::new(1.0, 0.0, 0.0));
-        assert_eq!(distance_from_segment(&Vector3::new(0.5, 0.3, 0.4), &a, &b), 0.5);
-        assert_eq!(distance_from_segment(&Vector3::new(2.0, 0.0, 0.0), &a, &b), 1.0);
+        assert_eq!(
+            distance_from_segment(&Vector3::new(0.5, 0.3, 0.4), &a, &b),
+            0.5
+        );
+        assert_eq!(
+            distance_from_segment(&Vector3::new(2.0, 0.0, 0.0), &a, &b),
+            1.0
+        );
         let t = [0.0, 1.0, 2.0, 3.0];
         assert_eq!(settling_time(&t, &[5.0, 0.5, 2.0, 0.1], 1.0), Some(3.0));
         assert_eq!(settling_time(&t, &[0.5, 0.5, 0.2, 0.1], 1.0), Some(0.0));

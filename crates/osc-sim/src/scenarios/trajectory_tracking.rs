@@ -23,11 +23,11 @@
 use std::path::PathBuf;
 
 use nalgebra::Vector3;
+use osc_core::Model;
 use osc_core::operational::controllers::{
     DynamicDecoupling, ServoGains, TrajectoryTracking, TwoRateController,
 };
 use osc_core::operational::reference::PoseReference;
-use osc_core::Model;
 use osc_core::operational::{Task, TaskSelection};
 
 use super::{
@@ -42,8 +42,17 @@ use crate::recording::Recorder;
 use crate::servo::Servo;
 use crate::simulator::{Simulator, SimulatorConfig};
 
-/// The Panda's "default" pose of the ERD SRDF: (0, −π/4, 0, −3π/4, 0, π/2, π/4).
-pub const PANDA_READY: [f64; 7] = [0.0, -0.785398, 0.0, -2.35619, 0.0, 1.5707, 0.785398];
+/// The Panda's "default" pose of the ERD SRDF, (0, −π/4, 0, −3π/4, 0, π/2, π/4) (the SRDF
+/// rounds it to (0, −0.785398, 0, −2.35619, 0, 1.5707, 0.785398)).
+pub const PANDA_READY: [f64; 7] = [
+    0.0,
+    -std::f64::consts::FRAC_PI_4,
+    0.0,
+    -3.0 * std::f64::consts::FRAC_PI_4,
+    0.0,
+    std::f64::consts::FRAC_PI_2,
+    std::f64::consts::FRAC_PI_4,
+];
 
 /// Parameters of the trajectory-tracking scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -115,13 +124,38 @@ pub struct TrackingErrors {
     pub max_position: f64,
     /// max_t |δΦ| (rad).
     pub max_orientation: f64,
-    /// max_t max_i |q_i(t) − q_posture,i| (rad): the joint excursion from the null-space
-    /// posture (the circle itself needs joint motion; the posture task keeps the rest bounded).
+    /// max_t max_i |q_i(t) − q_i(0)| (rad): the joint excursion from the initial
+    /// configuration, which is the null-space posture here (the circle itself needs joint
+    /// motion; the posture task keeps the rest bounded).
     pub max_joint_excursion: f64,
 }
 
 impl TrackingErrors {
-    fn describe(&self) -> String {
+    /// The errors of a [`PoseServo`] run: RMS and maximum of the recorded |x − x_d| and |δΦ|
+    /// over all rows, and the joint excursion from `initial_q`.
+    ///
+    /// Errors: a recorder without the pose-error columns.
+    pub(crate) fn from_recorder(recorder: &Recorder, initial_q: &[f64]) -> Result<Self> {
+        let (position_errors, orientation_errors) = recorded_pose_errors(recorder)?;
+        let mut max_joint_excursion: f64 = 0.0;
+        for (i, q0) in initial_q.iter().enumerate() {
+            let qi = recorder.column(&format!("q{i}")).unwrap_or_default();
+            max_joint_excursion = qi
+                .iter()
+                .map(|q| (q - q0).abs())
+                .fold(max_joint_excursion, f64::max);
+        }
+        let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
+        Ok(Self {
+            rms_position: rms(position_errors.iter().copied()),
+            rms_orientation: rms(orientation_errors.iter().copied()),
+            max_position: max(&position_errors),
+            max_orientation: max(&orientation_errors),
+            max_joint_excursion,
+        })
+    }
+
+    pub(crate) fn describe(&self) -> String {
         format!(
             "RMS position error {:.3e} m (max {:.3e}), RMS orientation error {:.3e} rad (max \
              {:.3e})",
@@ -159,13 +193,17 @@ impl ScenarioReport for TrajectoryTrackingReport {
     }
 }
 
-/// The circle reference: centre `centre`, radius r, in the horizontal plane through the
-/// start point, starting at `centre + r e_x` and turning counter-clockwise about +z with the
-/// phase of [`smooth_start_phase`]; orientation fixed.
+/// The circle reference: x_d = c + r (cos φ u + sin φ w), in the plane spanned by the
+/// orthonormal axes u, w through the centre c, starting at c + r u and turning from u towards
+/// w with the phase φ(t) of [`smooth_start_phase`]; orientation fixed.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct CircleReference {
-    /// Centre of the circle (m).
+    /// Centre c of the circle (m).
     pub centre: Vector3<f64>,
+    /// First in-plane axis u (unit; the start point is c + r u).
+    pub first_axis: Vector3<f64>,
+    /// Second in-plane axis w (unit, orthogonal to u).
+    pub second_axis: Vector3<f64>,
     /// Radius (m).
     pub radius: f64,
     /// Full angular rate ω = 2π/period (rad/s).
@@ -184,8 +222,9 @@ impl CircleReference {
         let (phi, phid, phidd) = smooth_start_phase(t, self.rate, self.start_time_constant);
         let (s, c) = phi.sin_cos();
         let r = self.radius;
-        let radial = Vector3::new(c, s, 0.0);
-        let tangent = Vector3::new(-s, c, 0.0);
+        let (u, w) = (self.first_axis, self.second_axis);
+        let radial = u * c + w * s;
+        let tangent = w * c - u * s;
         Ok(PoseReference::new(
             self.centre + radial * r,
             tangent * (r * phid),
@@ -229,6 +268,8 @@ fn simulate(
     let (x0, r0) = pose_at(model, frame, &config.initial_q)?;
     let circle = CircleReference {
         centre: x0 - Vector3::x() * config.radius,
+        first_axis: Vector3::x(),
+        second_axis: Vector3::y(),
         radius: config.radius,
         rate: 2.0 * std::f64::consts::PI / config.period,
         start_time_constant: config.start_time_constant,
@@ -276,23 +317,7 @@ fn simulate(
         .with_task_errors(&POSE_ERROR_COLUMNS)?;
     sim.run(config.duration, servo.as_mut(), Some(&mut recorder))?;
 
-    let (position_errors, orientation_errors) = recorded_pose_errors(&recorder)?;
-    let mut max_joint_excursion: f64 = 0.0;
-    for (i, q0) in config.initial_q.iter().enumerate() {
-        let qi = recorder.column(&format!("q{i}")).unwrap_or_default();
-        max_joint_excursion = qi
-            .iter()
-            .map(|q| (q - q0).abs())
-            .fold(max_joint_excursion, f64::max);
-    }
-    let max = |v: &[f64]| v.iter().copied().fold(0.0, f64::max);
-    let errors = TrackingErrors {
-        rms_position: rms(position_errors.iter().copied()),
-        rms_orientation: rms(orientation_errors.iter().copied()),
-        max_position: max(&position_errors),
-        max_orientation: max(&orientation_errors),
-        max_joint_excursion,
-    };
+    let errors = TrackingErrors::from_recorder(&recorder, &config.initial_q)?;
     let label = if refresh_period.is_some() {
         "two_rate"
     } else {
