@@ -238,6 +238,40 @@ fn lambda_of(td: &TaskDynamics) -> DMatrix<f64> {
     td.inertia().into_owned()
 }
 
+/// The unit scaling of Λ⁻¹ (m × m) of `task` documented by `TaskDynamics`: S = W Λ⁻¹ W with
+/// one weight per unit block. With ℓ_i = |a_v|² the linear share of selection row i
+/// (1 for a linear row, 0 for an angular one), mean_v = Σ ℓ_i Λ⁻¹_ii / Σ ℓ_i and
+/// mean_ω = Σ (1 − ℓ_i) Λ⁻¹_ii / Σ (1 − ℓ_i) (the plain means over the linear and the angular
+/// rows when no row mixes both; 0 for an empty block), and
+/// w_i = (ℓ_i mean_v + (1 − ℓ_i) mean_ω)^(-1/2), or 1 where that is not positive.
+/// Returns (S, w). Computed from the task's selection matrix, not by the library.
+fn unit_scaled(lambda_inv: &DMatrix<f64>, task: &Task) -> (DMatrix<f64>, DVector<f64>) {
+    let m = lambda_inv.nrows();
+    assert_eq!(m, task.dim());
+    let sel = selection_matrix(task);
+    let linear: Vec<f64> = (0..m)
+        .map(|i| sel.row(i).columns(0, 3).norm_squared())
+        .collect();
+    let mean = |share: &dyn Fn(usize) -> f64| {
+        let (sum, count) = (0..m).fold((0.0, 0.0), |(s, c), i| {
+            (s + share(i) * lambda_inv[(i, i)], c + share(i))
+        });
+        if count > 0.0 && sum > 0.0 {
+            sum / count
+        } else {
+            0.0
+        }
+    };
+    let mean_v = mean(&|i| linear[i]);
+    let mean_w = mean(&|i| 1.0 - linear[i]);
+    let w = DVector::from_fn(m, |i, _| {
+        let d = linear[i] * mean_v + (1.0 - linear[i]) * mean_w;
+        if d > 0.0 { 1.0 / d.sqrt() } else { 1.0 }
+    });
+    let s = DMatrix::from_fn(m, m, |i, j| w[i] * lambda_inv[(i, j)] * w[j]);
+    (s, w)
+}
+
 fn dvec(v: &[f64]) -> DVector<f64> {
     DVector::from_column_slice(v)
 }
@@ -905,7 +939,7 @@ fn singular_configurations_are_regularised_or_reported() {
 /// Near (not at) the wrist singularity, the damped Λ tends to the exact one as the threshold
 /// goes to 0, and continuously: on a fine grid of thresholds (ratio 10^0.05) the relative error
 /// never increases as the threshold decreases and never jumps by more than 0.25, and once the
-/// threshold is below σ_min/σ_max of Λ⁻¹ the damped Λ is the exact one.
+/// threshold is below σ_min/σ_max of the unit-scaled S = W Λ⁻¹ W the damped Λ is the exact one.
 #[test]
 fn damped_inertia_converges_to_the_exact_one_near_the_singularity() {
     let model = load_model_file("puma560_akb.urdf");
@@ -959,10 +993,12 @@ fn damped_inertia_converges_to_the_exact_one_near_the_singularity() {
     }
 }
 
-/// The damped Λ is the documented function of Λ⁻¹: V diag(σ/(σ² + ε²)) Vᵀ (nalgebra's
-/// eigen-decomposition of the dense J A⁻¹ Jᵀ) with ε² = max(0, σ0² − σ̂_min²),
-/// σ0 = threshold · ‖Λ⁻¹‖_F, σ̂_min = 1/‖Λ‖_F (0 at the singularity), near and at the PUMA
-/// wrist singularity and at the stretched 3R arm.
+/// The damped Λ is the documented function of Λ⁻¹: with the unit scaling S = W Λ⁻¹ W (one
+/// weight per unit block, `unit_scaled`, formed here independently of the library), and S = V diag(σ) Vᵀ (nalgebra's eigen-decomposition of S formed
+/// from the dense J A⁻¹ Jᵀ), Λ = W V diag(σ/(σ² + ε²)) Vᵀ W with ε² = max(0, σ0² − σ̂_min²),
+/// σ0 = threshold · ‖S‖_F, σ̂_min = 1/‖S⁻¹‖_F (0 at the singularity); where ε = 0, Λ is the
+/// exact inverse and is not flagged as regularised. Near and at the PUMA wrist singularity
+/// and at the stretched 3R arm.
 #[test]
 fn damped_inertia_is_the_damped_least_squares_inverse() {
     let mut worst = Worst::new();
@@ -970,12 +1006,15 @@ fn damped_inertia_is_the_damped_least_squares_inverse() {
     let puma_task = Task::new(&puma, "flange", TaskSelection::Pose).unwrap();
     let (planar, planar_task) = planar_3r();
     let cases: Vec<(&Model, Task, Vec<f64>)> = vec![
+        (&puma, puma_task, vec![0.3, -0.5, 0.8, 0.4, 1e-1, -0.2]),
         (&puma, puma_task, vec![0.3, -0.5, 0.8, 0.4, 1e-2, -0.2]),
         (&puma, puma_task, vec![0.3, -0.5, 0.8, 0.4, 1e-3, -0.2]),
         (&puma, puma_task, vec![0.3, -0.5, 0.8, 0.4, 0.0, -0.2]),
         (&planar, planar_task, vec![0.7, 1e-3, 0.0]),
+        (&planar, planar_task, vec![0.7, 1e-5, 0.0]),
         (&planar, planar_task, vec![0.0, 0.0, 0.0]),
     ];
+    let (mut damped_cases, mut exact_cases) = (0, 0);
     for (model, task, q) in cases {
         let mut data = model.create_data();
         update_joint_space_model(model, &mut data, &q, &vec![0.1; q.len()]).unwrap();
@@ -983,9 +1022,12 @@ fn damped_inertia_is_the_damped_least_squares_inverse() {
         let a = mass_matrix(model, &mut a_data, &q).unwrap().clone();
         let j = reference_jacobian(model, &task, &q);
         let lambda_inv = &j * a.try_inverse().unwrap() * j.transpose();
-        let eig = lambda_inv.clone().symmetric_eigen();
-        let sigma_max = lambda_inv.norm();
-        let sigma_min = lambda_inv
+        let (scaled, w) = unit_scaled(&lambda_inv, &task);
+        let w_inv = &DMatrix::from_diagonal(&w.map(|v| 1.0 / v));
+        let w = DMatrix::from_diagonal(&w);
+        let eig = scaled.clone().symmetric_eigen();
+        let sigma_max = scaled.norm();
+        let sigma_min = scaled
             .clone()
             .cholesky()
             .map_or(0.0, |c| 1.0 / c.inverse().norm());
@@ -997,26 +1039,51 @@ fn damped_inertia_is_the_damped_least_squares_inverse() {
             let cond = td.update(model, &mut data).unwrap();
             let sigma0 = threshold * sigma_max;
             let eps2 = (sigma0 * sigma0 - sigma_min * sigma_min).max(0.0);
+            let ctx = format!("q = {q:?}, threshold {threshold}, {cond:?}");
             if eps2 == 0.0 {
+                assert!(!cond.regularized, "{ctx}");
+                worst.check(
+                    "Λ vs W S⁻¹ W where ε = 0",
+                    rel(
+                        &lambda_of(&td),
+                        &(&w * scaled.clone().try_inverse().unwrap() * &w),
+                        0.0,
+                    ),
+                    1e-7,
+                    &ctx,
+                );
+                exact_cases += 1;
                 continue;
             }
-            assert!(
-                cond.regularized,
-                "q = {q:?}, threshold {threshold}: {cond:?}"
-            );
+            assert!(cond.regularized, "{ctx}");
             let damped = eig
                 .eigenvalues
                 .map(|s| s.max(0.0) / (s.max(0.0).powi(2) + eps2));
             let reference =
                 &eig.eigenvectors * DMatrix::from_diagonal(&damped) * eig.eigenvectors.transpose();
+            // Compared in the scaled space: W⁻¹ Λ W⁻¹ = V diag(σ/(σ² + ε²)) Vᵀ. The function
+            // f(σ) = σ/(σ² + ε²) has |f'| ≤ 1/ε², so (Frobenius norm, symmetric arguments) f(S)
+            // moves by at most ‖δS‖_F/ε² when S does: δS is the rounding difference between
+            // the library's sparse Λ⁻¹ and the dense one, plus that of the eigensolver. At the
+            // singularity this is the only error left (σ_min of S is rounding noise).
+            let lambda_scaled = w_inv * lambda_of(&td) * w_inv;
+            let (scaled_td, _) = unit_scaled(&td.inertia_inverse().into_owned(), &task);
+            let rounding = ((&scaled_td - &scaled).norm() + 8.0 * f64::EPSILON * sigma_max) / eps2;
+            let scale = reference.amax();
             worst.check(
-                "damped Λ vs V diag(σ/(σ² + ε²)) Vᵀ",
-                rel(&lambda_of(&td), &reference, 0.0),
-                1e-7,
-                &format!("q = {q:?}, threshold {threshold}, {cond:?}"),
+                "damped W⁻¹ΛW⁻¹ vs V diag(σ/(σ² + ε²)) Vᵀ (tolerance 1e-7 + rounding allowance)",
+                (&lambda_scaled - &reference).amax() / scale,
+                1e-7 + rounding / scale,
+                &format!("{ctx}, rounding allowance {:.1e}", rounding / scale),
             );
+            damped_cases += 1;
         }
     }
+    eprintln!("{damped_cases} damped and {exact_cases} exact (ε = 0) cases");
+    assert!(
+        damped_cases >= 15 && exact_cases >= 3,
+        "the cases must cover both paths: {damped_cases} damped, {exact_cases} exact"
+    );
 }
 
 /// With the default policy, Λ is a continuous function of q through the switch from the
@@ -1055,31 +1122,37 @@ fn damped_inertia_is_continuous_across_the_policy_switch() {
     assert!(previous.unwrap().1, "the sweep must end on the damped path");
 }
 
-/// The reported conditioning: while Λ⁻¹ has a Cholesky factor `reciprocal_condition_estimate`
-/// is a lower bound of σ_min/σ_max of Λ⁻¹ within a factor m (1/(‖Λ‖_F ‖Λ⁻¹‖_F)), on the exact
-/// and on the damped inverse; where the eigen-decomposition was computed it is σ_min/σ_max
-/// itself, with `eigenvalue_range` = (σ_min, σ_max) (see the singular configurations test).
-/// Checked against nalgebra's eigenvalues at random states and along q5 → 0 at the PUMA wrist,
-/// which crosses from the exact to the damped inverse.
+/// The reported conditioning refers to the unit-scaled S = W Λ⁻¹ W (one weight per unit block,
+/// `unit_scaled`, formed here from `inertia_inverse()` and the selection, not by the library): while S has a Cholesky factor
+/// `reciprocal_condition_estimate` is a lower bound of σ_min/σ_max of S within a factor m
+/// (1/(‖S⁻¹‖_F ‖S‖_F)), on the exact and on the damped inverse; where the eigen-decomposition
+/// was computed it is σ_min/σ_max of S itself, with `eigenvalue_range` = (σ_min, σ_max) of S
+/// (see the singular configurations test). Checked against nalgebra's eigenvalues at random
+/// states and along q5 → 0 at the PUMA wrist, which crosses from the exact to the damped
+/// inverse.
 #[test]
 fn conditioning_estimate_bounds_the_reciprocal_condition_number() {
     let mut worst = Worst::new();
     let mut check = |name: &str, td: &TaskDynamics, cond: TaskConditioning| {
-        let eig = td
-            .inertia_inverse()
-            .into_owned()
-            .symmetric_eigen()
-            .eigenvalues;
+        let (scaled, _) = unit_scaled(&td.inertia_inverse().into_owned(), td.task());
+        let norm = scaled.norm();
+        let eig = scaled.symmetric_eigen().eigenvalues;
         let (lo, hi) = (eig.min(), eig.max());
         let rcond = lo / hi;
+        // Near the singularity σ_min is at the rounding level: the eigensolver (and the order
+        // of the scaling's products) moves it by a few ε_mach ‖S‖_F.
+        let slack = 8.0 * f64::EPSILON * norm / hi;
         let estimate = cond.reciprocal_condition_estimate;
-        let ctx = format!("{name}: {cond:?}, σ = ({lo:e}, {hi:e})");
+        let ctx = format!("{name}: {cond:?}, σ(S) = ({lo:e}, {hi:e})");
         match cond.eigenvalue_range {
             None => {
-                assert!(estimate <= rcond * (1.0 + 1e-9), "{ctx}: not a lower bound");
+                assert!(
+                    estimate <= rcond * (1.0 + 1e-9) + slack,
+                    "{ctx}: not a lower bound"
+                );
                 worst.check(
                     "rcond / (m · estimate) (Cholesky path)",
-                    rcond / (td.dim() as f64 * estimate),
+                    (rcond - slack) / (td.dim() as f64 * estimate),
                     1.0 + 1e-9,
                     &ctx,
                 );
@@ -1328,4 +1401,310 @@ fn bad_input_is_reported_with_typed_errors() {
         TaskSelection::directions(&[Vector6::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0)]),
         Err(OscError::NonFinite { .. })
     ));
+}
+
+// ---------------------------------------------------------------------------------------------
+// Unit invariance of the inversion policy (unit-block scaling)
+// ---------------------------------------------------------------------------------------------
+
+/// The URDF `xml` with every length multiplied by `s` and every mass by `mu` (origins, hence
+/// joint placements and centres of mass, by s; masses by μ; inertia tensors by μ s²; angles
+/// unchanged): the same robot in other length and mass units. (The files scaled here have no
+/// rotor inertias, which would scale by μ s² too.)
+fn scale_urdf_units(xml: &str, s: f64, mu: f64) -> String {
+    assert!(
+        !xml.contains("transmission"),
+        "rotor inertias are not scaled"
+    );
+    let mut text = xml.to_string();
+    let prefixes = [
+        ("<origin xyz=\"", s),
+        ("<mass value=\"", mu),
+        ("ixx=\"", mu * s * s),
+        ("ixy=\"", mu * s * s),
+        ("ixz=\"", mu * s * s),
+        ("iyy=\"", mu * s * s),
+        ("iyz=\"", mu * s * s),
+        ("izz=\"", mu * s * s),
+    ];
+    for (prefix, factor) in prefixes {
+        let mut out = String::with_capacity(text.len());
+        let mut rest = text.as_str();
+        while let Some(start) = rest.find(prefix) {
+            let (head, tail) = rest.split_at(start + prefix.len());
+            let end = tail.find('"').expect("unterminated attribute");
+            let values: Vec<String> = tail[..end]
+                .split_whitespace()
+                .map(|v| format!("{:e}", v.parse::<f64>().unwrap() * factor))
+                .collect();
+            out.push_str(head);
+            out.push_str(&values.join(" "));
+            rest = &tail[end..];
+        }
+        out.push_str(rest);
+        text = out;
+    }
+    text
+}
+
+/// σ_max/σ_min of the 6 × n basic Jacobian J0 of `frame` (SI units, rows [v; ω]).
+fn jacobian_condition_number(model: &Model, frame: FrameId, q: &[f64]) -> f64 {
+    let mut data = model.create_data();
+    let j0 = frame_jacobian(model, &mut data, q, frame).unwrap();
+    let s = DMatrix::from_column_slice(6, model.dof(), j0.as_slice())
+        .svd(false, false)
+        .singular_values;
+    s.max() / s.min()
+}
+
+/// `count` seeded UR5 configurations (q within ±π) far from every singularity of the flange
+/// pose: cond(J0) < 100.
+fn ordinary_ur5_poses(model: &Model, frame: FrameId, count: usize, seed: u64) -> Vec<Vec<f64>> {
+    let mut rng = SplitMix64(seed);
+    let mut out = Vec::new();
+    while out.len() < count {
+        let q = rng.vector(6, PI);
+        if jacobian_condition_number(model, frame, &q) < 100.0 {
+            out.push(q);
+        }
+    }
+    out
+}
+
+/// The inversion policy is invariant to the choice of units, which rescales all linear rows of
+/// the task by one factor and all angular rows by another, on the regular, the damped and the
+/// singular path. With lengths × s and masses × μ (inertias × μ s², angles unchanged), J's
+/// linear rows scale by s and A by μ s², so Λ⁻¹ becomes D Λ⁻¹ D / (μ s²) with
+/// D = diag(s, s, s, 1, 1, 1) (linear rows × μ^(-1/2), angular rows × (μ s²)^(-1/2)), and Λ
+/// must become μ s² D⁻¹ Λ D⁻¹, with the same `regularized` flag and the same
+/// reciprocal-condition estimate. Two unit systems for the UR5:
+/// * millimetres and kilograms (s = 1000, μ = 1): the angular block of Λ⁻¹ shrinks by 10⁶
+///   relative to the linear one;
+/// * inches and grams (s = 1/0.0254, μ = 1000): both blocks rescale, by different factors.
+///
+/// (Row scales of a caller-supplied Jacobian D J are no longer checked: their units are
+/// unknown to `update_with_jacobian`, W = I there, and an arbitrary D changes the conditioning
+/// of S on purpose. A change of units is the row rescaling the block weights must absorb.)
+///
+/// States: ordinary poses (cond(J0) < 100), the wrist near (q5 = 10⁻², 10⁻³, where the default
+/// policy damps) and at its singularity (q5 = 0). An unscaled conditioning test fails this.
+#[test]
+fn inversion_is_invariant_to_units_and_to_row_scales() {
+    let xml = std::fs::read_to_string(support::model_files::model_path("ur5.urdf")).unwrap();
+    let metres = Model::from_urdf_str(&xml).unwrap();
+    let task = Task::new(&metres, "tool0", TaskSelection::Pose).unwrap();
+    let systems: Vec<(&str, f64, f64, Model)> =
+        [("mm, kg", 1000.0, 1.0), ("in, g", 1.0 / 0.0254, 1000.0)]
+            .into_iter()
+            .map(|(name, s, mu)| {
+                (
+                    name,
+                    s,
+                    mu,
+                    Model::from_urdf_str(&scale_urdf_units(&xml, s, mu)).unwrap(),
+                )
+            })
+            .collect();
+    let mut states = ordinary_ur5_poses(&metres, task.frame, 4, 5);
+    for q5 in [1e-2, 1e-3, 0.0] {
+        states.push(vec![0.3, -1.0, 1.2, 0.4, q5, -0.2]);
+    }
+    let mut worst = Worst::new();
+    let mut regularized = 0;
+    for q in &states {
+        let qd = [0.1; 6];
+        let mut data = metres.create_data();
+        update_joint_space_model(&metres, &mut data, q, &qd).unwrap();
+        let mut td = TaskDynamics::new(&metres, task).unwrap();
+        let cond = td.update(&metres, &mut data).unwrap();
+        let lambda = lambda_of(&td);
+        regularized += usize::from(cond.regularized);
+        // Λ is as sensitive to the rounding of Λ⁻¹ as cond(S) on the exact path and 1/ε
+        // (ε = 10⁻⁶ ‖S‖_F) on the damped one: the tolerance is relative to that conditioning
+        // (from 3·10⁻⁸ at the ordinary poses to 10⁻⁵ at the singularity).
+        let tolerance = 1e-11 / cond.reciprocal_condition_estimate.max(1e-6);
+        for (name, s, mu, scaled) in &systems {
+            let (s, mu) = (*s, *mu);
+            let d = [s, s, s, 1.0, 1.0, 1.0];
+            let scaled_task = Task::new(scaled, "tool0", TaskSelection::Pose).unwrap();
+            let mut data_u = scaled.create_data();
+            update_joint_space_model(scaled, &mut data_u, q, &qd).unwrap();
+            let mut td_u = TaskDynamics::new(scaled, scaled_task).unwrap();
+            let cond_u = td_u.update(scaled, &mut data_u).unwrap();
+            let ctx = format!("q = {q:?}: SI {cond:?}, {name} {cond_u:?}");
+            assert_eq!(cond.regularized, cond_u.regularized, "{ctx}");
+            worst.check(
+                "reciprocal-condition estimate, other units vs SI",
+                (cond_u.reciprocal_condition_estimate - cond.reciprocal_condition_estimate).abs(),
+                1e-12 + 1e-9 * cond.reciprocal_condition_estimate,
+                &ctx,
+            );
+            let expected =
+                DMatrix::from_fn(6, 6, |i, j| mu * s * s * lambda[(i, j)] / (d[i] * d[j]));
+            worst.check(
+                "Λ in other units vs μ s² D⁻¹ Λ D⁻¹ (relative to the conditioning)",
+                rel(&lambda_of(&td_u), &expected, 0.0),
+                tolerance,
+                &ctx,
+            );
+        }
+    }
+    assert!(
+        regularized >= 2 && regularized < states.len(),
+        "the states must cover the exact and the damped inverse ({regularized} damped)"
+    );
+}
+
+/// The default policy does not damp ordinary UR5 poses: at 20 seeded configurations far from
+/// the singularities (cond(J0) < 100) the flange pose task is not regularised and Λ is the
+/// dense (J A⁻¹ Jᵀ)⁻¹; the wrist singularity (q5 = 0, axes 4 and 6 parallel) still is
+/// regularised, at several arm configurations, with a finite Λ. The unscaled test
+/// 1/(‖Λ‖_F ‖Λ⁻¹‖_F) < 10⁻⁶ would have damped some of the ordinary poses (checked, so that the
+/// sample exercises the unit-mixing problem the unit-block scaling removes).
+#[test]
+fn default_policy_leaves_ordinary_ur5_poses_exact_and_damps_the_wrist_singularity() {
+    let model = load_model_file("ur5.urdf");
+    let task = Task::new(&model, "tool0", TaskSelection::Pose).unwrap();
+    let mut data = model.create_data();
+    let mut td = TaskDynamics::new(&model, task).unwrap();
+    let mut worst = Worst::new();
+    let (mut unscaled_damped, mut smallest_estimate) = (0, f64::INFINITY);
+    let poses = ordinary_ur5_poses(&model, task.frame, 20, 71);
+    for q in &poses {
+        update_joint_space_model(&model, &mut data, q, &[0.0; 6]).unwrap();
+        let cond = td.update(&model, &mut data).unwrap();
+        let ctx = format!("q = {q:?}: {cond:?}");
+        assert!(!cond.regularized, "ordinary pose damped: {ctx}");
+        smallest_estimate = smallest_estimate.min(cond.reciprocal_condition_estimate);
+        let reference = dense(&model, &task, q).lambda;
+        worst.check(
+            "Λ vs dense (J A⁻¹ Jᵀ)⁻¹ at ordinary poses",
+            rel(&lambda_of(&td), &reference, 0.0),
+            1e-9,
+            &ctx,
+        );
+        let lambda_inv = td.inertia_inverse().into_owned();
+        unscaled_damped += usize::from(1.0 / (lambda_inv.norm() * reference.norm()) < 1e-6);
+    }
+    eprintln!(
+        "{} ordinary poses: smallest scaled estimate {smallest_estimate:.2e}; the unscaled \
+         test would damp {unscaled_damped}",
+        poses.len()
+    );
+    assert!(
+        unscaled_damped > 0,
+        "no pose of the sample exercises the unit mixing"
+    );
+    for arm in [
+        [0.3, -1.0, 1.2, 0.4, 0.0, -0.2],
+        [-1.1, -2.0, 0.7, 2.5, 0.0, 1.3],
+        [2.0, -0.6, -1.5, -0.9, 0.0, 0.4],
+    ] {
+        update_joint_space_model(&model, &mut data, &arm, &[0.0; 6]).unwrap();
+        let cond = td.update(&model, &mut data).unwrap();
+        assert!(
+            cond.regularized,
+            "wrist singularity at {arm:?} not damped: {cond:?}"
+        );
+        assert!(all_finite(&td), "{arm:?}: non-finite model");
+        assert!(
+            cond.reciprocal_condition_estimate <= 1e-12,
+            "{arm:?}: {cond:?}"
+        );
+    }
+}
+
+/// A task row that is zero up to rounding (the stretched planar 3R arm pointing along y,
+/// q1 = π/2: the y row of J is cos(π/2)-level noise) is not scaled up to a well-conditioned
+/// unit direction (the Jacobi scaling floors the diagonal of Λ⁻¹ at ε_mach times its largest
+/// entry): the model is regularised, Λ stays of the size of the arm pointing along x (q1 = 0,
+/// where that row is exactly zero; without the floor max |Λ| ≈ 2·10³¹), and along the
+/// achievable direction it is that arm's Λ with x and y exchanged. The same for a custom
+/// Jacobian whose second row is rounding noise (10⁻¹⁷ relative).
+///
+/// (The entries coupling the noise row are not the pseudo-inverse's: with the floor δ they are
+/// of relative size (row ratio)/δ = O(1), see the ignored test below.)
+#[test]
+fn rounding_level_task_rows_stay_singular() {
+    let (model, task) = planar_3r();
+    let mut data = model.create_data();
+    let mut td = TaskDynamics::new(&model, task).unwrap();
+    update_joint_space_model(&model, &mut data, &[0.0; 3], &[0.0; 3]).unwrap();
+    let cond = td.update(&model, &mut data).unwrap();
+    assert!(cond.regularized, "{cond:?}");
+    let along_x = lambda_of(&td);
+    update_joint_space_model(&model, &mut data, &[PI / 2.0, 0.0, 0.0], &[0.0; 3]).unwrap();
+    let cond = td.update(&model, &mut data).unwrap();
+    let noise = td.jacobian().row(1).amax() / td.jacobian().row(0).amax();
+    assert!(
+        noise > 0.0 && noise < 1e-15,
+        "the y row must be rounding noise: {noise:e}"
+    );
+    assert!(cond.regularized, "{cond:?}");
+    let along_y = lambda_of(&td);
+    let ctx = format!("{cond:?}, Λ(q1 = π/2) = {along_y}, Λ(q1 = 0) = {along_x}");
+    assert!(along_y.amax() <= 10.0 * along_x.amax(), "{ctx}");
+    let mut worst = Worst::new();
+    worst.check(
+        "Λ_xx at q1 = π/2 vs Λ_yy at q1 = 0",
+        (along_y[(0, 0)] - along_x[(1, 1)]).abs() / along_x[(1, 1)],
+        1e-9,
+        &ctx,
+    );
+
+    update_joint_space_model(&model, &mut data, &[0.3, 0.4, 0.5], &[0.0; 3]).unwrap();
+    let j = DMatrix::from_row_slice(2, 3, &[1.0, 0.5, 0.2, 1e-17, -3e-17, 2e-17]);
+    let cond = td
+        .update_with_jacobian(&model, &data, j.as_view(), &[0.0; 2])
+        .unwrap();
+    assert!(cond.regularized, "{cond:?}");
+    assert!(all_finite(&td));
+}
+
+/// Regression test for a defect of the former per-row (Jacobi) scaling, fixed by one scale
+/// per unit block (linear and angular rows): a per-row W normalised away a near-singular
+/// direction lying along a task axis, and a singular direction close to (not on) a task axis
+/// made cond(W) unbounded.
+/// * PUMA pose task at qz with the wrist straightening (q5 = 10⁻⁴ … 10⁻⁸, σ_min/σ_max of Λ⁻¹
+///   from 2·10⁻⁹ to 10⁻¹⁶): the scaled estimate stays at 0.085, nothing is damped and Λ grows
+///   like 1/q5², to 4·10¹⁵; required here: max |Λ| at most 100 times its value at q5 = 10⁻².
+/// * Stretched planar 3R arm at q1 = 10⁻⁴ (xy task, units homogeneous): the damped Λ is the
+///   W-weighted generalized inverse, and the command of a unit acceleration along the arm (the
+///   lost direction) yields Λ⁻¹ Λ a of 5000 m/s² across it; required here: no amplification,
+///   ‖Λ⁻¹ Λ a‖ ≤ ‖a‖ (true of V diag(σ²/(σ² + ε²)) Vᵀ for any rotation-covariant damping).
+#[test]
+fn near_singularities_along_a_task_axis_are_damped_without_amplification() {
+    let model = load_model_file("puma560_akb.urdf");
+    let task = Task::new(&model, "flange", TaskSelection::Pose).unwrap();
+    let mut data = model.create_data();
+    let mut td = TaskDynamics::new(&model, task).unwrap();
+    let mut largest = |q5: f64| {
+        update_joint_space_model(&model, &mut data, &[0.0, 0.0, 0.0, 0.0, q5, 0.0], &[0.0; 6])
+            .unwrap();
+        let cond = td.update(&model, &mut data).unwrap();
+        (lambda_of(&td).amax(), cond)
+    };
+    let (reference, _) = largest(1e-2);
+    for q5 in [1e-4, 1e-6, 1e-8] {
+        let (size, cond) = largest(q5);
+        assert!(
+            size <= 100.0 * reference,
+            "PUMA at qz, q5 = {q5:e}: max |Λ| {size:e} vs {reference:e} at q5 = 1e-2, {cond:?}"
+        );
+    }
+
+    let (model, task) = planar_3r();
+    let mut data = model.create_data();
+    let mut td = TaskDynamics::new(&model, task).unwrap();
+    for q1 in [1e-4, 1e-2, 0.7] {
+        update_joint_space_model(&model, &mut data, &[q1, 0.0, 0.0], &[0.0; 3]).unwrap();
+        let cond = td.update(&model, &mut data).unwrap();
+        let along_arm = DVector::from_column_slice(&[q1.cos(), q1.sin()]);
+        let achieved = td.inertia_inverse().into_owned() * lambda_of(&td) * along_arm;
+        assert!(
+            achieved.norm() <= 1.0 + 1e-9,
+            "3R stretched at q1 = {q1}: a unit command along the arm gives ẍ = {:?}, {cond:?}",
+            achieved.as_slice()
+        );
+    }
 }

@@ -254,7 +254,11 @@ fn conflicting_lower_level_is_damped_and_higher_levels_still_hold() {
                 worst_higher = worst_higher.max(error);
                 worst_tolerance = worst_tolerance.max(error / rounding_tolerance(&hierarchy, &tau));
             }
-            // The conflicting level does what it can: its error is no larger than without it.
+            // The conflicting level does what it can: its error is no larger than without it,
+            // in the plain norm. The hierarchy passes the projected Jacobian J_k N_prec of a
+            // lower level through `update_with_jacobian`, so its S = W Λ_k|prec⁻¹ W has W = I
+            // and, with e0 the error without the level, the error with it is
+            // e = (I − V diag(σ²/(σ² + ε²)) Vᵀ) e0: a contraction of ‖e‖.
             let x = panda.achieved(&tasks[last], &q, &qd, &tau);
             let error_with = (x - DVector::from_column_slice(&f_stars[last])).norm();
             let tau_without = compute(&mut panda, &mut higher, &f_stars[..last], None);

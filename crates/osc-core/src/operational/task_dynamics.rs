@@ -39,12 +39,14 @@ impl Default for InversionPolicy {
 /// Conditioning of the last Λ⁻¹ that was inverted.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
 pub struct TaskConditioning {
-    /// Estimate of 1/cond(Λ⁻¹) = σ_min/σ_max: when Λ⁻¹ has a Cholesky factor, the cheap lower
-    /// bound 1/(‖Λ‖_F ‖Λ⁻¹‖_F), which lies in [1/(m cond), 1/cond] (λ_max ≤ ‖·‖_F ≤ √m λ_max
+    /// Estimate of 1/cond(S) = σ_min/σ_max of the unit-scaled S = W Λ⁻¹ W,
+    /// W = diag(Λ⁻¹_ii)^(-1/2) (unit-invariant; diagonals below ε_mach max_j Λ⁻¹_jj, rounding
+    /// noise of a zero row of J, are floored there): when S has a Cholesky factor, the cheap
+    /// lower bound 1/(‖S⁻¹‖_F ‖S‖_F), which lies in [1/(m cond), 1/cond] (λ_max ≤ ‖·‖_F ≤ √m λ_max
     /// for a symmetric matrix); when the eigen-decomposition was computed (`eigenvalue_range`
     /// is `Some`), σ_min/σ_max itself.
     pub reciprocal_condition_estimate: f64,
-    /// Smallest and largest eigenvalue of Λ⁻¹, when the damped path computed them (only where
+    /// Smallest and largest eigenvalue of the scaled S, when the damped path computed them (only where
     /// Λ⁻¹ is singular to working precision; otherwise `None`, see
     /// [`TaskDynamics::inertia_inverse_eigenvalues`]).
     pub eigenvalue_range: Option<(f64, f64)>,
@@ -82,6 +84,10 @@ pub struct TaskDynamics {
     coriolis: DVector<f64>,
     gravity: DVector<f64>,
     conditioning: TaskConditioning,
+    /// |a_v|² of each task row (1: linear, 0: angular), for the unit scaling of `invert`.
+    linear_fraction: [f64; 6],
+    /// True after `update_with_jacobian` (rows of unknown units), false after `update`.
+    custom_jacobian: bool,
 }
 
 impl TaskDynamics {
@@ -105,6 +111,8 @@ impl TaskDynamics {
             coriolis: DVector::zeros(m),
             gravity: DVector::zeros(m),
             conditioning: TaskConditioning::default(),
+            linear_fraction: linear_fractions(&task),
+            custom_jacobian: false,
         })
     }
 
@@ -136,6 +144,7 @@ impl TaskDynamics {
     /// [`crate::dynamics::update_joint_space_model`] must have updated at the current state).
     pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<TaskConditioning> {
         self.check(model, data)?;
+        self.custom_jacobian = false;
         let body = model.frame(self.task.frame)?.body;
         let point = data.frame_poses[self.task.frame.0].translation;
         fill_point_jacobian(model, data, body, &point);
@@ -195,6 +204,7 @@ impl TaskDynamics {
             });
         }
         self.jacobian.copy_from(&jacobian);
+        self.custom_jacobian = true;
         self.bias_acceleration.copy_from_slice(bias_acceleration);
         self.update_from_jacobian_buffers(model, data)
     }
@@ -300,7 +310,65 @@ impl TaskDynamics {
     ///
     /// Both estimates are continuous functions of Λ⁻¹ and ε → 0 where the paths meet, so Λ is
     /// continuous across every switch.
+    ///
+    /// The conditioning test and the damping act on the unit-scaled matrix S = W Λ⁻¹ W, and
+    /// Λ = W S⁻¹ W. Λ⁻¹ of a pose task mixes units (1/kg for forces, 1/(kg·m²) for moments), so
+    /// an unscaled condition number flags ordinary poses of an arm with a light wrist as
+    /// near-singular. W has one weight per unit block, not per row: w_v = (mean of the linear
+    /// diagonal entries of Λ⁻¹)^(-1/2) for the rows of the task that select linear motion and
+    /// w_ω likewise for angular rows. A row of a `Directions` task that mixes both, a = (a_v, a_ω),
+    /// enters the linear mean with weight |a_v|² and the angular one with |a_ω|², and gets
+    /// 1/w² = |a_v|²/w_v² + |a_ω|²/w_ω². A per-row (Jacobi) scaling would be unit-invariant too,
+    /// but it rescales away a singular direction that lies along a task axis (the PUMA wrist at
+    /// qz) and leaks commands across directions near it. For a caller-supplied Jacobian
+    /// ([`TaskDynamics::update_with_jacobian`]) the rows' units are unknown and W = I.
     fn invert(&mut self) -> Result<TaskConditioning> {
+        let m = self.m;
+        let mut w = [1.0f64; 6];
+        if !self.custom_jacobian {
+            let (mut sum_v, mut count_v, mut sum_w, mut count_w) = (0.0, 0.0, 0.0, 0.0);
+            for i in 0..m {
+                let lin = self.linear_fraction[i];
+                let d = self.inertia_inverse[(i, i)];
+                sum_v += lin * d;
+                count_v += lin;
+                sum_w += (1.0 - lin) * d;
+                count_w += 1.0 - lin;
+            }
+            let block_mean = |sum: f64, count: f64| {
+                if count > 0.0 && sum > 0.0 && sum.is_finite() {
+                    sum / count
+                } else {
+                    0.0
+                }
+            };
+            let (mean_v, mean_w) = (block_mean(sum_v, count_v), block_mean(sum_w, count_w));
+            for (i, wi) in w.iter_mut().enumerate().take(m) {
+                let lin = self.linear_fraction[i];
+                let d = lin * mean_v + (1.0 - lin) * mean_w;
+                if d > 0.0 && d.is_finite() {
+                    *wi = 1.0 / d.sqrt();
+                }
+            }
+        }
+        let unscaled = self.inertia_inverse;
+        for j in 0..m {
+            for i in 0..m {
+                self.inertia_inverse[(i, j)] *= w[i] * w[j];
+            }
+        }
+        let result = self.invert_scaled();
+        self.inertia_inverse = unscaled;
+        for j in 0..m {
+            for i in 0..m {
+                self.inertia[(i, j)] *= w[i] * w[j];
+            }
+        }
+        result
+    }
+
+    /// Λ from the (scaled) Λ⁻¹ in `self.inertia_inverse`, under the inversion policy.
+    fn invert_scaled(&mut self) -> Result<TaskConditioning> {
         let m = self.m;
         let exact = matches!(self.policy, InversionPolicy::Exact);
         let threshold = match self.policy {
@@ -334,7 +402,7 @@ impl TaskDynamics {
                     regularized: false,
                 });
             }
-            if !exact && bound > 0.0 {
+            if !exact && bound > f64::EPSILON {
                 let eps2 = (sigma0 * sigma0 - sigma_min * sigma_min).max(0.0);
                 let mut damped_inverse = self.inertia_inverse;
                 for j in 0..m {
@@ -573,6 +641,19 @@ fn cholesky_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
         }
     }
     Some(out)
+}
+
+/// |a_v|² of every row of the task's selection S (rows are unit vectors of [v; ω]).
+fn linear_fractions(task: &Task) -> [f64; 6] {
+    let s = task.selection.matrix();
+    let mut out = [0.0; 6];
+    for (i, o) in out.iter_mut().enumerate().take(task.dim()) {
+        *o = (0..3)
+            .map(|k| s[(i, k)] * s[(i, k)])
+            .sum::<f64>()
+            .clamp(0.0, 1.0);
+    }
+    out
 }
 
 fn check_len(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
