@@ -27,7 +27,9 @@ use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, Matrix3, Vector3};
 use osc::dynamics::{ltdl_factor, mass_matrix, update_joint_space_model};
 use osc::kinematics::{frame_jacobian, frame_pose};
+use osc::operational::controllers::{DynamicDecoupling, ServoGains, TwoRateController};
 use osc::operational::orientation_error::orientation_error;
+use osc::operational::reference::PoseReference;
 use osc::operational::{Task, TaskDynamics, TaskSelection};
 use osc::{Data, Model};
 use std::hint::black_box;
@@ -256,6 +258,48 @@ fn benches(c: &mut Criterion) {
         "osc_step",
         &[("", |b, ws, k| ws.osc_step(b, k))],
     );
+    two_rate(c, &robots);
+}
+
+/// The two-rate scheme of §4.4.5 (`TwoRateController`, pose tracking of a fixed goal):
+/// `low_rate_refresh` recomputes the configuration-dependent coefficients (A, LᵀDL, Λ, J̄, p and
+/// the Christoffel coefficient matrix M_μ of μ = M_μ[q̇q̇], eq. 4.17); `high_rate_command` is
+/// the servo-rate path from the cached coefficients (FK, J0, ϑ, δΦ, F*, μ̂ = M_μ[q̇q̇],
+/// Γ = Jᵀ(Λ̂F* + μ̂ + p̂)).
+fn two_rate(c: &mut Criterion, robots: &[Bench]) {
+    let mut group = c.benchmark_group("two_rate");
+    for b in robots {
+        let gains = ServoGains::critically_damped(20.0).unwrap();
+        let decoupling = DynamicDecoupling::new(&b.model, b.task).unwrap();
+        let mut controller = TwoRateController::new(&b.model, decoupling, gains, gains).unwrap();
+        let reference = PoseReference::stationary(b.goal_position, b.goal_orientation).unwrap();
+        let mut data = b.model.create_data();
+        let mut tau = vec![0.0; b.model.dof()];
+        let mut k = 0usize;
+        group.bench_function(BenchmarkId::new("low_rate_refresh", b.id), |bencher| {
+            bencher.iter(|| {
+                k = (k + 1) % STATES;
+                black_box(
+                    controller
+                        .refresh_coefficients(&b.model, &mut data, &b.q[k])
+                        .is_ok(),
+                )
+            })
+        });
+        controller
+            .refresh_coefficients(&b.model, &mut data, &b.q[0])
+            .unwrap();
+        group.bench_function(BenchmarkId::new("high_rate_command", b.id), |bencher| {
+            bencher.iter(|| {
+                k = (k + 1) % STATES;
+                controller
+                    .command(&b.model, &mut data, &b.q[k], &b.qd[k], &reference, &mut tau)
+                    .ok();
+                black_box(tau[0])
+            })
+        });
+    }
+    group.finish();
 }
 
 criterion_group! {

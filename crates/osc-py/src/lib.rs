@@ -14,30 +14,51 @@
 //!   `osc.Model`;
 //! * `representations.rs`: module functions on orientation/position representations;
 //! * `controllers/`: the controller classes (one file each);
-//! * `simulator.rs` (to come): `osc.Simulator`; register it in [`_native`] below.
+//! * `simulator.rs`: `osc.Simulator` and the scenario functions of `osc.scenarios`.
 //!
 //! Every entry point validates its inputs and converts every Rust error into `osc.OscError`;
 //! no code path panics on bad input (pyo3 would turn a panic into `PanicException`).
 
+// The doc comments are Python docstrings whose indented formulas rustdoc would take for Rust
+// examples; `doctest = false` in Cargo.toml does not stop an explicit `cargo test --doc`, so
+// the items are hidden from doctest collection instead (`cfg(doctest)` is set only there).
+#[cfg(not(doctest))]
 use pyo3::prelude::*;
 
+#[cfg(not(doctest))]
 mod args;
+#[cfg(not(doctest))]
 mod arrays;
+#[cfg(not(doctest))]
 mod controllers;
+#[cfg(not(doctest))]
 mod dh;
+#[cfg(not(doctest))]
 mod dynamics;
+#[cfg(not(doctest))]
 mod errors;
+#[cfg(not(doctest))]
 mod kinematics;
+#[cfg(not(doctest))]
 mod model;
+#[cfg(not(doctest))]
 mod models;
+#[cfg(not(doctest))]
 mod operational;
+#[cfg(not(doctest))]
 mod redundancy;
+#[cfg(not(doctest))]
 mod representations;
+#[cfg(not(doctest))]
+mod simulator;
 
+#[cfg(not(doctest))]
 pub use errors::OscError;
+#[cfg(not(doctest))]
 pub use model::PyModel;
 
 /// Native core of the `osc` package (see `help(osc)`).
+#[cfg(not(doctest))]
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
@@ -47,5 +68,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     models::register(m)?;
     representations::register(m)?;
     controllers::register(m)?;
+    simulator::register(m)?;
     Ok(())
 }

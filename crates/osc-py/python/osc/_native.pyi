@@ -786,3 +786,99 @@ class JointPid:
     def integral(self) -> Array: ...
     @property
     def dof(self) -> int: ...
+
+# --- Simulation (osc-sim) -------------------------------------------------------------------
+
+class Simulator:
+    """Articulated-dynamics simulation of a model: fixed step, RK4 or semi-implicit Euler on
+    the articulated body algorithm (eq. 3.13), deterministic; `run` loops in Rust without the
+    GIL."""
+
+    def __init__(
+        self,
+        model: Model,
+        dt: float = 1e-3,
+        integrator: Optional[str] = "rk4",
+        *,
+        servo_period: Optional[float] = None,
+        actuation: Optional[str] = "model",
+        progress: Optional[Union[str, bool]] = "auto",
+    ) -> None: ...
+    def set_state(self, q: ArrayLike, qd: Optional[ArrayLike] = None, t: float = 0.0) -> None: ...
+    def step(self, tau: Optional[ArrayLike] = None, steps: int = 1) -> None: ...
+    def run(
+        self,
+        duration: float,
+        controller: Optional[Union["GoalPositionController", "ComputedTorque"]] = None,
+        *,
+        goal: Optional[ArrayLike] = None,
+        orientation: Optional[ArrayLike] = None,
+        q_des: Optional[ArrayLike] = None,
+        frame: Optional[Union[str, int]] = None,
+        record_every: int = 1,
+    ) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def integrator(self) -> str: ...
+    @property
+    def state(self) -> Dict[str, Any]: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def q(self) -> Array: ...
+    @property
+    def qd(self) -> Array: ...
+    @property
+    def energy(self) -> float: ...
+    @property
+    def kinetic_energy(self) -> float: ...
+    @property
+    def potential_energy(self) -> float: ...
+
+def scenario_dynamic_consistency(
+    *,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    integrator: Optional[str] = None,
+    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Dict[str, Any]: ...
+def scenario_goal_position(
+    *,
+    v_max: Optional[float] = None,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    integrator: Optional[str] = None,
+    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Dict[str, Any]: ...
+def scenario_trajectory_tracking(
+    *,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    integrator: Optional[str] = None,
+    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Dict[str, Any]: ...
+def scenario_force_control(
+    *,
+    desired_force: Optional[float] = None,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    integrator: Optional[str] = None,
+    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Dict[str, Any]: ...
+def scenario_passive_vs_decoupling(
+    *,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    integrator: Optional[str] = None,
+    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Dict[str, Any]: ...
+def scenario_robustness(
+    *,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    integrator: Optional[str] = None,
+    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+) -> Dict[str, Any]: ...

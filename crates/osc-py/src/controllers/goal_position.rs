@@ -32,8 +32,8 @@ use crate::model::PyModel;
 #[pyclass(name = "GoalPositionController", module = "osc")]
 pub(crate) struct PyGoalPositionController {
     plant: Plant,
-    controller: GoalPositionController,
-    posture: Option<Posture>,
+    pub(crate) controller: GoalPositionController,
+    pub(crate) posture: Option<Posture>,
     scratch: Vec<f64>,
 }
 

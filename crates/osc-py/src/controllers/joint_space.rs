@@ -44,7 +44,7 @@ fn optional_into(obj: Option<&Bound<'_, PyAny>>, name: &str, buffer: &mut [f64])
 ///     dt: integration period of the integral term (s).
 #[pyclass(name = "ComputedTorque", module = "osc")]
 pub(crate) struct PyComputedTorque {
-    controller: ComputedTorque,
+    pub(crate) controller: ComputedTorque,
     q: Vec<f64>,
     qd: Vec<f64>,
     q_des: Vec<f64>,

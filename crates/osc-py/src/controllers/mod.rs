@@ -7,9 +7,9 @@
 //! Python/Rust boundary, no allocation besides the returned array, none with `out=`).
 
 mod decoupling;
-mod goal_position;
+pub(crate) mod goal_position;
 mod hierarchy;
-mod joint_space;
+pub(crate) mod joint_space;
 mod passive;
 mod tracking;
 mod two_rate;

@@ -1,0 +1,41 @@
+"""The scenarios of the CS327A notes, simulated in Rust (osc-sim) with the GIL released.
+
+Each function returns a dict with the scenario's metrics (floats, or dicts of floats), the
+one-line ``summary``, the ``csv`` text of the recorded runs, and ``runs``: a dict from the run
+label to its series (numpy arrays ``t`` (N,), ``q``, ``qd``, ``tau`` (N, n), ``x`` (N, 3),
+``contact_force`` (N, 3) when recorded, and the task-error columns such as ``ex``).
+
+Every function accepts the keyword overrides ``duration`` (s), ``dt`` (plant step, s),
+``integrator`` ("rk4" or "semi_implicit_euler") and ``models_dir`` (a directory holding the
+repository's URDF files; default: the repository's ``models/`` at build time).
+
+========================  =============================  ====================================
+function                  notes                          metrics
+========================  =============================  ====================================
+dynamic_consistency       §5.1.4, Fig. 5.1 / 5.2         pseudo_inverse_drift,
+                                                         dynamically_consistent_drift
+goal_position             §4.3.3, eq. 4.29-4.33          max_line_deviation, peak_speed, v_max
+trajectory_tracking       §4.3.4, §4.4.5                 single_rate / two_rate RMS errors
+force_control             §4.4.4                         rms_force_error, rms_tangential_error
+passive_vs_decoupling     §4.3.1 vs §4.3.2               settling times, path deviations
+robustness                §4.3.2, eq. 4.22-4.26          tracking errors with perturbed models
+========================  =============================  ====================================
+"""
+
+from . import _native
+
+dynamic_consistency = _native.scenario_dynamic_consistency
+goal_position = _native.scenario_goal_position
+trajectory_tracking = _native.scenario_trajectory_tracking
+force_control = _native.scenario_force_control
+passive_vs_decoupling = _native.scenario_passive_vs_decoupling
+robustness = _native.scenario_robustness
+
+__all__ = [
+    "dynamic_consistency",
+    "goal_position",
+    "trajectory_tracking",
+    "force_control",
+    "passive_vs_decoupling",
+    "robustness",
+]

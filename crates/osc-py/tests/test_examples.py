@@ -1,0 +1,76 @@
+"""The plotted examples of examples/python: each runs into a temporary directory, writes its
+PNG and returns/prints a metric that must lie within the bound the notes' theory implies."""
+
+import importlib
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("matplotlib")
+
+EXAMPLES = Path(__file__).resolve().parents[3] / "examples" / "python"
+
+
+def run_example(name, out_dir, capsys):
+    sys.path.insert(0, str(EXAMPLES))
+    try:
+        module = importlib.import_module(name)
+        metrics = module.main([str(out_dir)])
+    finally:
+        sys.path.remove(str(EXAMPLES))
+    printed = capsys.readouterr().out
+    png = Path(out_dir) / f"{name}.png"
+    assert png.is_file() and png.stat().st_size > 10_000, png
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert printed.startswith(name + ":"), printed
+    return metrics
+
+
+def test_null_space_3r(tmp_path, capsys):
+    # §5.1.4: with J̄ the null-space torque produces no end-effector acceleration (drift at
+    # the integration-error level), with J⁺ it does (drift of millimetres).
+    m = run_example("null_space_3r", tmp_path, capsys)
+    assert m["dynamically_consistent_drift"] < 1e-6
+    assert m["pseudo_inverse_drift"] > 1e-3
+    assert m["pseudo_inverse_drift"] >= 100 * m["dynamically_consistent_drift"]
+    assert m["null_space_amplitude"] > 0.1  # the null-space motion did happen
+
+
+def test_puma_goal_position(tmp_path, capsys):
+    # §4.3.3: straight line, speed capped at V_max and reached during the cruise.
+    m = run_example("puma_goal_position", tmp_path, capsys)
+    assert m["max_line_deviation"] < 1e-3
+    assert m["peak_speed"] <= 1.02 * m["v_max"]
+    assert m["peak_speed"] >= 0.95 * m["v_max"]
+    assert m["final_error"] < 1e-3
+
+
+def test_trajectory_tracking(tmp_path, capsys):
+    # §4.3.4: with exact decoupling and feed-forward, the errors stay at the level of the
+    # start transient and the zero-order hold.
+    m = run_example("trajectory_tracking", tmp_path, capsys)
+    assert m["rms_position"] < 1e-4
+    assert m["rms_orientation"] < 1e-3
+
+
+def test_force_control_plane(tmp_path, capsys):
+    # §4.4.4: settled normal force within 1% of f_d, tangential error below 1 mm.
+    m = run_example("force_control_plane", tmp_path, capsys)
+    assert m["rms_force_error"] < 0.01 * m["desired_force"]
+    assert m["max_force_error"] < 0.05 * m["desired_force"]
+    assert m["rms_tangential_error"] < 1e-3
+
+
+def test_example_command_line(tmp_path):
+    # The command-line entry point (as a user runs it): PNG in the given directory.
+    done = subprocess.run(
+        [sys.executable, str(EXAMPLES / "puma_goal_position.py"), str(tmp_path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        check=True,
+    )
+    assert "peak speed" in done.stdout
+    assert (tmp_path / "puma_goal_position.png").is_file()
