@@ -3,7 +3,7 @@
 use osc_core::operational::controllers::DynamicDecoupling;
 use pyo3::prelude::*;
 
-use super::{Plant, Posture, apply_null_space, array, decoupling_layer, state_dict, task_arg};
+use super::{Plant, Posture, array, decoupling_layer, state_dict, task_arg};
 use crate::arrays;
 use crate::errors::IntoPyResult;
 use crate::model::PyModel;
@@ -31,7 +31,6 @@ pub(crate) struct PyDynamicDecoupling {
     controller: DynamicDecoupling,
     posture: Option<Posture>,
     f_star: Vec<f64>,
-    scratch: Vec<f64>,
     extra: Vec<f64>,
 }
 
@@ -64,7 +63,6 @@ impl PyDynamicDecoupling {
             controller,
             posture: None,
             f_star: vec![0.0; m],
-            scratch: Vec::new(),
             extra: vec![0.0; m],
         })
     }
@@ -100,14 +98,11 @@ impl PyDynamicDecoupling {
         if let Some(f) = force {
             arrays::read_vector(f, "force", &mut self.extra)?;
         }
-        apply_null_space(
+        p.apply_null_space(
             &mut self.controller,
             self.posture.as_mut(),
             null_space_torque,
             null_space_acceleration,
-            &p.q,
-            &p.qd,
-            &mut self.scratch,
         )?;
         self.controller
             .update(&p.model, &mut p.data, &p.q, &p.qd)
@@ -120,41 +115,6 @@ impl PyDynamicDecoupling {
         }
         .py()?;
         p.output(py, out)
-    }
-
-    /// Configures a posture for the null space of a redundant arm, used by `torque` when no
-    /// null-space argument is given: q̈0 = −K (q − posture) − damping · q̇ (− ∇V_limits), i.e.
-    /// Γ0 = −Â(∇V0 + k_vq q̇) of §5.1.3-5.1.4, projected by Nᵀ.
-    ///
-    /// Args:
-    ///     posture: the joint positions to attract the arm to (n).
-    ///     stiffness: K (a number or n numbers, s⁻²).
-    ///     damping: k_vq (s⁻¹), joint damping of the internal motion.
-    ///     joint_limit_margin: also push away from the position limits inside this band.
-    ///     joint_limit_stiffness: stiffness of that joint-limit potential.
-    #[pyo3(signature = (posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0))]
-    fn set_posture(
-        &mut self,
-        posture: &Bound<'_, PyAny>,
-        stiffness: &Bound<'_, PyAny>,
-        damping: f64,
-        joint_limit_margin: Option<f64>,
-        joint_limit_stiffness: f64,
-    ) -> PyResult<()> {
-        self.posture = Some(Posture::new(
-            &self.plant.model,
-            posture,
-            stiffness,
-            damping,
-            joint_limit_margin,
-            joint_limit_stiffness,
-        )?);
-        Ok(())
-    }
-
-    /// Removes the posture of `set_posture`.
-    fn clear_posture(&mut self) {
-        self.posture = None;
     }
 
     /// Number of joints n.
@@ -200,3 +160,17 @@ impl PyDynamicDecoupling {
         )
     }
 }
+
+posture_methods!(
+    PyDynamicDecoupling,
+    /// Configures a posture for the null space of a redundant arm, used by `torque` when no
+    /// null-space argument is given: q̈0 = −K (q − posture) − damping · q̇ (− ∇V_limits), i.e.
+    /// Γ0 = −Â(∇V0 + k_vq q̇) of §5.1.3-5.1.4, projected by Nᵀ.
+    ///
+    /// Args:
+    ///     posture: the joint positions to attract the arm to (n).
+    ///     stiffness: K (a number or n numbers, s⁻²).
+    ///     damping: k_vq (s⁻¹), joint damping of the internal motion.
+    ///     joint_limit_margin: also push away from the position limits inside this band.
+    ///     joint_limit_stiffness: stiffness of that joint-limit potential.
+);

@@ -4,10 +4,7 @@
 use osc_core::operational::controllers::GoalPositionController;
 use pyo3::prelude::*;
 
-use super::{
-    Plant, Posture, apply_null_space, array, decoupling_layer, gains, pose_reference, speed_limit,
-    state_dict, task_arg,
-};
+use super::{Plant, Posture, array, pose_reference, servo_layer, speed_limit};
 use crate::args;
 use crate::errors::IntoPyResult;
 use crate::model::PyModel;
@@ -34,7 +31,6 @@ pub(crate) struct PyGoalPositionController {
     plant: Plant,
     pub(crate) controller: GoalPositionController,
     pub(crate) posture: Option<Posture>,
-    scratch: Vec<f64>,
 }
 
 /// A speed limit for display: `inf` for none.
@@ -68,11 +64,11 @@ impl PyGoalPositionController {
         singularity_threshold: Option<f64>,
     ) -> PyResult<Self> {
         let plant = Plant::new(&model);
-        let task = task_arg(&plant.model, frame, task)?;
-        let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
-        let decoupling = decoupling_layer(
+        let (decoupling, translation, rotation) = servo_layer(
             &plant,
+            frame,
             task,
+            (kp, kv, kp_rot, kv_rot),
             coriolis_compensation,
             gravity_compensation,
             estimate,
@@ -91,7 +87,6 @@ impl PyGoalPositionController {
             plant,
             controller,
             posture: None,
-            scratch: Vec::new(),
         })
     }
 
@@ -128,45 +123,16 @@ impl PyGoalPositionController {
         )?;
         let p = &mut self.plant;
         p.read_state(q, qd)?;
-        apply_null_space(
+        p.apply_null_space(
             self.controller.decoupling_mut(),
             self.posture.as_mut(),
             null_space_torque,
             null_space_acceleration,
-            &p.q,
-            &p.qd,
-            &mut self.scratch,
         )?;
         self.controller
             .compute(&p.model, &mut p.data, &p.q, &p.qd, &goal, &mut p.tau)
             .py()?;
         p.output(py, out)
-    }
-
-    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
-    #[pyo3(signature = (posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0))]
-    fn set_posture(
-        &mut self,
-        posture: &Bound<'_, PyAny>,
-        stiffness: &Bound<'_, PyAny>,
-        damping: f64,
-        joint_limit_margin: Option<f64>,
-        joint_limit_stiffness: f64,
-    ) -> PyResult<()> {
-        self.posture = Some(Posture::new(
-            &self.plant.model,
-            posture,
-            stiffness,
-            damping,
-            joint_limit_margin,
-            joint_limit_stiffness,
-        )?);
-        Ok(())
-    }
-
-    /// Removes the posture of `set_posture`.
-    fn clear_posture(&mut self) {
-        self.posture = None;
     }
 
     /// ν ẋ_d (3) of the last step: the speed-limited commanded velocity.
@@ -195,24 +161,6 @@ impl PyGoalPositionController {
         array(py, self.controller.commanded_angular_velocity().as_slice())
     }
 
-    /// F (m) of the last step.
-    #[getter]
-    fn force<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        array(py, self.controller.decoupling().force())
-    }
-
-    /// The measured task-frame state of the last step.
-    #[getter]
-    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-        state_dict(py, self.controller.decoupling().state())
-    }
-
-    /// Number of joints n.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.plant.model.dof()
-    }
-
     fn __repr__(&self) -> String {
         format!(
             "osc.GoalPositionController(model={:?}, task={}, v_max={}, omega_max={})",
@@ -223,3 +171,16 @@ impl PyGoalPositionController {
         )
     }
 }
+
+posture_methods!(
+    PyGoalPositionController,
+    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
+);
+
+decoupling_getters!(
+    PyGoalPositionController,
+    force:
+    /// F (m) of the last step.
+    state:
+    /// The measured task-frame state of the last step.
+);

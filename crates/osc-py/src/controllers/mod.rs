@@ -6,6 +6,73 @@
 //! `controller.torque(q, qd, ...)` computes the whole control step in Rust (one crossing of the
 //! Python/Rust boundary, no allocation besides the returned array, none with `out=`).
 
+/// Adds the `set_posture` and `clear_posture` methods to a controller class that has the fields
+/// `plant: Plant` and `posture: Option<Posture>` (a second `#[pymethods]` block); the doc
+/// comments given are those of `set_posture`.
+macro_rules! posture_methods {
+    ($class:ty, $(#[$set_doc:meta])*) => {
+        #[::pyo3::pymethods]
+        impl $class {
+            $(#[$set_doc])*
+            #[pyo3(signature = (posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0))]
+            fn set_posture(
+                &mut self,
+                posture: &::pyo3::Bound<'_, ::pyo3::PyAny>,
+                stiffness: &::pyo3::Bound<'_, ::pyo3::PyAny>,
+                damping: f64,
+                joint_limit_margin: Option<f64>,
+                joint_limit_stiffness: f64,
+            ) -> ::pyo3::PyResult<()> {
+                self.posture = Some($crate::controllers::Posture::new(
+                    &self.plant.model,
+                    posture,
+                    stiffness,
+                    damping,
+                    joint_limit_margin,
+                    joint_limit_stiffness,
+                )?);
+                Ok(())
+            }
+
+            /// Removes the posture of `set_posture`.
+            fn clear_posture(&mut self) {
+                self.posture = None;
+            }
+        }
+    };
+}
+
+/// Adds the `force`, `state` and `dof` getters to a controller class that has the fields
+/// `plant: Plant` and `controller` (wrapping a `DynamicDecoupling`, reached by
+/// `controller.decoupling()`), with the doc comments given for `force` and `state`.
+macro_rules! decoupling_getters {
+    ($class:ty, force: $(#[$force_doc:meta])* state: $(#[$state_doc:meta])*) => {
+        #[::pyo3::pymethods]
+        impl $class {
+            $(#[$force_doc])*
+            #[getter]
+            fn force<'py>(&self, py: ::pyo3::Python<'py>) -> ::pyo3::Bound<'py, ::pyo3::PyAny> {
+                $crate::controllers::array(py, self.controller.decoupling().force())
+            }
+
+            $(#[$state_doc])*
+            #[getter]
+            fn state<'py>(
+                &self,
+                py: ::pyo3::Python<'py>,
+            ) -> ::pyo3::PyResult<::pyo3::Bound<'py, ::pyo3::types::PyDict>> {
+                $crate::controllers::state_dict(py, self.controller.decoupling().state())
+            }
+
+            /// Number of joints n.
+            #[getter]
+            fn dof(&self) -> usize {
+                self.plant.model.dof()
+            }
+        }
+    };
+}
+
 mod decoupling;
 pub(crate) mod goal_position;
 mod hierarchy;
@@ -51,6 +118,8 @@ pub(crate) struct Plant {
     pub(crate) q: Vec<f64>,
     pub(crate) qd: Vec<f64>,
     pub(crate) tau: Vec<f64>,
+    /// Buffer for the null-space input (Γ0 or q̈0) of `apply_null_space`.
+    null_space: Vec<f64>,
 }
 
 impl Plant {
@@ -64,6 +133,7 @@ impl Plant {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             tau: vec![0.0; n],
+            null_space: Vec::new(),
         }
     }
 
@@ -86,6 +156,27 @@ impl Plant {
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         arrays::output_vector(py, "torque", &self.tau, out)
+    }
+
+    /// Applies the null-space input of one control step (see [`apply_null_space`]) at the
+    /// state of the last `read_state`.
+    #[inline]
+    fn apply_null_space(
+        &mut self,
+        decoupling: &mut DynamicDecoupling,
+        posture: Option<&mut Posture>,
+        null_space_torque: Option<&Bound<'_, PyAny>>,
+        null_space_acceleration: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<()> {
+        apply_null_space(
+            decoupling,
+            posture,
+            null_space_torque,
+            null_space_acceleration,
+            &self.q,
+            &self.qd,
+            &mut self.null_space,
+        )
     }
 }
 
@@ -301,6 +392,32 @@ pub(crate) fn decoupling_layer(
         d = d.with_estimate_model(&plant.model, e.model.clone()).py()?;
     }
     Ok(d)
+}
+
+/// The task, the (translation, rotation) servo gains and the dynamic decoupling layer of the
+/// trajectory-following controllers, from their common constructor arguments.
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn servo_layer(
+    plant: &Plant,
+    frame: &Bound<'_, PyAny>,
+    task: Option<&Bound<'_, PyAny>>,
+    (kp, kv, kp_rot, kv_rot): (f64, f64, Option<f64>, Option<f64>),
+    coriolis_compensation: bool,
+    gravity_compensation: bool,
+    estimate: Option<PyRef<'_, PyModel>>,
+    singularity_threshold: Option<f64>,
+) -> PyResult<(DynamicDecoupling, ServoGains, ServoGains)> {
+    let task = task_arg(&plant.model, frame, task)?;
+    let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
+    let decoupling = decoupling_layer(
+        plant,
+        task,
+        coriolis_compensation,
+        gravity_compensation,
+        estimate,
+        singularity_threshold,
+    )?;
+    Ok((decoupling, translation, rotation))
 }
 
 /// The measured operational state as a dict (position, rotation, linear_velocity,

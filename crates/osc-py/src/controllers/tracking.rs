@@ -4,10 +4,7 @@
 use osc_core::operational::controllers::TrajectoryTracking;
 use pyo3::prelude::*;
 
-use super::{
-    Plant, Posture, apply_null_space, array, decoupling_layer, gains, pose_reference, state_dict,
-    task_arg,
-};
+use super::{Plant, Posture, array, pose_reference, servo_layer};
 use crate::args;
 use crate::errors::IntoPyResult;
 use crate::model::PyModel;
@@ -30,7 +27,6 @@ pub(crate) struct PyTrajectoryTracking {
     plant: Plant,
     controller: TrajectoryTracking,
     posture: Option<Posture>,
-    scratch: Vec<f64>,
 }
 
 #[pymethods]
@@ -53,11 +49,11 @@ impl PyTrajectoryTracking {
         singularity_threshold: Option<f64>,
     ) -> PyResult<Self> {
         let plant = Plant::new(&model);
-        let task = task_arg(&plant.model, frame, task)?;
-        let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
-        let decoupling = decoupling_layer(
+        let (decoupling, translation, rotation) = servo_layer(
             &plant,
+            frame,
             task,
+            (kp, kv, kp_rot, kv_rot),
             coriolis_compensation,
             gravity_compensation,
             estimate,
@@ -69,7 +65,6 @@ impl PyTrajectoryTracking {
             plant,
             controller,
             posture: None,
-            scratch: Vec::new(),
         })
     }
 
@@ -113,45 +108,16 @@ impl PyTrajectoryTracking {
         )?;
         let p = &mut self.plant;
         p.read_state(q, qd)?;
-        apply_null_space(
+        p.apply_null_space(
             self.controller.decoupling_mut(),
             self.posture.as_mut(),
             null_space_torque,
             null_space_acceleration,
-            &p.q,
-            &p.qd,
-            &mut self.scratch,
         )?;
         self.controller
             .compute(&p.model, &mut p.data, &p.q, &p.qd, &reference, &mut p.tau)
             .py()?;
         p.output(py, out)
-    }
-
-    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
-    #[pyo3(signature = (posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0))]
-    fn set_posture(
-        &mut self,
-        posture: &Bound<'_, PyAny>,
-        stiffness: &Bound<'_, PyAny>,
-        damping: f64,
-        joint_limit_margin: Option<f64>,
-        joint_limit_stiffness: f64,
-    ) -> PyResult<()> {
-        self.posture = Some(Posture::new(
-            &self.plant.model,
-            posture,
-            stiffness,
-            damping,
-            joint_limit_margin,
-            joint_limit_stiffness,
-        )?);
-        Ok(())
-    }
-
-    /// Removes the posture of `set_posture`.
-    fn clear_posture(&mut self) {
-        self.posture = None;
     }
 
     /// x − x_d (3) of the last step.
@@ -175,24 +141,6 @@ impl PyTrajectoryTracking {
         array(py, self.controller.last_command().acceleration.as_slice())
     }
 
-    /// F (m) of the last step.
-    #[getter]
-    fn force<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        array(py, self.controller.decoupling().force())
-    }
-
-    /// The measured task-frame state of the last step.
-    #[getter]
-    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-        state_dict(py, self.controller.decoupling().state())
-    }
-
-    /// Number of joints n.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.plant.model.dof()
-    }
-
     fn __repr__(&self) -> String {
         format!(
             "osc.TrajectoryTracking(model={:?}, task={})",
@@ -201,3 +149,16 @@ impl PyTrajectoryTracking {
         )
     }
 }
+
+posture_methods!(
+    PyTrajectoryTracking,
+    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
+);
+
+decoupling_getters!(
+    PyTrajectoryTracking,
+    force:
+    /// F (m) of the last step.
+    state:
+    /// The measured task-frame state of the last step.
+);

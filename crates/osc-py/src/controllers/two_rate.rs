@@ -4,10 +4,7 @@
 use osc_core::operational::controllers::TwoRateController;
 use pyo3::prelude::*;
 
-use super::{
-    Plant, Posture, apply_null_space, array, decoupling_layer, gains, pose_reference, state_dict,
-    task_arg,
-};
+use super::{Plant, Posture, array, pose_reference, servo_layer};
 use crate::args;
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
@@ -29,7 +26,6 @@ pub(crate) struct PyTwoRateController {
     plant: Plant,
     controller: TwoRateController,
     posture: Option<Posture>,
-    scratch: Vec<f64>,
     refresh_period: usize,
     calls: usize,
 }
@@ -55,11 +51,11 @@ impl PyTwoRateController {
         singularity_threshold: Option<f64>,
     ) -> PyResult<Self> {
         let plant = Plant::new(&model);
-        let task = task_arg(&plant.model, frame, task)?;
-        let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
-        let decoupling = decoupling_layer(
+        let (decoupling, translation, rotation) = servo_layer(
             &plant,
+            frame,
             task,
+            (kp, kv, kp_rot, kv_rot),
             coriolis_compensation,
             gravity_compensation,
             estimate,
@@ -72,7 +68,6 @@ impl PyTwoRateController {
             plant,
             controller,
             posture: None,
-            scratch: Vec::new(),
             refresh_period,
             calls: 0,
         })
@@ -127,14 +122,11 @@ impl PyTwoRateController {
                 .refresh_coefficients(&p.model, &mut p.data, &p.q)
                 .py()?;
         }
-        apply_null_space(
+        p.apply_null_space(
             self.controller.decoupling_mut(),
             self.posture.as_mut(),
             null_space_torque,
             null_space_acceleration,
-            &p.q,
-            &p.qd,
-            &mut self.scratch,
         )?;
         self.controller
             .command(&p.model, &mut p.data, &p.q, &p.qd, &reference, &mut p.tau)
@@ -148,32 +140,6 @@ impl PyTwoRateController {
             })?;
         self.calls = self.calls.wrapping_add(1);
         p.output(py, out)
-    }
-
-    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
-    #[pyo3(signature = (posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0))]
-    fn set_posture(
-        &mut self,
-        posture: &Bound<'_, PyAny>,
-        stiffness: &Bound<'_, PyAny>,
-        damping: f64,
-        joint_limit_margin: Option<f64>,
-        joint_limit_stiffness: f64,
-    ) -> PyResult<()> {
-        self.posture = Some(Posture::new(
-            &self.plant.model,
-            posture,
-            stiffness,
-            damping,
-            joint_limit_margin,
-            joint_limit_stiffness,
-        )?);
-        Ok(())
-    }
-
-    /// Removes the posture of `set_posture`.
-    fn clear_posture(&mut self) {
-        self.posture = None;
     }
 
     /// The cached M_μ (m × n(n+1)/2) of μ̂ = M_μ[q̇q̇] (eq. 4.17), products in the order
@@ -203,24 +169,6 @@ impl PyTwoRateController {
         )
     }
 
-    /// F (m) of the last step.
-    #[getter]
-    fn force<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        array(py, self.controller.decoupling().force())
-    }
-
-    /// The measured task-frame state of the last step.
-    #[getter]
-    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-        state_dict(py, self.controller.decoupling().state())
-    }
-
-    /// Number of joints n.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.plant.model.dof()
-    }
-
     fn __repr__(&self) -> String {
         format!(
             "osc.TwoRateController(model={:?}, task={}, refresh_period={})",
@@ -230,3 +178,16 @@ impl PyTwoRateController {
         )
     }
 }
+
+posture_methods!(
+    PyTwoRateController,
+    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
+);
+
+decoupling_getters!(
+    PyTwoRateController,
+    force:
+    /// F (m) of the last step.
+    state:
+    /// The measured task-frame state of the last step.
+);

@@ -8,10 +8,7 @@ use osc_core::operational::controllers::{
 use osc_core::operational::selection::{TaskFrameAttachment, TaskFrameSelection};
 use pyo3::prelude::*;
 
-use super::{
-    Plant, Posture, apply_null_space, array, decoupling_layer, gains, pose_reference, state_dict,
-    task_arg,
-};
+use super::{Plant, Posture, array, decoupling_layer, gains, pose_reference, task_arg};
 use crate::args;
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
@@ -47,7 +44,6 @@ pub(crate) struct PyUnifiedMotionForce {
     plant: Plant,
     controller: UnifiedMotionForce,
     posture: Option<Posture>,
-    scratch: Vec<f64>,
 }
 
 #[pymethods]
@@ -155,7 +151,6 @@ impl PyUnifiedMotionForce {
             plant,
             controller,
             posture: None,
-            scratch: Vec::new(),
         })
     }
 
@@ -212,45 +207,16 @@ impl PyUnifiedMotionForce {
         };
         let p = &mut self.plant;
         p.read_state(q, qd)?;
-        apply_null_space(
+        p.apply_null_space(
             self.controller.decoupling_mut(),
             self.posture.as_mut(),
             null_space_torque,
             null_space_acceleration,
-            &p.q,
-            &p.qd,
-            &mut self.scratch,
         )?;
         self.controller
             .compute(&p.model, &mut p.data, &p.q, &p.qd, &reference, &mut p.tau)
             .py()?;
         p.output(py, out)
-    }
-
-    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
-    #[pyo3(signature = (posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0))]
-    fn set_posture(
-        &mut self,
-        posture: &Bound<'_, PyAny>,
-        stiffness: &Bound<'_, PyAny>,
-        damping: f64,
-        joint_limit_margin: Option<f64>,
-        joint_limit_stiffness: f64,
-    ) -> PyResult<()> {
-        self.posture = Some(Posture::new(
-            &self.plant.model,
-            posture,
-            stiffness,
-            damping,
-            joint_limit_margin,
-            joint_limit_stiffness,
-        )?);
-        Ok(())
-    }
-
-    /// Removes the posture of `set_posture`.
-    fn clear_posture(&mut self) {
-        self.posture = None;
     }
 
     /// Forgets the previous sensed force (the difference estimate of Ḟ_s restarts at zero).
@@ -283,24 +249,6 @@ impl PyUnifiedMotionForce {
         array(py, self.controller.motion_command().acceleration.as_slice())
     }
 
-    /// F0 (6) of the last step.
-    #[getter]
-    fn force<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
-        array(py, self.controller.decoupling().force())
-    }
-
-    /// The measured end-effector state of the last step.
-    #[getter]
-    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
-        state_dict(py, self.controller.decoupling().state())
-    }
-
-    /// Number of joints n.
-    #[getter]
-    fn dof(&self) -> usize {
-        self.plant.model.dof()
-    }
-
     fn __repr__(&self) -> String {
         format!(
             "osc.UnifiedMotionForce(model={:?})",
@@ -308,3 +256,16 @@ impl PyUnifiedMotionForce {
         )
     }
 }
+
+posture_methods!(
+    PyUnifiedMotionForce,
+    /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
+);
+
+decoupling_getters!(
+    PyUnifiedMotionForce,
+    force:
+    /// F0 (6) of the last step.
+    state:
+    /// The measured end-effector state of the last step.
+);
