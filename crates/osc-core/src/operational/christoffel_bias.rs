@@ -17,7 +17,6 @@ pub struct ChristoffelBiasWorkspace {
     coriolis_full: DMatrix<f64>,
     hessian: Matrix6xX<f64>,
     derivatives: Vec<Matrix6xX<f64>>,
-    products: Vec<f64>,
 }
 
 impl ChristoffelBiasWorkspace {
@@ -30,7 +29,6 @@ impl ChristoffelBiasWorkspace {
             coriolis_full: DMatrix::zeros(n, pairs),
             hessian: Matrix6xX::zeros(pairs),
             derivatives: vec![Matrix6xX::zeros(n); n],
-            products: vec![0.0; pairs],
         }
     }
 }
@@ -104,11 +102,4 @@ pub fn task_coriolis_from_coefficients(
         out[r] = (0..pairs).map(|p| coefficients[(r, p)] * products[p]).sum();
     }
     Ok(())
-}
-
-impl ChristoffelBiasWorkspace {
-    /// Scratch for the velocity products of eq. 4.14 (n(n+1)/2).
-    pub fn products_mut(&mut self) -> &mut [f64] {
-        &mut self.products
-    }
 }

@@ -10,17 +10,14 @@
 //! * [`colliders`]: a ground plane and a tool ball (density 0) for contact.
 //! * [`conversions`]: nalgebra ↔ glam.
 //!
-//! Errors are the crate's [`crate::SimError`] (backend failures: `SimError::Backend`);
-//! [`error::RapierError`] is a leftover kept for a conversion in `crate::error`.
+//! Errors are the crate's [`crate::SimError`] (backend failures: `SimError::Backend`).
 
 pub mod builder;
 pub mod colliders;
 pub mod conversions;
-pub mod error;
 pub mod joint_torques;
 pub mod plant;
 pub mod plant_trait;
 
 pub use builder::{BuildOptions, MultibodyLayout};
-pub use error::RapierError;
 pub use plant::{RapierOptions, RapierPlant, TorqueRefresh};
