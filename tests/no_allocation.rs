@@ -8,8 +8,9 @@ mod counting_allocator;
 
 use osc::Model;
 use osc::dynamics::{
-    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, ltdl_factor,
-    ltdl_solve, ltdl_solve_columns, mass_matrix, nonlinear_effects,
+    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics,
+    kinetic_energy_gradient, ltdl_factor, ltdl_solve, ltdl_solve_columns, mass_matrix,
+    nonlinear_effects,
 };
 use osc::kinematics::{forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot, frame_pose};
 
@@ -60,6 +61,7 @@ fn per_cycle_algorithms_do_not_allocate() {
             nonlinear_effects(&model, data, &q, &qd).unwrap();
             coriolis_centrifugal(&model, data, &q, &qd).unwrap();
             gravity_torques(&model, data, &q).unwrap();
+            kinetic_energy_gradient(&model, data, &q, &qd).unwrap();
             mass_matrix(&model, data, &q).unwrap();
             forward_dynamics(&model, data, &q, &qd, &qdd).unwrap();
             ltdl_factor(&model, data).unwrap();

@@ -8,6 +8,7 @@
 //! * CRBA = Σ m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi (eq. 3.12).
 //! * The LᵀDL solves equal a dense Cholesky solve, and Lᵀ D L = A.
 //! * g = RNEA(q, 0, 0) = ∇U (eq. 3.21–3.22), T = ½ q̇ᵀ A q̇ (eq. 3.5).
+//! * ∂T/∂q (the O(n) recursion) = FD of T in q = ½ q̇ᵀ (∂A/∂q_i) q̇, and b = Ȧ q̇ − ∂T/∂q.
 //! * J0, J̇q̇, ∂J/∂q and the COM Jacobians against finite differences of forward kinematics.
 //! * Rotor inertia adds diag(G²J_m) to A and keeps ABA and RNEA inverse to each other.
 //!
@@ -19,8 +20,10 @@ use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
 use osc_core::dynamics::ltdl::{ltdl_solve_l_columns, ltdl_solve_lt_columns};
 use osc_core::dynamics::mass_matrix_sum::mass_matrix_from_com_jacobians;
 use osc_core::dynamics::{
-    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, kinetic_energy,
-    ltdl_factor, ltdl_solve, ltdl_solve_columns, mass_matrix, nonlinear_effects, potential_energy,
+    ChristoffelWorkspace, coriolis_centrifugal, forward_dynamics, gravity_torques,
+    inverse_dynamics, kinetic_energy, kinetic_energy_gradient, ltdl_factor, ltdl_solve,
+    ltdl_solve_columns, mass_matrix, mass_matrix_derivatives, mass_matrix_time_derivative,
+    nonlinear_effects, potential_energy,
 };
 use osc_core::kinematics::{
     com_jacobians, frame_jacobian, frame_jacobian_dot_qdot, frame_pose, point_jacobian,
@@ -349,6 +352,59 @@ fn kinetic_energy_is_the_quadratic_form_of_a() {
         let e = (t - expected).abs() / expected.abs().max(1e-12);
         ensure(e < 1e-12, || format!("T = {t} ≠ ½ q̇ᵀ A q̇ = {expected}"))?;
         Ok(vec![("T − ½ q̇ᵀAq̇", e)])
+    });
+}
+
+#[test]
+fn kinetic_energy_gradient_matches_finite_differences_and_the_mass_matrix_derivatives() {
+    run_property("∂T/∂q", 96, robot_strategy(1..=30), |case| {
+        let r = robot_from(&case);
+        let m = &r.model;
+        let n = m.dof();
+        let mut data = m.create_data();
+        let grad = kinetic_energy_gradient(m, &mut data, &r.q, &r.qd)
+            .unwrap()
+            .clone();
+        let t = kinetic_energy(m, &mut data, &r.q, &r.qd).unwrap();
+        let h = 1e-5;
+        let fd = DVector::from_iterator(
+            n,
+            (0..n).map(|k| {
+                let up = kinetic_energy(m, &mut data, &shifted(&r.q, k, h), &r.qd).unwrap();
+                let down = kinetic_energy(m, &mut data, &shifted(&r.q, k, -h), &r.qd).unwrap();
+                (up - down) / (2.0 * h)
+            }),
+        );
+        // ∂T/∂q_i scales like T (per radian or per metre of q): compare relative to T.
+        let scale = t.max(vamax(&grad)).max(1e-12);
+        let e_fd = (&grad - &fd).amax() / scale;
+        ensure(e_fd < 1e-7, || format!("∂T/∂q {grad} ≠ FD {fd}"))?;
+
+        let mut workspace = ChristoffelWorkspace::new(m);
+        let mut derivatives = vec![DMatrix::zeros(n, n); n];
+        mass_matrix_derivatives(m, &mut data, &mut workspace, &r.q, &mut derivatives).unwrap();
+        let qd = DVector::from_column_slice(&r.qd);
+        let quadratic =
+            DVector::from_iterator(n, derivatives.iter().map(|d| 0.5 * qd.dot(&(d * &qd))));
+        let e_quad = (&grad - &quadratic).amax() / scale;
+        ensure(e_quad < 1e-11, || {
+            format!("∂T/∂q {grad} ≠ ½ q̇ᵀ A_q q̇ {quadratic}")
+        })?;
+
+        let mut a_dot = DMatrix::zeros(n, n);
+        mass_matrix_time_derivative(m, &mut data, &mut workspace, &r.q, &r.qd, &mut a_dot).unwrap();
+        let b = coriolis_centrifugal(m, &mut data, &r.q, &r.qd)
+            .unwrap()
+            .clone();
+        let adot_qd = &a_dot * &qd;
+        let b_scale = scale.max(vamax(&b)).max(vamax(&adot_qd));
+        let e_b = (&b - (&adot_qd - &grad)).amax() / b_scale;
+        ensure(e_b < 1e-11, || format!("b {b} ≠ Ȧ q̇ − ∂T/∂q"))?;
+        Ok(vec![
+            ("∂T/∂q − FD", e_fd),
+            ("∂T/∂q − ½ q̇ᵀ A_q q̇", e_quad),
+            ("b − (Ȧ q̇ − ∂T/∂q)", e_b),
+        ])
     });
 }
 

@@ -58,16 +58,21 @@ impl<T> IntoSimResult<T> for osc_sim::Result<T> {
     }
 }
 
-/// The integrator named `name` ("rk4" or "semi_implicit_euler"/"euler").
+/// The integrator named `name` ("rk4", "semi_implicit_euler" (alias "euler") or
+/// "symplectic_euler").
 fn integrator_arg(obj: &Bound<'_, PyAny>) -> PyResult<Integrator> {
     let name = args::text(obj, "integrator")?;
-    match name.as_ref() {
-        "rk4" => Ok(Integrator::Rk4),
-        "semi_implicit_euler" | "symplectic_euler" | "euler" => Ok(Integrator::SemiImplicitEuler),
-        other => Err(osc_error(format!(
-            "`integrator` must be \"rk4\" or \"semi_implicit_euler\", got {other:?}"
-        ))),
-    }
+    let name = if name == "euler" {
+        "semi_implicit_euler"
+    } else {
+        name.as_ref()
+    };
+    Integrator::from_name(name).ok_or_else(|| {
+        osc_error(format!(
+            "`integrator` must be \"rk4\", \"semi_implicit_euler\" or \"symplectic_euler\", \
+             got {name:?}"
+        ))
+    })
 }
 
 /// The progress mode named `name` ("auto", "off", "always"; True = "always", False = "off").
@@ -199,7 +204,8 @@ enum LoopController {
 /// Args:
 ///     model: the robot (copied).
 ///     dt: fixed step h (s, default 1 ms).
-///     integrator: "rk4" (default) or "semi_implicit_euler".
+///     integrator: "rk4" (default), "semi_implicit_euler" or "symplectic_euler" (in the
+///         momenta; bounded energy error).
 ///     servo_period: period of the controller in `run` (s, a multiple of dt; default dt).
 ///     actuation: "model" (effort-limit saturation, the model's friction and limit stops;
 ///         default), "no_friction" (the same without friction) or "ideal" (none of them).
@@ -271,13 +277,10 @@ impl PySimulator {
         self.sim.step_size()
     }
 
-    /// The integrator name ("rk4" or "semi_implicit_euler").
+    /// The integrator name ("rk4", "semi_implicit_euler" or "symplectic_euler").
     #[getter]
     fn integrator(&self) -> &'static str {
-        match self.sim.integrator() {
-            Integrator::Rk4 => "rk4",
-            Integrator::SemiImplicitEuler => "semi_implicit_euler",
-        }
+        self.sim.integrator().name()
     }
 
     /// Sets the state: joint positions q and velocities q̇ (n each) at time t (default 0).

@@ -33,9 +33,9 @@ def test_energy_is_conserved_with_zero_torque_rk4():
     assert np.max(np.abs(sim.q - PUMA_Q)) > 0.1
 
 
-def test_symplectic_euler_energy_error_is_larger_but_bounded():
+def test_semi_implicit_euler_energy_error_is_larger_but_small():
     # First order: its energy error must exceed RK4's (catches swapped integrators) yet stay
-    # small and bounded (symplectic, no secular drift over 10 s).
+    # small over 10 s.
     rk4, eul = puma_sim("rk4"), puma_sim("semi_implicit_euler")
     e0 = rk4.energy
     scale = max(abs(e0), rk4.kinetic_energy)
@@ -47,6 +47,26 @@ def test_symplectic_euler_energy_error_is_larger_but_bounded():
     assert d_eul > 10 * d_rk4
     assert d_eul < 1e-2
     assert run["q"].shape == (101, 6)
+
+
+def test_symplectic_euler_energy_error_does_not_grow():
+    # Symplectic Euler in (q, p = A q̇): the energy error oscillates, O(h), without growth, so
+    # the worst error of the last 4 s of a 20 s run is not larger than that of the first 4 s
+    # (a sampling margin of 1.5). Semi-implicit Euler, not symplectic for a
+    # configuration-dependent A, grows instead.
+    sim = puma_sim("symplectic_euler")
+    assert sim.integrator == "symplectic_euler"
+    e0 = sim.energy
+    scale = max(abs(e0), sim.kinetic_energy)
+    errors = []
+    for _ in range(2000):
+        sim.run(0.01)
+        errors.append(abs(sim.energy - e0) / scale)
+    worst_first, worst_last = max(errors[:400]), max(errors[-400:])
+    assert 0 < worst_first < 1e-2
+    assert worst_last <= 1.5 * worst_first, (worst_first, worst_last)
+    assert sim.t == pytest.approx(20.0)
+    assert np.max(np.abs(sim.q - PUMA_Q)) > 0.1
 
 
 def test_one_euler_step_matches_forward_dynamics():

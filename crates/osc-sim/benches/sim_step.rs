@@ -132,7 +132,7 @@ fn simulator(rig: &Rig, integrator: Integrator) -> Simulator {
 
 fn bench_sim_step(c: &mut Criterion) {
     let mut group = c.benchmark_group("sim_step");
-    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+    for integrator in Integrator::ALL {
         for rig in rigs() {
             let mut sim = simulator(&rig, integrator);
             let mut servo = Decoupling::new(&rig.model, rig.frame, &rig.q0);
@@ -152,7 +152,7 @@ fn bench_sim_step(c: &mut Criterion) {
     group.finish();
 
     let mut group = c.benchmark_group("sim_step_plant");
-    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+    for integrator in Integrator::ALL {
         for rig in rigs() {
             let mut sim = simulator(&rig, integrator);
             // Gravity compensation at q0 (held): the arm drifts slowly, stays bounded.

@@ -37,6 +37,22 @@ pub enum SimError {
         joint: usize,
     },
 
+    /// The fixed-point iteration of an implicit step (the symplectic Euler step in the momenta)
+    /// did not converge: the step is too long for the speed of the motion. The plant keeps the
+    /// state from before the step.
+    #[error(
+        "the implicit step did not converge: `{quantity}` still changed by {residual:.1e} \
+         (relative) after {iterations} iterations; use a shorter step"
+    )]
+    NotConverged {
+        /// The iterated quantity (`"qd"`).
+        quantity: &'static str,
+        /// Iterations done.
+        iterations: usize,
+        /// The last relative change of the iterate.
+        residual: f64,
+    },
+
     /// An error of a simulation backend other than osc-core (e.g. rapier), with its message.
     #[error("{backend} backend: {message}")]
     Backend {

@@ -1,5 +1,6 @@
 //! The single-arm simulator: the articulated dynamics of any `osc_core::Model`, integrated with
-//! RK4 or semi-implicit Euler on osc-core's articulated body algorithm.
+//! RK4 or semi-implicit Euler on osc-core's articulated body algorithm, or with the symplectic
+//! Euler method in the momenta on its CRBA, LᵀDL and ∂T/∂q ([`crate::integrator`]).
 //!
 //! At every evaluation of the right-hand side (four per RK4 step, one per Euler step) the
 //! simulator forms the joint torque
@@ -21,14 +22,17 @@
 //! [`Simulator::set_command`] allocate nothing.
 
 use nalgebra::Vector3;
-use osc_core::dynamics::{forward_dynamics, kinetic_energy, potential_energy};
+use osc_core::dynamics::{
+    forward_dynamics, gravity_torques, kinetic_energy, kinetic_energy_gradient, ltdl_factor,
+    ltdl_solve, mass_matrix, potential_energy,
+};
 use osc_core::kinematics::frame_pose;
 use osc_core::{Data, FrameId, Model, OscError};
 
 use crate::actuation::Actuation;
 use crate::contact::{ContactState, PlaneContact};
 use crate::error::{Result, SimError, check_positive, check_vector};
-use crate::integrator::{Integrator, IntegratorWorkspace, SecondOrderDynamics};
+use crate::integrator::{Integrator, IntegratorWorkspace, MechanicalSystem, SecondOrderDynamics};
 use crate::plant::Plant;
 use crate::progress::ProgressMode;
 use crate::recording::Recorder;
@@ -120,19 +124,67 @@ struct ArmDynamics<'a> {
     torque: &'a mut [f64],
 }
 
+impl ArmDynamics<'_> {
+    /// Γ = sat(Γ_cmd) + Γ_friction + Γ_stop + J_vᵀ F_plane at (q, q̇), into `self.torque`.
+    fn total_torque(&mut self, q: &[f64], qd: &[f64]) -> Result<()> {
+        self.torque.copy_from_slice(self.applied);
+        self.actuation.add_passive_torques(q, qd, self.torque);
+        if let Some(contact) = self.contact {
+            contact.evaluate(self.model, self.data, q, qd, Some(self.torque))?;
+        }
+        Ok(())
+    }
+}
+
 impl SecondOrderDynamics for ArmDynamics<'_> {
     fn dof(&self) -> usize {
         self.model.dof()
     }
 
     fn acceleration(&mut self, q: &[f64], qd: &[f64], qdd: &mut [f64]) -> Result<()> {
-        self.torque.copy_from_slice(self.applied);
-        self.actuation.add_passive_torques(q, qd, self.torque);
-        if let Some(contact) = self.contact {
-            contact.evaluate(self.model, self.data, q, qd, Some(self.torque))?;
-        }
+        self.total_torque(q, qd)?;
         let a = forward_dynamics(self.model, self.data, q, qd, self.torque)?;
         qdd.copy_from_slice(a.as_slice());
+        Ok(())
+    }
+
+    fn as_mechanical(&mut self) -> Option<&mut dyn MechanicalSystem> {
+        Some(self)
+    }
+}
+
+/// A(q) by CRBA and its sparse LᵀDL factor, ∂T/∂q by osc-core's O(n) recursion, g(q) by the
+/// composite-COM pass: the pieces of the symplectic step.
+impl MechanicalSystem for ArmDynamics<'_> {
+    fn factor_mass_matrix(&mut self, q: &[f64]) -> Result<()> {
+        mass_matrix(self.model, self.data, q)?;
+        ltdl_factor(self.model, self.data)?;
+        Ok(())
+    }
+
+    fn apply_mass_matrix(&self, v: &[f64], out: &mut [f64]) {
+        let a = &self.data.mass_matrix;
+        for (i, o) in out.iter_mut().enumerate() {
+            *o = v.iter().enumerate().map(|(k, vk)| a[(i, k)] * vk).sum();
+        }
+    }
+
+    fn solve_mass_matrix(&self, x: &mut [f64]) -> Result<()> {
+        Ok(ltdl_solve(self.model, self.data, x)?)
+    }
+
+    fn kinetic_energy_gradient(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<()> {
+        let gradient = kinetic_energy_gradient(self.model, self.data, q, qd)?;
+        out.copy_from_slice(gradient.as_slice());
+        Ok(())
+    }
+
+    fn applied_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<()> {
+        self.total_torque(q, qd)?;
+        let g = gravity_torques(self.model, self.data, q)?;
+        for ((o, t), gi) in out.iter_mut().zip(self.torque.iter()).zip(g.iter()) {
+            *o = t - gi;
+        }
         Ok(())
     }
 }

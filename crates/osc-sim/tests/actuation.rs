@@ -274,7 +274,7 @@ fn default_stops_hold_a_falling_panda_inside_its_limits() {
     // (k_i = A_ii ω², d_i = 2ζ A_ii ω; A_77 = 0.0067 kg·m² at the wrist, 2.9 kg·m² at the
     // shoulder) must keep both integrators stable and the penetration small.
     let model = panda();
-    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+    for integrator in Integrator::ALL {
         let mut sim = Simulator::new(model.clone(), config(integrator)).unwrap();
         sim.set_state(
             0.0,

@@ -128,7 +128,7 @@ fn trajectory(integrator: Integrator, seed: u64) -> (String, Vec<u64>) {
 
 #[test]
 fn identical_runs_are_identical_bit_for_bit_and_seeds_matter() {
-    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+    for integrator in Integrator::ALL {
         let (csv_a, bits_a) = trajectory(integrator, 7);
         let (csv_b, bits_b) = trajectory(integrator, 7);
         let (csv_c, bits_c) = trajectory(integrator, 8);
@@ -166,7 +166,7 @@ fn identical_runs_are_identical_bit_for_bit_and_seeds_matter() {
 
 #[test]
 fn a_step_with_everything_on_allocates_nothing() {
-    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+    for integrator in Integrator::ALL {
         let mut sim = rig(integrator, 3);
         let torque = [1.0, -2.0, 0.5, 3.0, -0.2, 0.1, 0.05];
         let count = allocations_after_warm_up(|| {

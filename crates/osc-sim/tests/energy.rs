@@ -130,7 +130,8 @@ fn semi_implicit_euler_energy_drift_on_the_puma_is_first_order() {
     // canonical map, so semi-implicit Euler is not symplectic on the PUMA and its energy
     // error does grow over 100 s (measured: max |ΔE| 0.10 J in the first 10 s, 0.54 J in the
     // last, T0 = 3.57 J). The growth is an O(h) integration error: at h/4 it is about half
-    // (chaotic trajectories make the ratio noisy; measured 0.27 J at h = 0.25 ms).
+    // (chaotic trajectories make the ratio noisy; measured 0.27 J at h = 0.25 ms). The
+    // symplectic Euler method in the momenta (test below) has no such growth.
     let model = model_file("puma560_akb.urdf");
     let mut errors = Vec::new();
     for h in [1e-3, 2.5e-4] {
@@ -161,13 +162,69 @@ fn semi_implicit_euler_energy_drift_on_the_puma_is_first_order() {
 }
 
 #[test]
+fn symplectic_euler_energy_error_stays_bounded_on_the_puma_over_100_s() {
+    // The symplectic Euler method in (q, p = A q̇) is a canonical map for any A(q), so the
+    // energy error of the conservative PUMA oscillates within O(h) and does not grow, unlike
+    // semi-implicit Euler in (q, q̇) above (0.10 J → 0.54 J over the same 100 s).
+    let model = model_file("puma560_akb.urdf");
+    let t0 = 3.57;
+    let mut peaks = Vec::new();
+    for h in [1e-3, 2.5e-4] {
+        let mut sim = ideal_sim(&model, Integrator::SymplecticEuler, h);
+        sim.set_state(0.0, &Q0, &QD0).unwrap();
+        let w = windowed_energy_error(&mut sim, (10.0 / h).round() as usize, 10);
+        println!(
+            "symplectic Euler, PUMA, h = {h}: max |ΔE| per 10 s window {:?}",
+            w.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>()
+        );
+        let (first, last) = (w[0], w[9]);
+        let peak = w.iter().cloned().fold(0.0, f64::max);
+        // No secular growth: no later window exceeds the first by more than a sampling margin.
+        assert!(
+            peak <= 1.5 * first,
+            "h = {h}: first window {first:e}, worst {peak:e}, last {last:e}"
+        );
+        assert!(peak < 0.05 * t0, "h = {h}: peak {peak:e}");
+        peaks.push(peak);
+    }
+    // First order: a quarter of the step, about a quarter of the error.
+    let ratio = peaks[1] / peaks[0];
+    println!("symplectic Euler, PUMA: error ratio at h/4 = {ratio:.3}");
+    assert!((0.15..0.35).contains(&ratio), "ratio {ratio}");
+}
+
+#[test]
+fn symplectic_euler_equals_semi_implicit_euler_for_a_constant_mass_matrix() {
+    // For the pendulum A is constant, ∂T/∂q = 0 and p = A q̇: the two Euler methods are the
+    // same map, so their trajectories agree to round-off (an independent check of the
+    // momentum form: wrong p, A⁻¹ or gravity sign would separate them at once).
+    let model = pendulum();
+    let q0 = [std::f64::consts::FRAC_PI_2 + 2.5];
+    let mut a = ideal_sim(&model, Integrator::SemiImplicitEuler, 1e-3);
+    let mut b = ideal_sim(&model, Integrator::SymplecticEuler, 1e-3);
+    a.set_state(0.0, &q0, &[0.3]).unwrap();
+    b.set_state(0.0, &q0, &[0.3]).unwrap();
+    let mut worst = 0.0f64;
+    for _ in 0..5000 {
+        a.step().unwrap();
+        b.step().unwrap();
+        worst = worst
+            .max((a.state().q[0] - b.state().q[0]).abs())
+            .max((a.state().qd[0] - b.state().qd[0]).abs());
+    }
+    println!("pendulum, 5 s: |semi-implicit − symplectic| ≤ {worst:.2e}");
+    assert!(worst < 1e-9, "{worst:e}");
+    assert!(a.state().qd[0].abs() > 0.1, "the pendulum must swing");
+}
+
+#[test]
 fn power_balance_change_of_energy_equals_actuator_work() {
     // Friction, stops and saturation off; torques from a servo (sinusoids, at 5 ms held for 5
     // steps). Over a step with Γ held, ∫Γᵀq̇ dt = Γᵀ Δq exactly, so W = Σ Γ_kᵀ (q_{k+1} − q_k) is
     // the work of the zero-order-held torques (the RK4-consistent quadrature: RK4's Δq is the
     // RK4 quadrature of q̇); the trapezoid Σ h/2 Γ_kᵀ (q̇_k + q̇_{k+1}) is compared too.
     let model = model_file("puma560_akb.urdf");
-    for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
+    for integrator in Integrator::ALL {
         let mut sim = ideal_sim(&model, integrator, 1e-3);
         sim.set_servo_rates(Some(5e-3), None).unwrap();
         sim.set_state(0.0, &Q0, &QD0).unwrap();
@@ -215,7 +272,7 @@ fn power_balance_change_of_energy_equals_actuator_work() {
                 assert!((delta - trapezoid).abs() < 1e-4 * work.abs().max(1.0));
             }
             // First order: ΔE − W is the O(h) energy error of the method (§ test above).
-            Integrator::SemiImplicitEuler => {
+            Integrator::SemiImplicitEuler | Integrator::SymplecticEuler => {
                 assert!((delta - work).abs() < 2e-2 * work.abs().max(1.0));
             }
         }

@@ -7,6 +7,8 @@
 //! * [`gravity`]: g(q) of eq. 3.22 (composite centres of mass, one backward pass).
 //! * [`ltdl`]: Featherstone's branch-induced sparse LᵀDL factorisation of A and its solves.
 //! * [`energy`]: kinetic and potential energy (eq. 3.5, 3.21).
+//! * [`kinetic_energy_gradient`]: ∂T/∂q at fixed q̇, ½ q̇ᵀ (∂A/∂q_i) q̇ in O(n) (for
+//!   integrators in the momenta p = A q̇).
 //! * [`joint_space_model`]: A, its LᵀDL factor, b + g and g in one pass, for chapter 4.
 //! * [`mass_matrix_sum`]: A(q) by eq. 3.12, Σ m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi (test oracle).
 //! * [`mass_matrix_derivative`] and [`christoffel`]: ∂A/∂q, the Christoffel symbols b_i,jk
@@ -21,6 +23,7 @@ pub mod crba;
 pub mod energy;
 pub mod gravity;
 pub mod joint_space_model;
+pub mod kinetic_energy_gradient;
 pub mod ltdl;
 pub mod mass_matrix_derivative;
 pub mod mass_matrix_sum;
@@ -35,6 +38,7 @@ pub use crba::mass_matrix;
 pub use energy::{kinetic_energy, potential_energy};
 pub use gravity::gravity_torques;
 pub use joint_space_model::update_joint_space_model;
+pub use kinetic_energy_gradient::kinetic_energy_gradient;
 pub use ltdl::{
     ltdl_factor, ltdl_solve, ltdl_solve_columns, ltdl_solve_l_columns, ltdl_solve_lt_columns,
 };

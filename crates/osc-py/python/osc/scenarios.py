@@ -6,7 +6,7 @@ label to its series (numpy arrays ``t`` (N,), ``q``, ``qd``, ``tau`` (N, n), ``x
 ``contact_force`` (N, 3) when recorded, and the task-error columns such as ``ex``).
 
 Every function accepts the keyword overrides ``duration`` (s), ``dt`` (plant step, s),
-``integrator`` ("rk4" or "semi_implicit_euler") and ``models_dir`` (a directory holding the
+``integrator`` ("rk4", "semi_implicit_euler" or "symplectic_euler") and ``models_dir`` (a directory holding the
 repository's URDF files; default: the repository's ``models/`` at build time).
 
 ========================  =============================  ====================================

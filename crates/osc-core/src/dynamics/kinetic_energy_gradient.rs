@@ -1,0 +1,65 @@
+//! The gradient of the kinetic energy with respect to the configuration, ∂T/∂q at fixed q̇.
+//!
+//! With T = ½ q̇ᵀ A(q) q̇ (eq. 3.5), component i is
+//!
+//! ∂T/∂q_i = ½ q̇ᵀ (∂A/∂q_i) q̇,
+//!
+//! the term of Lagrange's equations d/dt(∂T/∂q̇) − ∂T/∂q + ∂U/∂q = Γ (eq. 3.3) that is not
+//! part of d/dt(A q̇). It is what a symplectic integrator in the momenta p = A q̇ needs
+//! (ṗ = ∂T/∂q − g + Γ), and it relates the Christoffel terms to Ȧ:
+//! b(q, q̇) = Ȧ q̇ − ∂T/∂q (compare eq. 3.14–3.15).
+//!
+//! **Recursion (O(n)).** A joint i moves every body of its subtree with the spatial velocity
+//! S_i q̇_i, so a motion vector fixed to such a body changes as ∂S_j/∂q_i = S_i × S_j and a body
+//! inertia (base frame) as ∂I_b/∂q_i = S_i ×* I_b − I_b S_i ×. Differentiating
+//! T = Σ_b ½ v_bᵀ I_b v_b with v_b = Σ_{j ∈ path(b)} S_j q̇_j, the velocity and inertia terms
+//! combine into
+//!
+//! ∂T/∂q_i = −S_iᵀ (v_λ(i) ×* H_i) = −S_iᵀ (v_i ×* H_i),
+//!
+//! where H_i = Σ_{b ∈ subtree(i)} I_b v_b is the spatial momentum of the subtree of joint i and
+//! v_λ(i) the velocity of its parent (the two forms agree because S_iᵀ (S_i ×* f) = 0). One
+//! forward pass for the body velocities and one backward pass accumulating H_i give the whole
+//! gradient, in each body's own frame. Rotor inertia (½ G²J_m q̇_i²) does not depend on q and
+//! adds nothing.
+
+use nalgebra::DVector;
+
+use crate::error::check_vector;
+use crate::kinematics::forward::update_joint_transforms;
+use crate::kinematics::{forward_velocities, joint_force_component};
+use crate::spatial::SpatialMotion;
+use crate::{Data, Model, Result};
+
+/// ∂T/∂q (q, q̇) = [½ q̇ᵀ (∂A/∂q_i) q̇]_i (module docs), written to `data.tau`. O(n), no
+/// allocation; `data.velocities` and `data.forces` are used as workspace.
+pub fn kinetic_energy_gradient<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    q: &[f64],
+    qd: &[f64],
+) -> Result<&'d DVector<f64>> {
+    model.check_data(data)?;
+    check_vector("q", q, model.dof())?;
+    check_vector("qd", qd, model.dof())?;
+    update_joint_transforms(model, data, q);
+    kinetic_energy_gradient_from_transforms(model, data, qd);
+    Ok(&data.tau)
+}
+
+/// [`kinetic_energy_gradient`] from the current `data.joint_transforms` (no kinematics update).
+pub(crate) fn kinetic_energy_gradient_from_transforms(model: &Model, data: &mut Data, qd: &[f64]) {
+    forward_velocities(model, data, qd, None, &SpatialMotion::zeros());
+    for i in 0..model.dof() {
+        data.forces[i] = model.inertias[i].mul_motion(&data.velocities[i]);
+    }
+    for i in (0..model.dof()).rev() {
+        let momentum = data.forces[i];
+        let torque = data.velocities[i].cross_force(&momentum);
+        data.tau[i] = -joint_force_component(&model.joints[i], &torque);
+        if let Some(p) = model.parents[i] {
+            let carried = data.joint_transforms[i].act_force(&momentum);
+            data.forces[p] += carried;
+        }
+    }
+}
