@@ -1,6 +1,7 @@
 //! Minimal contact hooks for contact-rich scenes: a ground plane on the fixed base and a ball
 //! on a body (e.g. the tool). Both colliders have density 0, so they add no mass: the
-//! multibody's inertia stays exactly the model's.
+//! multibody's inertia stays exactly the model's. The contacts of the tool balls are read back
+//! as forces by [`super::contact_forces`].
 
 use nalgebra::{Unit, Vector3};
 use osc_core::OscError;
@@ -8,6 +9,7 @@ use osc_core::spatial::Transform;
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{ColliderBuilder, ColliderHandle};
 
+use super::contact_forces::ToolCollider;
 use super::conversions::transform_to_rapier;
 use super::plant::RapierPlant;
 use crate::error::Result;
@@ -27,7 +29,9 @@ impl RapierPlant {
     }
 
     /// Adds a massless ball of `radius` centred at `center` (in body `body`'s frame) to body
-    /// `body`, e.g. a tool tip for contact with [`RapierPlant::add_ground_plane`].
+    /// `body`, e.g. a tool tip for contact with [`RapierPlant::add_ground_plane`]. The ball is
+    /// a *tool collider*: the contact impulses on it are read back after every step as the
+    /// contact state ([`RapierPlant::contact_state`], [`super::contact_forces`]).
     pub fn add_tool_ball(
         &mut self,
         body: usize,
@@ -52,7 +56,9 @@ impl RapierPlant {
             .position(transform_to_rapier(&Transform::from_translation(*center)))
             .friction(friction)
             .density(0.0);
-        Ok(self.world_mut().insert_collider(collider, Some(handle)))
+        let collider = self.world_mut().insert_collider(collider, Some(handle));
+        self.tools.push(ToolCollider { collider, body });
+        Ok(collider)
     }
 }
 

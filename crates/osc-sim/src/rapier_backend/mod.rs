@@ -8,16 +8,21 @@
 //! * [`plant`]: [`RapierPlant`] — `new(model, dt, substeps)`, `set_state`, `state`, `step`.
 //! * [`plant_trait`]: [`RapierPlant`] as a [`crate::Plant`] of the servo loop.
 //! * [`colliders`]: a ground plane and a tool ball (density 0) for contact.
+//! * [`contact_forces`]: rapier's contact impulses on the tool balls read back after every
+//!   step as a [`crate::contact::ContactState`] (F_contact of eq. 4.49, base frame), and the
+//!   wrist force/torque sensor fed with it.
 //! * [`conversions`]: nalgebra ↔ glam.
 //!
 //! Errors are the crate's [`crate::SimError`] (backend failures: `SimError::Backend`).
 
 pub mod builder;
 pub mod colliders;
+pub mod contact_forces;
 pub mod conversions;
 pub mod joint_torques;
 pub mod plant;
 pub mod plant_trait;
 
 pub use builder::{BuildOptions, MultibodyLayout};
+pub use contact_forces::ToolCollider;
 pub use plant::{RapierOptions, RapierPlant, TorqueRefresh};

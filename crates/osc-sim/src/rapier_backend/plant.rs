@@ -14,6 +14,10 @@
 //!   the diagonal of its joint-space mass matrix exactly as osc-core's CRBA adds it to A_ii;
 //! * every link has `can_sleep(false)` and no collider: no contact and no mass other than the
 //!   model's (see [`RapierPlant::add_ground_plane`], [`RapierPlant::add_tool_ball`]);
+//! * contact forces are read back after every step from rapier's contact impulses on the tool
+//!   colliders ([`super::contact_forces`]: [`RapierPlant::contact_state`], F_contact of
+//!   eq. 4.49) and feed the optional wrist force/torque sensor
+//!   ([`RapierPlant::set_force_torque_sensor`]);
 //! * the state is read from the multibody: q from the joint coordinates, q̇ from the
 //!   generalized velocities, never from the rigid bodies' velocities, which lag one substep
 //!   (GOTCHA 3).
@@ -30,16 +34,17 @@
 
 use nalgebra::{DMatrix, DVector, Vector3};
 use osc_core::spatial::Transform;
-use osc_core::{FrameId, Model, OscError};
+use osc_core::{Data, FrameId, Model, OscError};
 use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{Multibody, PhysicsWorld, RigidBodyHandle};
 
 use super::builder::{BuildOptions, MultibodyLayout, insert_model, missing};
+use super::contact_forces::{ContactReadback, ToolCollider};
 use super::conversions::{transform_from_rapier, vector_to_rapier};
 use super::joint_torques::JointWrenches;
 use crate::actuation::Actuation;
 use crate::error::{Result, SimError, check_positive, check_vector};
-use crate::sensors::{EncoderModel, Encoders, SensorReadings};
+use crate::sensors::{EncoderModel, Encoders, ForceTorqueSensor, SensorReadings};
 
 /// How often the joint torques are converted into body wrenches.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -106,12 +111,20 @@ pub struct RapierPlant {
     total: Vec<f64>,
     /// Scratch of length n for `apply_displacements`.
     displacement: Vec<f64>,
-    q: Vec<f64>,
-    qd: Vec<f64>,
+    pub(super) q: Vec<f64>,
+    pub(super) qd: Vec<f64>,
     backup_q: Vec<f64>,
     backup_qd: Vec<f64>,
     start_time: f64,
     step_count: u64,
+    /// The tool colliders ([`RapierPlant::add_tool_ball`]) whose contacts are read back.
+    pub(super) tools: Vec<ToolCollider>,
+    /// Contact impulses of the current step and the resulting contact state.
+    pub(super) contact: ContactReadback,
+    /// The wrist force/torque sensor, if any.
+    pub(super) force_torque: Option<ForceTorqueSensor>,
+    /// osc-core workspace (tool-point Jacobian, sensor pose), allocated once.
+    pub(super) data: Data,
 }
 
 impl std::fmt::Debug for RapierPlant {
@@ -234,6 +247,10 @@ impl RapierPlant {
             start_time: 0.0,
             step_count: 0,
             layout,
+            tools: Vec::new(),
+            contact: ContactReadback::default(),
+            force_torque: None,
+            data: Data::new(model),
         };
         let zeros = vec![0.0; n];
         plant.set_state(&zeros, &zeros)?;
@@ -313,7 +330,8 @@ impl RapierPlant {
         check_vector("qd", qd, n)?;
         self.start_time = self.time();
         self.step_count = 0;
-        self.write_state(q, qd)
+        self.write_state(q, qd)?;
+        self.reset_contact_readback()
     }
 
     fn write_state(&mut self, q: &[f64], qd: &[f64]) -> Result<()> {
@@ -376,9 +394,11 @@ impl RapierPlant {
     }
 
     /// Advances the state by dt with the held command, gravity and, if colliders were added,
-    /// contact. The joint torques are applied as equal and opposite wrenches on each joint's
-    /// two bodies, replacing the previous ones ([`super::joint_torques`]). If the state becomes
-    /// non-finite, it is restored and [`SimError::Diverged`] returned.
+    /// contact; afterwards the contact state and the force/torque sensor are updated from the
+    /// step's contact impulses ([`super::contact_forces`]). The joint torques are applied as
+    /// equal and opposite wrenches on each joint's two bodies, replacing the previous ones
+    /// ([`super::joint_torques`]). If the state becomes non-finite, it is restored (the contact
+    /// state reset) and [`SimError::Diverged`] returned.
     pub fn step_held(&mut self) -> Result<()> {
         self.backup_q.copy_from_slice(&self.q);
         self.backup_qd.copy_from_slice(&self.qd);
@@ -386,6 +406,7 @@ impl RapierPlant {
             TorqueRefresh::PerStep => 1,
             TorqueRefresh::PerSubstep => self.options.substeps,
         };
+        self.contact.begin_step();
         for pass in 0..passes {
             if pass > 0 {
                 self.read_state()?;
@@ -398,6 +419,7 @@ impl RapierPlant {
                 .compute(&self.model, &self.layout, mb, &self.total);
             self.wrenches.apply(&self.layout, &mut self.world.bodies);
             self.world.step();
+            self.accumulate_contact_impulses();
         }
         self.read_state()?;
         let bad = (0..self.model.dof()).find_map(|i| {
@@ -413,6 +435,7 @@ impl RapierPlant {
             let time = self.time();
             let (q, qd) = (self.backup_q.clone(), self.backup_qd.clone());
             self.write_state(&q, &qd)?;
+            self.reset_contact_readback()?;
             return Err(SimError::Diverged {
                 time,
                 quantity,
@@ -420,7 +443,7 @@ impl RapierPlant {
             });
         }
         self.step_count += 1;
-        Ok(())
+        self.finish_contact_readback()
     }
 
     /// The held motor command (before saturation).
@@ -439,8 +462,8 @@ impl RapierPlant {
         &self.total
     }
 
-    /// Samples the encoders at the current state (new noise at every call). The rapier plant
-    /// has no force/torque sensor (`force_torque` is `None`).
+    /// Samples the encoders and, if set ([`RapierPlant::set_force_torque_sensor`]), the
+    /// force/torque sensor at the current state (new noise at every call). No allocation.
     pub fn measure(&mut self) -> &SensorReadings {
         self.readings.time = self.time();
         self.encoders.measure(
@@ -449,7 +472,7 @@ impl RapierPlant {
             self.readings.q.as_mut_slice(),
             self.readings.qd.as_mut_slice(),
         );
-        self.readings.force_torque = None;
+        self.readings.force_torque = self.force_torque.as_mut().map(|ft| ft.read());
         &self.readings
     }
 

@@ -9,8 +9,9 @@ use crate::plant::Plant;
 use crate::sensors::SensorReadings;
 
 /// The rapier plant in the servo loop: the held command goes through the plant's actuation
-/// model, each step is [`RapierPlant::step_held`]. `contact_force` keeps the trait's default
-/// (zero): reading rapier's contact impulses back as F_contact is not implemented yet.
+/// model, each step is [`RapierPlant::step_held`]. `contact_force` is F_contact of eq. 4.49
+/// read back from rapier's contact impulses on the tool colliders over the last step
+/// ([`RapierPlant::contact_state`], [`super::contact_forces`]).
 impl Plant for RapierPlant {
     fn dof(&self) -> usize {
         self.model().dof()
@@ -50,5 +51,9 @@ impl Plant for RapierPlant {
 
     fn frame_position(&mut self, frame: FrameId) -> Result<Vector3<f64>> {
         RapierPlant::frame_position(self, frame)
+    }
+
+    fn contact_force(&self) -> Vector3<f64> {
+        self.contact_state().force
     }
 }
