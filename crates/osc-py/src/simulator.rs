@@ -716,22 +716,43 @@ fn scenario_trajectory_tracking<'py>(
 /// Unified motion and force control (§4.4.4) on the plane: the tool presses with the desired
 /// normal force while sliding along a line.
 ///
+/// backend: "compliant" (default: the ABA simulator's spring–damper plane contact) or "rapier"
+/// (rapier's multibody, a 5 mm tool ball on a half-space, 4 substeps per step; the force is
+/// read back from rapier's contact impulses).
+///
 /// Returns a dict: max_force_error, rms_force_error (N, after settling), max_tangential_error,
 /// rms_tangential_error (m), contact_time (s or None), desired_force (N), summary, csv, runs.
 #[pyfunction]
-#[pyo3(signature = (*, desired_force = None, duration = None, dt = None, integrator = None, models_dir = None))]
+#[pyo3(signature = (*, desired_force = None, backend = None, duration = None, dt = None, integrator = None, models_dir = None))]
+#[allow(clippy::too_many_arguments)]
 fn scenario_force_control<'py>(
     py: Python<'py>,
     desired_force: Option<f64>,
+    backend: Option<&Bound<'py, PyAny>>,
     duration: Option<f64>,
     dt: Option<f64>,
     integrator: Option<&Bound<'py, PyAny>>,
     models_dir: Option<PathBuf>,
 ) -> PyResult<Bound<'py, PyDict>> {
+    use scenarios::force_control::ContactBackend;
     let mut c = scenarios::force_control::ForceControlConfig::default();
     common_overrides!(c, duration, dt, integrator, models_dir);
     if let Some(f) = desired_force {
         c.desired_force = positive("desired_force", f)?;
+    }
+    if let Some(b) = backend {
+        c.backend = match args::text(b, "backend")?.as_ref() {
+            "compliant" => ContactBackend::Compliant,
+            "rapier" => ContactBackend::Rapier {
+                substeps: 4,
+                ball_radius: 5e-3,
+            },
+            other => {
+                return Err(osc_error(format!(
+                    "`backend` must be \"compliant\" or \"rapier\", got {other:?}"
+                )));
+            }
+        };
     }
     let r = detached(py, || scenarios::force_control::run(&c))?;
     report_dict(

@@ -195,6 +195,8 @@ def test_gil_is_released_during_run():
         lambda m: osc.scenarios.dynamic_consistency(dt=-1.0),
         lambda m: osc.scenarios.goal_position(integrator="rk5"),
         lambda m: osc.scenarios.goal_position(models_dir="/nonexistent/models"),
+        lambda m: osc.scenarios.force_control(backend="mujoco"),
+        lambda m: osc.scenarios.force_control(backend=3),
     ],
 )
 def test_bad_input_raises(call):
@@ -230,3 +232,18 @@ def test_scenario_robustness():
     assert r["exact"]["rms_position"] < r["exact_without_coriolis"]["rms_position"]
     assert len(r["runs"]) == 4
     assert r["csv"].splitlines()[0].startswith("t,")
+
+
+@pytest.mark.parametrize("backend", ["compliant", "rapier"])
+def test_scenario_force_control_on_both_plants(backend):
+    # §4.4.4 on the ABA simulator's compliant plane and on rapier's rigid contact (forces read
+    # back from its impulses): the normal force settles at f_d and the slide is tracked.
+    r = osc.scenarios.force_control(backend=backend, desired_force=10.0)
+    assert r["rms_force_error"] < 0.15, r["summary"]
+    assert r["max_tangential_error"] < 5e-4, r["summary"]
+    assert 0.15 < r["contact_time"] < 0.35
+    run = r["runs"]["force_control"]
+    sliding = run["t"] >= 1.0
+    # F_contact is the force of the tool on the plane: along −z, magnitude f_d while sliding.
+    np.testing.assert_allclose(-run["contact_force"][sliding, 2], 10.0, atol=0.1)
+    assert r["summary"].startswith("force_control")

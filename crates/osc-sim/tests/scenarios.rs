@@ -6,7 +6,7 @@
 use osc_core::Model;
 use osc_sim::Recorder;
 use osc_sim::scenarios::dynamic_consistency::{self, DynamicConsistencyConfig};
-use osc_sim::scenarios::force_control::{self, ForceControlConfig};
+use osc_sim::scenarios::force_control::{self, ContactBackend, ForceControlConfig};
 use osc_sim::scenarios::goal_position::{self, GoalPositionConfig};
 use osc_sim::scenarios::passive_vs_decoupling::{self, PassiveVsDecouplingConfig};
 use osc_sim::scenarios::robustness::{self, RobustnessConfig};
@@ -144,6 +144,58 @@ fn two_rate_refreshed_every_tick_is_the_single_rate_controller() {
         }
     }
     assert!(worst < 1e-9, "max |Δq| {worst}");
+}
+
+#[test]
+fn unified_force_control_presses_and_slides_on_the_rapier_plant() {
+    // The same controller and gains on rapier's multibody with a tool ball on a half-space:
+    // rapier's solver makes the contact and the friction, the F/T sensor and the metrics read
+    // the force back from its impulses.
+    let config = ForceControlConfig {
+        backend: ContactBackend::Rapier {
+            substeps: 4,
+            ball_radius: 5e-3,
+        },
+        ..ForceControlConfig::default()
+    };
+    let report = force_control::run(&config).unwrap();
+    println!("{}", report.summary());
+    // Measured (4 substeps, r = 5 mm): max |f_n − f_d| 0.73 N (RMS 0.107 N), at the onset of
+    // the slide where rapier's friction breaks from sticking to sliding (a real Coulomb
+    // stick–slip transition; the compliant model's tanh friction has none); during the slide
+    // (t ≥ 1 s) |f_n − f_d| ≤ 0.025 N; tangential max 2.0e-4 m; mid-slide friction 4.99 N.
+    assert!(
+        report.max_force_error < 1.0,
+        "force error {}",
+        report.max_force_error
+    );
+    assert!(report.rms_force_error < 0.15, "{}", report.rms_force_error);
+    assert!(
+        report.max_tangential_error < 5e-4,
+        "tangential {}",
+        report.max_tangential_error
+    );
+    let contact = report.contact_time.unwrap();
+    assert!((0.15..0.35).contains(&contact), "contact at {contact}");
+    let rec = &report.runs[0].recorder;
+    let t = rec.column("t").unwrap();
+    let (fy, fz) = (rec.column("fc_y").unwrap(), rec.column("fc_z").unwrap());
+    let sliding = t
+        .iter()
+        .zip(&fz)
+        .filter(|(t, _)| **t >= 1.0)
+        .map(|(_, fz)| (-fz - config.desired_force).abs())
+        .fold(0.0, f64::max);
+    println!("rapier: |f_n − f_d| ≤ {sliding:.3e} N while sliding");
+    assert!(sliding < 0.05, "sliding force error {sliding}");
+    let mid = t.iter().position(|t| *t >= 1.55).unwrap();
+    let expected = config.contact.friction_coefficient * config.desired_force;
+    println!(
+        "rapier: mid-slide tangential force {:.4} N (μ f_d = {expected} N)",
+        fy[mid]
+    );
+    assert!((fy[mid] - expected).abs() < 0.05, "friction {}", fy[mid]);
+    assert_within_limits(&model("panda.urdf"), rec, "force (rapier)");
 }
 
 #[test]

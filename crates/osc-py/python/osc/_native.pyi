@@ -863,6 +863,7 @@ def scenario_trajectory_tracking(
 def scenario_force_control(
     *,
     desired_force: Optional[float] = None,
+    backend: Optional[str] = None,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[str] = None,

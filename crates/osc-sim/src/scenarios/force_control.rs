@@ -20,6 +20,14 @@
 //! (k_f = ω_f²/k_n, k_vf = 2ω_f, ω_f = 20 rad/s) make it critically damped. Before contact the
 //! same law moves the tool towards the plane at k_f f_d / k_vf.
 //!
+//! **Plants.** [`ContactBackend::Compliant`] (default) is the ABA simulator with the compliant
+//! contact above. [`ContactBackend::Rapier`] runs the same controller on the rapier multibody
+//! ([`crate::rapier_backend`]): a ball of radius r centred at the tool point touches a
+//! half-space 2 mm + r below it, rapier's solver produces the (stiff, soft-constraint) contact
+//! and the Coulomb friction (coefficient μ on both colliders), and the force/torque sensor and
+//! the metrics read the contact force back from rapier's impulses. The gains are the same; the
+//! force loop then closes on rapier's contact stiffness instead of k_n.
+//!
 //! The redundant degree of freedom is held by the null-space posture task of the other
 //! scenarios (eq. 5.11). The metrics, over the settled window t ≥ `settle_time` (which
 //! includes the whole slide), are the normal-force error |f_n − f_d| of the true contact force
@@ -48,11 +56,29 @@ use crate::actuation::Actuation;
 use crate::contact::{ContactParameters, Plane, PlaneContact};
 use crate::error::{Result, SimError};
 use crate::integrator::Integrator;
+use crate::plant::Plant;
 use crate::progress::ProgressMode;
+use crate::rapier_backend::{RapierOptions, RapierPlant};
 use crate::recording::Recorder;
 use crate::sensors::{ForceTorqueParameters, ForceTorqueSensor, SensorReadings};
-use crate::servo::Servo;
+use crate::servo::{Servo, ServoSchedule};
 use crate::simulator::{Simulator, SimulatorConfig};
+use osc_core::spatial::Transform;
+
+/// The plant of the force-control scenario (module docs).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ContactBackend {
+    /// The ABA simulator with the compliant plane contact of [`crate::contact`].
+    Compliant,
+    /// The rapier multibody with a tool ball on a half-space; contact forces read back from
+    /// rapier's impulses.
+    Rapier {
+        /// rapier substeps per plant step (≥ 1).
+        substeps: usize,
+        /// Radius r of the tool ball (m), > 0.
+        ball_radius: f64,
+    },
+}
 
 /// Parameters of the force-control scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -71,15 +97,17 @@ pub struct ForceControlConfig {
     pub step: f64,
     /// Servo period (s). Default 1 ms.
     pub servo_period: f64,
-    /// Integrator. Default RK4.
+    /// Integrator of the compliant backend. Default RK4.
     pub integrator: Integrator,
+    /// The plant. Default [`ContactBackend::Compliant`].
+    pub backend: ContactBackend,
     /// Initial configuration (at rest), also the null-space posture. Default
     /// [`PANDA_READY`].
     pub initial_q: [f64; 7],
     /// Height of the tool point above the plane at the start (m). Default 2 mm.
     pub gap: f64,
     /// Contact stiffness, damping and friction. Default [`ContactParameters::default`]
-    /// (k_n = 10⁴ N/m, d_n = 100 N·s/m, μ = 0.5).
+    /// (k_n = 10⁴ N/m, d_n = 100 N·s/m, μ = 0.5). The rapier backend uses μ only.
     pub contact: ContactParameters,
     /// The force/torque sensor. Default [`ForceTorqueParameters::default`] (k_s = 10⁵ N/m,
     /// τ_s = 1 ms, no noise).
@@ -120,6 +148,7 @@ impl Default for ForceControlConfig {
             step: 1.0e-3,
             servo_period: 1.0e-3,
             integrator: Integrator::Rk4,
+            backend: ContactBackend::Compliant,
             initial_q: PANDA_READY,
             gap: 2.0e-3,
             contact,
@@ -228,29 +257,56 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
         orientation: r0,
     };
 
-    let mut sim = Simulator::new(
-        model.clone(),
-        SimulatorConfig {
-            step: config.step,
-            integrator: config.integrator,
-            servo_period: Some(config.servo_period),
-            refresh_period: None,
-            progress: ProgressMode::Auto,
-        },
-    )?;
-    sim.set_actuation(Actuation::from_model(&model))?;
-    sim.set_contact(Some(PlaneContact::new(
-        &model,
-        &config.tool_frame,
-        plane,
-        config.contact,
-    )?))?;
-    sim.set_force_torque_sensor(Some(ForceTorqueSensor::new(
-        &model,
-        &config.sensor_frame,
-        config.sensor,
-    )?))?;
-    sim.set_state(0.0, &config.initial_q, &vec![0.0; n])?;
+    let schedule = ServoSchedule::new(config.step, config.servo_period, None)?;
+    let sensor = ForceTorqueSensor::new(&model, &config.sensor_frame, config.sensor)?;
+    let mut plant: Box<dyn Plant> = match config.backend {
+        ContactBackend::Compliant => {
+            let mut sim = Simulator::new(
+                model.clone(),
+                SimulatorConfig {
+                    step: config.step,
+                    integrator: config.integrator,
+                    servo_period: Some(config.servo_period),
+                    refresh_period: None,
+                    progress: ProgressMode::Auto,
+                },
+            )?;
+            sim.set_actuation(Actuation::from_model(&model))?;
+            sim.set_contact(Some(PlaneContact::new(
+                &model,
+                &config.tool_frame,
+                plane,
+                config.contact,
+            )?))?;
+            sim.set_force_torque_sensor(Some(sensor))?;
+            sim.set_state(0.0, &config.initial_q, &vec![0.0; n])?;
+            Box::new(sim)
+        }
+        ContactBackend::Rapier {
+            substeps,
+            ball_radius,
+        } => {
+            let mut rapier =
+                RapierPlant::with_options(&model, RapierOptions::new(config.step, substeps))?;
+            rapier.set_actuation(Actuation::from_model(&model))?;
+            let mu = config.contact.friction_coefficient;
+            let floor = Transform::from_translation(Vector3::new(
+                0.0,
+                0.0,
+                x0.z - config.gap - ball_radius,
+            ));
+            rapier.add_ground_plane(&floor, mu)?;
+            let tool_frame = model.frame(tool)?;
+            let body = tool_frame.body.ok_or_else(|| SimError::InvalidParameter {
+                name: "tool_frame",
+                reason: format!("`{}` is fixed to the base", config.tool_frame),
+            })?;
+            rapier.add_tool_ball(body, &tool_frame.placement.translation, ball_radius, mu)?;
+            rapier.set_state(&config.initial_q, &vec![0.0; n])?;
+            rapier.set_force_torque_sensor(Some(sensor))?;
+            Box::new(rapier)
+        }
+    };
 
     // Force control along z0, free motion along x0, y0 and about every axis (eq. 4.35–4.40).
     let selection = TaskFrameSelection::with_common_frame(
@@ -294,7 +350,14 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
         .with_frame(tool)?
         .with_task_errors(&["ex", "ey", "ez", "force_error"])?
         .with_contact_force()?;
-    sim.run(config.duration, &mut servo, Some(&mut recorder))?;
+    crate::servo::run(
+        plant.as_mut(),
+        &schedule,
+        ProgressMode::Auto,
+        config.duration,
+        &mut servo,
+        Some(&mut recorder),
+    )?;
 
     // Metrics from the true recorded state.
     let t = recorder.column("t").unwrap_or_default();
