@@ -51,6 +51,8 @@ mod redundancy;
 mod representations;
 #[cfg(not(doctest))]
 mod simulator;
+#[cfg(not(doctest))]
+mod simulator_environment;
 
 #[cfg(not(doctest))]
 pub use errors::OscError;

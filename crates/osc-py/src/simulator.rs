@@ -213,7 +213,8 @@ enum LoopController {
 ///         default), "always" or "off".
 #[pyclass(name = "Simulator", module = "osc")]
 pub(crate) struct PySimulator {
-    sim: Simulator,
+    /// The osc-sim simulator (also wrapped by `simulator_environment.rs`).
+    pub(crate) sim: Simulator,
 }
 
 #[pymethods]
@@ -383,8 +384,8 @@ impl PySimulator {
     ///     record_every: record one row every this many steps (default 1).
     ///
     /// Returns:
-    ///     dict with t (N,), q, qd, tau (N, n; tau is the applied motor torque) and x (N, 3)
-    ///     when a frame is recorded.
+    ///     dict with t (N,), q, qd, tau (N, n; tau is the applied motor torque), x (N, 3)
+    ///     when a frame is recorded and contact_force (N, 3) when a contact is set.
     #[pyo3(signature = (duration, controller = None, *, goal = None, orientation = None, q_des = None, frame = None, record_every = 1))]
     #[allow(clippy::too_many_arguments)]
     fn run<'py>(
@@ -463,6 +464,9 @@ impl PySimulator {
         let mut recorder = Recorder::new(n).with_decimation(record_every).sim()?;
         if let Some(f) = frame_id {
             recorder = recorder.with_frame(f).sim()?;
+        }
+        if self.sim.contact().is_some() {
+            recorder = recorder.with_contact_force().sim()?;
         }
         let sim = &mut self.sim;
         let result = py.detach(|| -> osc_sim::Result<()> {

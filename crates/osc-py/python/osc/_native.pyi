@@ -837,6 +837,47 @@ class Simulator:
     def kinetic_energy(self) -> float: ...
     @property
     def potential_energy(self) -> float: ...
+    # Environment and sensors (simulator_environment.rs).
+    def set_plane_contact(
+        self,
+        frame: Frame,
+        point: ArrayLike = (0.0, 0.0, 0.0),
+        normal: ArrayLike = (0.0, 0.0, 1.0),
+        *,
+        stiffness: Optional[float] = None,
+        damping: Optional[float] = None,
+        friction: Optional[float] = None,
+        slip_velocity: Optional[float] = None,
+    ) -> None: ...
+    def remove_contact(self) -> None: ...
+    @property
+    def contact(self) -> Dict[str, Any]:
+        """active, penetration, point (3,), velocity (3,), normal_force, force (3,): F_contact of
+        eq. 4.49, the force of the tool ON the environment, base frame."""
+        ...
+    def set_force_torque_sensor(
+        self,
+        frame: Frame,
+        *,
+        stiffness: Optional[float] = None,
+        damping: Optional[float] = None,
+        force_noise: float = 0.0,
+        moment_noise: float = 0.0,
+        seed: int = 0,
+    ) -> None: ...
+    def remove_force_torque_sensor(self) -> None: ...
+    def set_encoders(
+        self,
+        *,
+        resolution: Optional[float] = None,
+        position_noise: float = 0.0,
+        velocity_noise: float = 0.0,
+        seed: int = 0,
+    ) -> None: ...
+    def measure(self) -> Dict[str, Any]:
+        """t, q (n,), qd (n,) and, with a force/torque sensor, wrench, wrench_base,
+        wrench_rate (6,), each [moment; force] (moment first)."""
+        ...
 
 def scenario_dynamic_consistency(
     *,
