@@ -15,6 +15,10 @@
 //!   `TaskDynamics::update_with_jacobian` (Λ⁻¹, Λ and, unavoidably, J̄, μ, p from the stale
 //!   b and g, which is a few dozen flops).
 //! * `dyn_consistent_inverse`: the same two pipelines, reading J̄ = A⁻¹ Jᵀ Λ (eq. 5.6).
+//! * `inverse_inertia`: Λ0⁻¹ = J0 A⁻¹ J0ᵀ alone from q, two ways: `_recursive`, the O(n)
+//!   force-propagator recursion (`recursive_inverse_inertia`: FK, articulated inertias, one
+//!   pass along the path), and `_ltdl`, the cheapest LᵀDL route (CRBA, `ltdl_factor`, FK and
+//!   J0, Y = L⁻ᵀ J0ᵀ, Λ0⁻¹ = Yᵀ D⁻¹ Y).
 //! * `osc_step`: one full operational-space control step for the pose task with a posture
 //!   task in the null space: `update_joint_space_model`, `TaskDynamics::update`,
 //!   F* = −k_p (p − p_d; δΦ) − k_v J q̇ (δΦ = log(R R_dᵀ), the exact orientation error),
@@ -25,12 +29,13 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, Matrix3, Vector3};
+use osc::dynamics::ltdl::{ltdl_diagonal, ltdl_solve_lt_columns};
 use osc::dynamics::{ltdl_factor, mass_matrix, update_joint_space_model};
 use osc::kinematics::{frame_jacobian, frame_pose};
 use osc::operational::controllers::{DynamicDecoupling, ServoGains, TwoRateController};
 use osc::operational::orientation_error::orientation_error;
 use osc::operational::reference::PoseReference;
-use osc::operational::{Task, TaskDynamics, TaskSelection};
+use osc::operational::{Task, TaskDynamics, TaskSelection, recursive_inverse_inertia};
 use osc::{Data, Model};
 use std::hint::black_box;
 
@@ -102,6 +107,8 @@ struct Workspace {
     data: Data,
     td: TaskDynamics,
     jacobian: DMatrix<f64>,
+    /// Y = L⁻ᵀ J0ᵀ (n × 6).
+    half_solve: DMatrix<f64>,
     zero_bias: [f64; 6],
     f_star: [f64; 6],
     force: [f64; 6],
@@ -117,6 +124,7 @@ impl Workspace {
             data: b.model.create_data(),
             td: TaskDynamics::new(&b.model, b.task).unwrap(),
             jacobian: DMatrix::zeros(6, n),
+            half_solve: DMatrix::zeros(n, 6),
             zero_bias: [0.0; 6],
             f_star: [0.0; 6],
             force: [0.0; 6],
@@ -146,6 +154,21 @@ impl Workspace {
                 &self.zero_bias,
             )
             .unwrap();
+    }
+
+    /// Λ0⁻¹ by the LᵀDL route: CRBA, factor, J0, Y = L⁻ᵀ J0ᵀ, Λ0⁻¹ = Yᵀ D⁻¹ Y; returns Λ0⁻¹_00.
+    fn inverse_inertia_ltdl(&mut self, b: &Bench, k: usize) -> f64 {
+        mass_matrix(&b.model, &mut self.data, &b.q[k]).unwrap();
+        ltdl_factor(&b.model, &mut self.data).unwrap();
+        let j0 = frame_jacobian(&b.model, &mut self.data, &b.q[k], b.task.frame).unwrap();
+        self.half_solve.copy_from(&j0.transpose());
+        ltdl_solve_lt_columns(&b.model, &self.data, &mut self.half_solve).unwrap();
+        let mut lambda_inv = nalgebra::Matrix6::<f64>::zeros();
+        for i in 0..b.model.dof() {
+            let y = self.half_solve.row(i).transpose();
+            lambda_inv.ger(1.0 / ltdl_diagonal(&self.data, i), &y, &y, 1.0);
+        }
+        lambda_inv[(0, 0)]
     }
 
     /// One operational-space control step (pose task + null-space posture task); returns Γ_0.
@@ -250,6 +273,18 @@ fn benches(c: &mut Criterion) {
                 ws.lean(b, k);
                 ws.td.dynamically_consistent_inverse()[(0, 0)]
             }),
+        ],
+    );
+    group(
+        c,
+        &robots,
+        "inverse_inertia",
+        &[
+            ("_recursive", |b, ws, k| {
+                recursive_inverse_inertia(&b.model, &mut ws.data, &b.q[k], b.task.frame).unwrap()
+                    [(0, 0)]
+            }),
+            ("_ltdl", |b, ws, k| ws.inverse_inertia_ltdl(b, k)),
         ],
     );
     group(

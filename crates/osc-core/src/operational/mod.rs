@@ -9,6 +9,9 @@
 //!   sparse LᵀDL factor of A without forming A⁻¹, with a documented regularised inverse near
 //!   singularities ([`InversionPolicy`], [`TaskConditioning`]).
 //! * [`representation_inertia`]: Λ(x) = E⁻ᵀ Λ0 E⁻¹ for a chosen representation (eq. 4.45).
+//! * [`recursive_inverse_inertia`](mod@recursive_inverse_inertia): Λ0⁻¹ = J0 A⁻¹ J0ᵀ in O(n)
+//!   by a force propagator along the articulated-body recursion, without A (the route to Λ0
+//!   alone, and an independent check of [`TaskDynamics`]).
 //! * [`christoffel_bias`]: μ in the Christoffel form of eq. 4.17, the reference for μ.
 //! * [`controllers`]: passive control (eq. 4.19–4.20), dynamic decoupling (eq. 4.21), goal
 //!   position with velocity saturation (eq. 4.29–4.33), trajectory tracking (eq. 4.34, 4.60–4.68),
@@ -20,11 +23,13 @@
 pub mod christoffel_bias;
 pub mod controllers;
 pub mod orientation_error;
+pub mod recursive_inverse_inertia;
 pub mod reference;
 pub mod representation_inertia;
 pub mod selection;
 mod task;
 mod task_dynamics;
 
+pub use recursive_inverse_inertia::recursive_inverse_inertia;
 pub use task::{Task, TaskSelection};
 pub use task_dynamics::{InversionPolicy, TaskConditioning, TaskDynamics};
