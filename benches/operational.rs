@@ -161,7 +161,11 @@ impl Workspace {
         mass_matrix(&b.model, &mut self.data, &b.q[k]).unwrap();
         ltdl_factor(&b.model, &mut self.data).unwrap();
         let j0 = frame_jacobian(&b.model, &mut self.data, &b.q[k], b.task.frame).unwrap();
-        self.half_solve.copy_from(&j0.transpose());
+        for r in 0..b.model.dof() {
+            for c in 0..6 {
+                self.half_solve[(r, c)] = j0[(c, r)];
+            }
+        }
         ltdl_solve_lt_columns(&b.model, &self.data, &mut self.half_solve).unwrap();
         let mut lambda_inv = nalgebra::Matrix6::<f64>::zeros();
         for i in 0..b.model.dof() {
