@@ -13,7 +13,7 @@ the base frame, [v; w]). It compares them with the published values in puma560.j
 closed forms of the notes' examples. Exits with status 1 on any mismatch.
 
 Usage: python3 models/check_models.py [--ref DIR] [-v]
-(the reference directory is found as in generate.py: --ref, OSC_REFERENCE_DIR, ../shared/reference).
+(the reference directory is found as in generate.py: --ref, OSC_REFERENCE_DIR, models/reference).
 This is a development check; the Rust tests do the real testing.
 """
 
@@ -704,8 +704,7 @@ def main(argv=None):
     ap.add_argument("-v", "--verbose", action="store_true")
     args = ap.parse_args(argv)
     VERBOSE = args.verbose
-    ref_dir = args.ref or os.environ.get("OSC_REFERENCE_DIR") or os.path.normpath(
-        os.path.join(HERE, "..", "..", "shared", "reference"))
+    ref_dir = args.ref or os.environ.get("OSC_REFERENCE_DIR") or os.path.join(HERE, "reference")
     with open(os.path.join(ref_dir, "puma560.json"), encoding="utf-8") as f:
         puma = json.load(f)
     rng = random.Random(560)

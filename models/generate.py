@@ -5,8 +5,8 @@ Usage:
     python3 models/generate.py [--ref DIR] [--out DIR] [--akb-link4-com {-,+}]
 
 The reference parameter files (puma560.json, redundant_7dof.json) are read from, in order:
-``--ref DIR``, the environment variable ``OSC_REFERENCE_DIR``, or ``../shared/reference``
-relative to the repository root (i.e. ``models/../../shared/reference``).
+``--ref DIR``, the environment variable ``OSC_REFERENCE_DIR``, or ``models/reference`` (the
+copies committed with the repository, taken from the team's ``../shared/reference``).
 The output is deterministic: running the script twice gives byte-identical files.
 The generated .urdf files are committed, so the Rust tests do not need this script.
 
@@ -28,7 +28,7 @@ PI = math.pi
 HALF_PI = math.pi / 2.0
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-DEFAULT_REF = os.path.normpath(os.path.join(HERE, "..", "..", "shared", "reference"))
+DEFAULT_REF = os.path.join(HERE, "reference")
 
 GENERATED_BY = "models/generate.py"
 

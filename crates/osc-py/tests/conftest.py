@@ -25,11 +25,11 @@ REPO_ROOT = Path(__file__).resolve().parents[3]
 
 
 def reference_dir():
-    """The shared reference data: $OSC_REFERENCE_DIR, else ../shared/reference next to the
-    repository."""
+    """The published reference data: $OSC_REFERENCE_DIR, else the copy committed in
+    models/reference (from the team's ../shared/reference)."""
     env = os.environ.get("OSC_REFERENCE_DIR")
     candidates = [Path(env)] if env else []
-    candidates.append(REPO_ROOT.parent / "shared" / "reference")
+    candidates.append(REPO_ROOT / "models" / "reference")
     for c in candidates:
         if (c / "puma560.json").exists():
             return c
@@ -40,7 +40,7 @@ def reference_dir():
 def puma_reference():
     d = reference_dir()
     if d is None:
-        pytest.skip("reference data (../shared/reference/puma560.json) not found")
+        pytest.fail("reference data (models/reference/puma560.json) not found")
     return json.loads((d / "puma560.json").read_text())
 
 

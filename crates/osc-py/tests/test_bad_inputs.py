@@ -181,6 +181,9 @@ def cases():
                 for bad_label, make in BAD_ARRAYS:
                     if a.optional and bad_label == "None":
                         continue
+                    # A number is valid where it is broadcast to every joint.
+                    if bad_label == "scalar" and f"{label}[{i}]".startswith(SCALAR_OK):
+                        continue
                     yield f"{label}[{i}]-{bad_label}", fn, args, i, make
             else:
                 for bad in BAD_FRAMES:
@@ -194,8 +197,6 @@ CASES = list(cases())
 def test_bad_input_raises(label, fn, args, index, make):
     values = good_args(args)
     values[index] = make(args[index])
-    if label.startswith(SCALAR_OK) and isinstance(values[index], float):
-        pytest.skip("a number is valid here (broadcast to every joint)")
     with pytest.raises(osc.OscError):
         fn(*values)
 
