@@ -1,5 +1,5 @@
 //! Published reference values for the PUMA 560 from Corke's Robotics Toolbox (standard-DH model
-//! with G²·Jm rotor inertias on the diagonal), copied from `../shared/reference/puma560.json`
+//! with G²·Jm rotor inertias on the diagonal), copied from `models/reference/puma560.json`
 //! (`reference_values`): the toolbox tests assert them to 4 decimals, so we compare to 1e-4
 //! (plus half a unit of the last printed digit).
 

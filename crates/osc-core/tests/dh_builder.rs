@@ -215,7 +215,7 @@ type AkbRow = (f64, f64, f64, f64, [f64; 3], [f64; 3], f64);
 type CorkeRow = (f64, f64, f64, f64, [f64; 3], [f64; 3], f64, f64);
 
 /// PUMA 560, Armstrong, Khatib & Burdick 1986, modified DH, from
-/// /work/shared/reference/puma560.json `akb_modified_dh` (RTB `mdl_puma560akb.m`): rows
+/// models/reference/puma560.json `akb_modified_dh` (RTB `mdl_puma560akb.m`): rows
 /// (α_{i−1}, a_{i−1}, d_i), all θ offsets 0; m_i, r_i (COM in Craig frame i), I_i =
 /// (Ixx, Iyy, Izz) about the COM (products 0; I3zz = 0.086 as the json corrects it), and
 /// AKB's link-side rotor inertia Im_i (STANFORD_WBC_PARAM) with gear ratio 1, as in
@@ -281,7 +281,7 @@ fn puma_akb_rows() -> Vec<DhRow> {
 }
 
 /// PUMA 560, Corke's Robotics Toolbox (`mdl_puma560.m`, d1 = 0), standard DH, from
-/// /work/shared/reference/puma560.json `rtb_standard_dh`: rows (d_i, a_i, α_i), θ offsets 0;
+/// models/reference/puma560.json `rtb_standard_dh`: rows (d_i, a_i, α_i), θ offsets 0;
 /// m_i, r_i (COM in DH frame i), I_i = (Ixx, Iyy, Izz) about the COM, motor-side Jm_i and gear
 /// ratio G_i.
 fn puma_corke_rows() -> Vec<StandardDhRow> {

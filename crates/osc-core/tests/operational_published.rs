@@ -1,4 +1,4 @@
-//! Published operational-space values of the PUMA 560 (/work/shared/reference/puma560.json),
+//! Published operational-space values of the PUMA 560 (models/reference/puma560.json),
 //! checked through `TaskDynamics` (Λ of eq. 5.1 from the sparse LᵀDL factor of A) on
 //! `models/puma560_corke.urdf` (Corke's standard-DH model with d1 = 0 and the reflected rotor
 //! inertias G²Jm on the diagonal of A, as the Robotics Toolbox adds them).

@@ -1,4 +1,4 @@
-//! Published reference values of the PUMA 560 (/work/shared/reference/puma560.json).
+//! Published reference values of the PUMA 560 (models/reference/puma560.json).
 
 use std::f64::consts::{FRAC_PI_4, PI};
 
