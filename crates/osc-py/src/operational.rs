@@ -6,7 +6,9 @@ use nalgebra::{DMatrix, Matrix6};
 use osc_core::dynamics::update_joint_space_model;
 use osc_core::kinematics::geometric_model::{MAX_COORDINATES, coordinate_count, geometric_model};
 use osc_core::operational::representation_inertia::task_inertia_in_representation;
-use osc_core::operational::{TaskConditioning, TaskDynamics, TaskSelection};
+use osc_core::operational::{
+    TaskConditioning, TaskDynamics, TaskSelection, recursive_inverse_inertia,
+};
 use osc_core::spatial::representation::representation_left_inverse;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -110,15 +112,47 @@ impl PyModel {
     }
 
     /// Λ⁻¹(q) = J A⁻¹ Jᵀ (eq. 5.1), m × m (see `task_inertia`).
-    #[pyo3(signature = (q, frame, *, task = None, out = None))]
+    ///
+    /// Args:
+    ///     method: "ltdl" (default: from the sparse LᵀDL factor of A) or "recursive" (the O(n)
+    ///         force-propagator recursion along the articulated-body algorithm, without A:
+    ///         Λ⁻¹ = S Λ0⁻¹ Sᵀ for the task selection S). Both agree to round-off.
+    #[pyo3(signature = (q, frame, *, task = None, method = None, out = None))]
     fn task_inertia_inverse<'py>(
         &mut self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: Option<&Bound<'py, PyAny>>,
+        method: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
+        let recursive = match method
+            .map(|m| args::text(m, "method"))
+            .transpose()?
+            .as_deref()
+        {
+            None | Some("ltdl") => false,
+            Some("recursive") => true,
+            Some(other) => {
+                return Err(crate::errors::osc_error(format!(
+                    "`method` must be \"ltdl\" or \"recursive\", got {other:?}"
+                )));
+            }
+        };
+        if recursive {
+            let id = self.frame_id(frame)?;
+            let selection = args::task_selection(task)?;
+            self.read_q(q)?;
+            let Self { model, data, ws } = self;
+            let full = recursive_inverse_inertia(model, data, &ws.q, id).py()?;
+            let s = selection.matrix();
+            let m = selection.dim();
+            let reduced = s * full * s.transpose();
+            return arrays::output_matrix(py, "task_inertia_inverse", m, m, out, |r, c| {
+                reduced[(r, c)]
+            });
+        }
         let (td, _) = self.update_task(q, None, frame, task, Some(1e-6))?;
         let l = td.inertia_inverse();
         arrays::output_matrix(

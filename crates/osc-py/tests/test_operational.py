@@ -59,6 +59,9 @@ def test_task_inertia_and_inverse(case):
         r = reference_model(m, q, qd, frame, task)
         lam = m.task_inertia(q, frame, task=task, singularity_threshold=None)
         np.testing.assert_allclose(m.task_inertia_inverse(q, frame, task=task), r["lam_inv"], atol=1e-10)
+        # The O(n) recursion (no A) against the numpy reference J A⁻¹ Jᵀ.
+        recursive = m.task_inertia_inverse(q, frame, task=task, method="recursive")
+        np.testing.assert_allclose(recursive, r["lam_inv"], atol=1e-10 * max(1.0, np.abs(r["lam_inv"]).max()))
         np.testing.assert_allclose(lam, r["lam"], rtol=1e-8, atol=1e-8 * np.abs(r["lam"]).max())
         np.testing.assert_allclose(lam, lam.T, atol=1e-10 * np.abs(lam).max())
         assert np.linalg.eigvalsh(lam).min() > 0
@@ -217,3 +220,11 @@ def test_null_space_torque_and_dissipation():
     np.testing.assert_allclose(m.dissipative_torque(q, qd, "flange", k_v, k_vq), -d @ qd, atol=1e-9 * np.abs(d).max())
     with pytest.raises(osc.OscError):
         m.null_space_torque(q, qd, q0, -1.0, 4.0)
+
+
+def test_task_inertia_inverse_method_is_checked():
+    m = osc.models.puma560()
+    with pytest.raises(osc.OscError, match="method"):
+        m.task_inertia_inverse(np.zeros(6), "flange", method="dense")
+    with pytest.raises(osc.OscError):
+        m.task_inertia_inverse(np.zeros(6), "flange", method=3)

@@ -247,6 +247,7 @@ class Model:
         frame: Frame,
         *,
         task: TaskSpec = None,
+        method: Optional[str] = None,
         out: Optional[Array] = None,
     ) -> Array:
         """Λ⁻¹ = J A⁻¹ Jᵀ (m × m)."""
