@@ -7,7 +7,7 @@
 //! * [`gravity`]: g(q) of eq. 3.22 (composite centres of mass, one backward pass).
 //! * [`ltdl`]: Featherstone's branch-induced sparse LᵀDL factorisation of A and its solves.
 //! * [`energy`]: kinetic and potential energy (eq. 3.5, 3.21).
-//! * [`kinetic_energy_gradient`]: ∂T/∂q at fixed q̇, ½ q̇ᵀ (∂A/∂q_i) q̇ in O(n) (for
+//! * [`kinetic_energy_gradient`](mod@kinetic_energy_gradient): ∂T/∂q at fixed q̇, ½ q̇ᵀ (∂A/∂q_i) q̇ in O(n) (for
 //!   integrators in the momenta p = A q̇).
 //! * [`joint_space_model`]: A, its LᵀDL factor, b + g and g in one pass, for chapter 4.
 //! * [`mass_matrix_sum`]: A(q) by eq. 3.12, Σ m_i J_viᵀ J_vi + J_ωiᵀ I_Ci J_ωi (test oracle).
