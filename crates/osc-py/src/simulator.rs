@@ -2,10 +2,12 @@
 //! articulated body algorithm, actuation, zero-order-hold servo loop) and the scenario
 //! functions of `osc.scenarios` (the notes' scenarios of `osc_sim::scenarios`).
 //!
-//! `Simulator.run` runs the whole loop in Rust with the GIL released: the controller is one of
-//! the built-in controller classes, whose Rust controller is copied into the loop (no call back
-//! into Python per step), and written back at the end so that its diagnostics show the last
-//! step. The recorded series are returned as numpy arrays.
+//! `Simulator.run` runs the whole loop in Rust. With one of the built-in controller classes the
+//! GIL is released: the Rust controller is copied into the loop (no call back into Python per
+//! step) and written back at the end so that its diagnostics show the last step. Any other
+//! Python callable `f(readings) -> tau` is called at every servo tick with the GIL held (the
+//! zero-order hold, servo rate, recording and progress bar stay in Rust). The recorded series
+//! are returned as numpy arrays.
 
 use std::path::PathBuf;
 
@@ -43,7 +45,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// An osc-sim error as `osc.OscError` (its `Display` text).
-fn sim_error(error: SimError) -> PyErr {
+pub(crate) fn sim_error(error: SimError) -> PyErr {
     osc_error(error.to_string())
 }
 
@@ -56,6 +58,22 @@ impl<T> IntoSimResult<T> for osc_sim::Result<T> {
     fn sim(self) -> PyResult<T> {
         self.map_err(sim_error)
     }
+}
+
+/// One servo tick of a Python controller: `tau = callback(readings)` (n finite torques).
+fn python_servo_tick(
+    py: Python<'_>,
+    callback: &Py<PyAny>,
+    readings: &SensorReadings,
+    tau: &mut [f64],
+) -> PyResult<()> {
+    py.check_signals()?;
+    let arg = crate::simulator_environment::readings_dict(py, readings)?;
+    let out = callback.call1(py, (arg,))?;
+    let torque = arrays::vector(out.bind(py), "the controller's torque", Some(tau.len()))?;
+    arrays::check_finite("the controller's torque", &torque)?;
+    tau.copy_from_slice(&torque);
+    Ok(())
 }
 
 /// The integrator named `name` ("rk4", "semi_implicit_euler" (alias "euler") or
@@ -191,6 +209,8 @@ enum LoopController {
         q_des: Vec<f64>,
         zeros: Vec<f64>,
     },
+    /// A Python callable `f(readings) -> tau`, called with the GIL held at every servo tick.
+    Callback(Py<PyAny>),
 }
 
 /// Simulation of the articulated dynamics of a model (osc-sim): a fixed step, RK4 or
@@ -376,7 +396,13 @@ impl PySimulator {
     ///     duration: simulated time (s), rounded to whole steps.
     ///     controller: None (zero torque), an `osc.GoalPositionController` (needs `goal`, and
     ///         `orientation` unless its task is "position") or an `osc.ComputedTorque` (needs
-    ///         `q_des`). The controller's state after the run is that of its last step.
+    ///         `q_des`), whose loop runs in Rust with the GIL released (the controller's state
+    ///         after the run is that of its last step); or any Python callable
+    ///         `f(readings) -> tau`, called at every servo tick with the dict of `measure()`
+    ///         (t, encoder q and qd, and the wrist wrench when a sensor is mounted) and
+    ///         returning the n motor torques, held until the next tick (the loop then holds
+    ///         the GIL; an exception raised by `f` stops the run and is re-raised, the state
+    ///         staying at the last completed step).
     ///     goal: goal position (3) for a GoalPositionController.
     ///     orientation: goal orientation (3 × 3) for a GoalPositionController.
     ///     q_des: joint set-point (n) for a ComputedTorque.
@@ -453,10 +479,12 @@ impl PySimulator {
                     q_des,
                     zeros: vec![0.0; n],
                 };
+            } else if c.is_callable() {
+                lc = LoopController::Callback(c.clone().unbind());
             } else {
                 return Err(osc_error(format!(
-                    "`controller` must be None, an osc.GoalPositionController or an \
-                     osc.ComputedTorque, got {}",
+                    "`controller` must be None, an osc.GoalPositionController, an \
+                     osc.ComputedTorque or a callable f(readings) -> tau, got {}",
                     c.get_type().name()?
                 )));
             }
@@ -468,10 +496,30 @@ impl PySimulator {
         if self.sim.contact().is_some() {
             recorder = recorder.with_contact_force().sim()?;
         }
+        if let LoopController::Callback(callback) = &lc {
+            let mut raised: Option<PyErr> = None;
+            let mut servo = |r: &SensorReadings, tau: &mut [f64]| -> osc_sim::Result<()> {
+                python_servo_tick(py, callback, r, tau).map_err(|e| {
+                    raised = Some(e);
+                    SimError::InvalidParameter {
+                        name: "controller",
+                        reason: "the Python controller raised".into(),
+                    }
+                })
+            };
+            let result = self.sim.run(duration, &mut servo, Some(&mut recorder));
+            if let Some(e) = raised {
+                return Err(e);
+            }
+            result.sim()?;
+            return recorder_dict(py, &recorder);
+        }
         let sim = &mut self.sim;
         let result = py.detach(|| -> osc_sim::Result<()> {
             match &mut lc {
-                LoopController::None => sim.run(duration, &mut ZeroTorque, Some(&mut recorder)),
+                LoopController::None | LoopController::Callback(_) => {
+                    sim.run(duration, &mut ZeroTorque, Some(&mut recorder))
+                }
                 LoopController::Goal {
                     controller,
                     posture,
@@ -532,7 +580,7 @@ impl PySimulator {
                         ct.controller = controller;
                     }
                 }
-                LoopController::None => {}
+                LoopController::None | LoopController::Callback(_) => {}
             }
         }
         result.sim()?;

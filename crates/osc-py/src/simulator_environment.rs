@@ -12,21 +12,15 @@
 
 use numpy::PyArray1;
 use osc_core::spatial::SpatialForce;
-use osc_sim::SimError;
 use osc_sim::contact::{ContactParameters, ContactState, Plane, PlaneContact};
-use osc_sim::sensors::{EncoderModel, ForceTorqueParameters, ForceTorqueSensor};
+use osc_sim::sensors::{EncoderModel, ForceTorqueParameters, ForceTorqueSensor, SensorReadings};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
 
 use crate::arrays;
 use crate::errors::osc_error;
 use crate::model::resolve_frame;
-use crate::simulator::PySimulator;
-
-/// An osc-sim error as `osc.OscError` (its `Display` text).
-fn sim_err(error: SimError) -> PyErr {
-    osc_error(error.to_string())
-}
+use crate::simulator::{PySimulator, sim_error};
 
 /// The Python type name of `obj`, for error messages.
 fn type_name(obj: &Bound<'_, PyAny>) -> String {
@@ -150,14 +144,14 @@ impl PySimulator {
             friction_coefficient: real(friction, "friction", defaults.friction_coefficient)?,
             slip_velocity: real(slip_velocity, "slip_velocity", defaults.slip_velocity)?,
         };
-        let plane = Plane::new(p0, n).map_err(sim_err)?;
-        let contact = PlaneContact::new(model, &name, plane, parameters).map_err(sim_err)?;
-        self.sim.set_contact(Some(contact)).map_err(sim_err)
+        let plane = Plane::new(p0, n).map_err(sim_error)?;
+        let contact = PlaneContact::new(model, &name, plane, parameters).map_err(sim_error)?;
+        self.sim.set_contact(Some(contact)).map_err(sim_error)
     }
 
     /// Removes the plane contact (no-op without one): the arm moves in free space again.
     fn remove_contact(&mut self) -> PyResult<()> {
-        self.sim.set_contact(None).map_err(sim_err)
+        self.sim.set_contact(None).map_err(sim_error)
     }
 
     /// The contact at the current state, as a dict (inactive, zeros, without a contact):
@@ -219,15 +213,15 @@ impl PySimulator {
             moment_noise: real(moment_noise, "moment_noise", 0.0)?,
             seed: seed_arg(seed)?,
         };
-        let sensor = ForceTorqueSensor::new(model, &name, parameters).map_err(sim_err)?;
+        let sensor = ForceTorqueSensor::new(model, &name, parameters).map_err(sim_error)?;
         self.sim
             .set_force_torque_sensor(Some(sensor))
-            .map_err(sim_err)
+            .map_err(sim_error)
     }
 
     /// Removes the force/torque sensor (no-op without one); `measure()` then has no wrench.
     fn remove_force_torque_sensor(&mut self) -> PyResult<()> {
-        self.sim.set_force_torque_sensor(None).map_err(sim_err)
+        self.sim.set_force_torque_sensor(None).map_err(sim_error)
     }
 
     /// Sets the joint-encoder model (shared by every joint; the default is perfect encoders):
@@ -260,7 +254,7 @@ impl PySimulator {
             velocity_noise: real(velocity_noise, "velocity_noise", 0.0)?,
             seed: seed_arg(seed)?,
         };
-        self.sim.set_encoders(model).map_err(sim_err)
+        self.sim.set_encoders(model).map_err(sim_error)
     }
 
     /// Samples the sensors at the current state (new noise at every call).
@@ -274,16 +268,24 @@ impl PySimulator {
     ///     in the sensor axes (noise-free; zero without lag). In steady state wrench_base =
     ///     [(p_c − p_s) × F_contact; F_contact], F_contact the `contact` force.
     fn measure<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let r = self.sim.measure();
-        let d = PyDict::new(py);
-        d.set_item("t", r.time)?;
-        d.set_item("q", PyArray1::from_slice(py, r.q.as_slice()))?;
-        d.set_item("qd", PyArray1::from_slice(py, r.qd.as_slice()))?;
-        if let Some(ft) = &r.force_torque {
-            d.set_item("wrench", wrench_array(py, &ft.wrench))?;
-            d.set_item("wrench_base", wrench_array(py, &ft.wrench_base))?;
-            d.set_item("wrench_rate", wrench_array(py, &ft.wrench_rate))?;
-        }
-        Ok(d)
+        readings_dict(py, self.sim.measure())
     }
+}
+
+/// The dict of `Simulator.measure()` for one set of readings (t, q, qd and, with a sensor,
+/// wrench, wrench_base, wrench_rate); also what a Python controller in `Simulator.run` gets.
+pub(crate) fn readings_dict<'py>(
+    py: Python<'py>,
+    r: &SensorReadings,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", r.time)?;
+    d.set_item("q", PyArray1::from_slice(py, r.q.as_slice()))?;
+    d.set_item("qd", PyArray1::from_slice(py, r.qd.as_slice()))?;
+    if let Some(ft) = &r.force_torque {
+        d.set_item("wrench", wrench_array(py, &ft.wrench))?;
+        d.set_item("wrench_base", wrench_array(py, &ft.wrench_base))?;
+        d.set_item("wrench_rate", wrench_array(py, &ft.wrench_rate))?;
+    }
+    Ok(d)
 }

@@ -247,3 +247,78 @@ def test_scenario_force_control_on_both_plants(backend):
     # F_contact is the force of the tool on the plane: along −z, magnitude f_d while sliding.
     np.testing.assert_allclose(-run["contact_force"][sliding, 2], 10.0, atol=0.1)
     assert r["summary"].startswith("force_control")
+
+
+def _pd_with_gravity(model, q_des, kp=200.0, kv=30.0):
+    """A joint PD plus gravity compensation, written in Python."""
+
+    def controller(readings):
+        q, qd = readings["q"], readings["qd"]
+        return kp * (q_des - q) - kv * qd + model.gravity(q)
+
+    return controller
+
+
+def test_python_callable_controller_equals_the_python_step_loop():
+    # Simulator.run with a callable: the Rust loop calls f(readings) at every servo tick and
+    # holds the torque (zero-order hold); the same loop written with measure()/step() in Python
+    # must give the same trajectory bit for bit, here at a servo period of 2 steps.
+    model = osc.models.puma560()
+    q_des = PUMA_Q + np.array([0.2, -0.1, 0.15, 0.3, -0.2, 0.25])
+    f = _pd_with_gravity(model, q_des)
+    a = osc.Simulator(model, 1e-3, servo_period=2e-3)
+    a.set_state(PUMA_Q, np.zeros(6))
+    calls = []
+
+    def counted(readings):
+        calls.append(readings["t"])
+        return f(readings)
+
+    out = a.run(0.5, counted)
+    b = osc.Simulator(model, 1e-3)
+    b.set_state(PUMA_Q, np.zeros(6))
+    for _ in range(250):
+        tau = f(b.measure())
+        b.step(tau, steps=2)
+    assert np.array_equal(a.q, b.q) and np.array_equal(a.qd, b.qd)
+    assert len(calls) == 250
+    np.testing.assert_allclose(np.diff(calls), 2e-3, atol=1e-12)
+    assert out["q"].shape == (501, 6)
+    # The PD converges towards q_des (friction and gravity compensated by g(q)).
+    assert np.abs(a.q - q_des).max() < np.abs(PUMA_Q - q_des).max()
+
+
+def test_python_controller_sees_the_wrist_wrench():
+    model = osc.models.panda()
+    q0 = np.array([0.0, -0.3, 0.0, -2.2, 0.0, 2.0, 0.8])
+    sim = osc.Simulator(model, actuation="ideal")
+    sim.set_state(q0)
+    sim.set_force_torque_sensor("flange")
+    seen = []
+
+    def controller(readings):
+        seen.append(sorted(readings))
+        return model.gravity(readings["q"])
+
+    sim.run(0.01, controller)
+    assert seen and all(keys == ["q", "qd", "t", "wrench", "wrench_base", "wrench_rate"] for keys in seen)
+
+
+def test_python_controller_errors_stop_the_run():
+    model = osc.models.puma560()
+    sim = osc.Simulator(model, actuation="ideal")
+    sim.set_state(PUMA_Q)
+
+    def failing(readings):
+        if readings["t"] >= 0.05:
+            raise RuntimeError("controller failed at t = %.3f" % readings["t"])
+        return np.zeros(6)
+
+    with pytest.raises(RuntimeError, match="controller failed"):
+        sim.run(1.0, failing)
+    assert sim.t == pytest.approx(0.05)  # the state of the last completed step
+    for bad in (lambda r: np.zeros(5), lambda r: np.full(6, np.nan), lambda r: "torque"):
+        with pytest.raises(osc.OscError, match="torque"):
+            sim.run(0.01, bad)
+    with pytest.raises(osc.OscError, match="callable"):
+        sim.run(0.01, 42)

@@ -9,7 +9,7 @@ then filled and returned. Errors raise :class:`OscError` (a ``ValueError``).
 """
 
 import os
-from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -810,7 +810,9 @@ class Simulator:
     def run(
         self,
         duration: float,
-        controller: Optional[Union["GoalPositionController", "ComputedTorque"]] = None,
+        controller: Optional[
+            Union["GoalPositionController", "ComputedTorque", Callable[[Dict[str, Any]], ArrayLike]]
+        ] = None,
         *,
         goal: Optional[ArrayLike] = None,
         orientation: Optional[ArrayLike] = None,
