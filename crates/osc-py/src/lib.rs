@@ -14,7 +14,8 @@
 //!   `osc.Model`;
 //! * `representations.rs`: module functions on orientation/position representations;
 //! * `controllers/`: the controller classes (one file each);
-//! * `simulator.rs`: `osc.Simulator` and the scenario functions of `osc.scenarios`.
+//! * `simulator.rs`: `osc.Simulator` and the scenario functions of `osc.scenarios`;
+//! * `rapier_simulator.rs`: `osc.RapierSimulator` (the rapier3d-f64 plant, same `run` loop).
 //!
 //! Every entry point validates its inputs and converts every Rust error into `osc.OscError`;
 //! no code path panics on bad input (pyo3 would turn a panic into `PanicException`).
@@ -46,6 +47,8 @@ mod models;
 #[cfg(not(doctest))]
 mod operational;
 #[cfg(not(doctest))]
+mod rapier_simulator;
+#[cfg(not(doctest))]
 mod redundancy;
 #[cfg(not(doctest))]
 mod representations;
@@ -71,5 +74,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     representations::register(m)?;
     controllers::register(m)?;
     simulator::register(m)?;
+    rapier_simulator::register(m)?;
     Ok(())
 }

@@ -19,8 +19,8 @@ use osc_sim::actuation::Actuation;
 use osc_sim::progress::ProgressMode;
 use osc_sim::scenarios::{self, ScenarioReport, ScenarioRun};
 use osc_sim::sensors::SensorReadings;
-use osc_sim::servo::ZeroTorque;
-use osc_sim::{Integrator, Recorder, SimError, Simulator, SimulatorConfig};
+use osc_sim::servo::{ServoSchedule, ZeroTorque};
+use osc_sim::{Integrator, Plant, Recorder, SimError, Simulator, SimulatorConfig};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
@@ -50,7 +50,7 @@ pub(crate) fn sim_error(error: SimError) -> PyErr {
 }
 
 /// `Result<T, SimError>` → `PyResult<T>`.
-trait IntoSimResult<T> {
+pub(crate) trait IntoSimResult<T> {
     fn sim(self) -> PyResult<T>;
 }
 
@@ -93,8 +93,28 @@ fn integrator_arg(obj: &Bound<'_, PyAny>) -> PyResult<Integrator> {
     })
 }
 
+/// The actuation model named by `actuation` for `model`: None or "model" (effort-limit
+/// saturation, the model's friction and limit stops), "no_friction" or "ideal".
+pub(crate) fn actuation_arg(
+    model: &Model,
+    actuation: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Actuation> {
+    match actuation
+        .map(|a| args::text(a, "actuation"))
+        .transpose()?
+        .as_deref()
+    {
+        None | Some("model") => Ok(Actuation::from_model(model)),
+        Some("no_friction") => Ok(Actuation::from_model(model).without_friction()),
+        Some("ideal") => Ok(Actuation::ideal(model)),
+        Some(other) => Err(osc_error(format!(
+            "`actuation` must be \"model\", \"no_friction\" or \"ideal\", got {other:?}"
+        ))),
+    }
+}
+
 /// The progress mode named `name` ("auto", "off", "always"; True = "always", False = "off").
-fn progress_arg(obj: &Bound<'_, PyAny>) -> PyResult<ProgressMode> {
+pub(crate) fn progress_arg(obj: &Bound<'_, PyAny>) -> PyResult<ProgressMode> {
     if let Ok(b) = obj.extract::<bool>() {
         return Ok(if b {
             ProgressMode::Always
@@ -114,7 +134,7 @@ fn progress_arg(obj: &Bound<'_, PyAny>) -> PyResult<ProgressMode> {
 }
 
 /// A finite positive number or an `osc.OscError` naming it.
-fn positive(name: &str, value: f64) -> PyResult<f64> {
+pub(crate) fn positive(name: &str, value: f64) -> PyResult<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
@@ -127,7 +147,7 @@ fn positive(name: &str, value: f64) -> PyResult<f64> {
 /// The series of a recorder as a dict of numpy arrays: `t` (N,), `q`, `qd`, `tau` (N, n), `x`
 /// (N, 3) when a frame is recorded, `contact_force` (N, 3) when recorded, and every other
 /// column (task errors) as a 1-D array under its own name.
-fn recorder_dict<'py>(py: Python<'py>, rec: &Recorder) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn recorder_dict<'py>(py: Python<'py>, rec: &Recorder) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     let columns = rec.columns();
     let rows = rec.len();
@@ -193,7 +213,8 @@ fn recorder_dict<'py>(py: Python<'py>, rec: &Recorder) -> PyResult<Bound<'py, Py
     Ok(d)
 }
 
-/// The controller of a [`PySimulator::run`], copied out of its Python object.
+/// The controller of a [`run_plant`] (`Simulator.run`, `RapierSimulator.run`), copied out of
+/// its Python object.
 #[allow(clippy::large_enum_variant)]
 enum LoopController {
     None,
@@ -211,6 +232,231 @@ enum LoopController {
     },
     /// A Python callable `f(readings) -> tau`, called with the GIL held at every servo tick.
     Callback(Py<PyAny>),
+}
+
+/// The arguments of a `run` call (`Simulator.run`, `RapierSimulator.run`), as given by Python.
+pub(crate) struct RunArgs<'a, 'py> {
+    pub(crate) duration: f64,
+    pub(crate) controller: Option<&'a Bound<'py, PyAny>>,
+    pub(crate) goal: Option<&'a Bound<'py, PyAny>>,
+    pub(crate) orientation: Option<&'a Bound<'py, PyAny>>,
+    pub(crate) q_des: Option<&'a Bound<'py, PyAny>>,
+    pub(crate) frame: Option<&'a Bound<'py, PyAny>>,
+    pub(crate) record_every: usize,
+}
+
+/// The body of `Simulator.run` and `RapierSimulator.run`, generic over the plant: validates
+/// the arguments, copies a built-in controller out of its Python object (or takes a Python
+/// callable), runs [`osc_sim::servo::run`] on `plant` with `schedule` and `progress` (the GIL
+/// released, unless the controller is a Python callable), writes the controller's state back
+/// and returns the recorded series ([`recorder_dict`]).
+///
+/// Per-plant hooks: `model` (the plant's model, for frames, the controller and its workspace),
+/// `schedule` and `progress` (the plant's servo rate and progress mode) and `record_contact`
+/// (record the `contact_force` columns). For `osc.Simulator` this is exactly
+/// `osc_sim::Simulator::run` (which calls `servo::run` with its own schedule and progress).
+pub(crate) fn run_plant<'py, P: Plant + Send>(
+    py: Python<'py>,
+    plant: &mut P,
+    model: &Model,
+    schedule: &ServoSchedule,
+    progress: ProgressMode,
+    record_contact: bool,
+    args: RunArgs<'_, 'py>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let RunArgs {
+        duration,
+        controller,
+        goal,
+        orientation,
+        q_des,
+        frame,
+        record_every,
+    } = args;
+    if !(duration.is_finite() && duration >= 0.0) {
+        return Err(osc_error(format!(
+            "`duration` must be finite and non-negative, got {duration}"
+        )));
+    }
+    if record_every == 0 {
+        return Err(osc_error("`record_every` must be at least 1"));
+    }
+    let n = model.dof();
+    let mut frame_id: Option<FrameId> = frame.map(|f| resolve_frame(model, f)).transpose()?;
+    let mut lc = LoopController::None;
+    if let Some(c) = controller.filter(|c| !c.is_none()) {
+        if let Ok(mut g) = c.extract::<PyRefMut<'_, PyGoalPositionController>>() {
+            if g.controller.decoupling().dof() != n {
+                return Err(osc_error(
+                    "the controller was built for a model with another number of joints",
+                ));
+            }
+            let Some(goal) = goal else {
+                return Err(osc_error(
+                    "`goal` (3, the goal position) is required with a GoalPositionController",
+                ));
+            };
+            let reference = crate::controllers::pose_reference(
+                &g.controller.decoupling().task().selection,
+                Some(goal),
+                None,
+                None,
+                orientation,
+                None,
+                None,
+            )?;
+            frame_id = frame_id.or(Some(g.controller.decoupling().task().frame));
+            lc = LoopController::Goal {
+                controller: g.controller.clone(),
+                posture: g.posture.take(),
+                goal: reference,
+                data: model.create_data(),
+                model: model.clone(),
+            };
+        } else if let Ok(ct) = c.extract::<PyRef<'_, PyComputedTorque>>() {
+            let Some(q_des) = q_des else {
+                return Err(osc_error(
+                    "`q_des` (n, the joint set-point) is required with a ComputedTorque",
+                ));
+            };
+            let q_des = arrays::vector(q_des, "q_des", Some(n))?;
+            arrays::check_finite("q_des", &q_des)?;
+            lc = LoopController::ComputedTorque {
+                controller: ct.controller.clone(),
+                q_des,
+                zeros: vec![0.0; n],
+            };
+        } else if c.is_callable() {
+            lc = LoopController::Callback(c.clone().unbind());
+        } else {
+            return Err(osc_error(format!(
+                "`controller` must be None, an osc.GoalPositionController, an \
+                 osc.ComputedTorque or a callable f(readings) -> tau, got {}",
+                c.get_type().name()?
+            )));
+        }
+    }
+    let mut recorder = Recorder::new(n).with_decimation(record_every).sim()?;
+    if let Some(f) = frame_id {
+        recorder = recorder.with_frame(f).sim()?;
+    }
+    if record_contact {
+        recorder = recorder.with_contact_force().sim()?;
+    }
+    if let LoopController::Callback(callback) = &lc {
+        let mut raised: Option<PyErr> = None;
+        let mut servo = |r: &SensorReadings, tau: &mut [f64]| -> osc_sim::Result<()> {
+            python_servo_tick(py, callback, r, tau).map_err(|e| {
+                raised = Some(e);
+                SimError::InvalidParameter {
+                    name: "controller",
+                    reason: "the Python controller raised".into(),
+                }
+            })
+        };
+        let result = osc_sim::servo::run(
+            plant,
+            schedule,
+            progress,
+            duration,
+            &mut servo,
+            Some(&mut recorder),
+        );
+        if let Some(e) = raised {
+            return Err(e);
+        }
+        result.sim()?;
+        return recorder_dict(py, &recorder);
+    }
+    let result = py.detach(|| -> osc_sim::Result<()> {
+        match &mut lc {
+            LoopController::None | LoopController::Callback(_) => osc_sim::servo::run(
+                plant,
+                schedule,
+                progress,
+                duration,
+                &mut ZeroTorque,
+                Some(&mut recorder),
+            ),
+            LoopController::Goal {
+                controller,
+                posture,
+                goal,
+                model,
+                data,
+            } => {
+                let mut servo = |r: &SensorReadings, tau: &mut [f64]| -> osc_sim::Result<()> {
+                    let (q, qd) = (r.q.as_slice(), r.qd.as_slice());
+                    match posture.as_mut() {
+                        Some(p) if q.iter().chain(qd).all(|v| v.is_finite()) => {
+                            let qdd0 = p.acceleration(q, qd);
+                            controller
+                                .decoupling_mut()
+                                .set_null_space_acceleration(qdd0)?;
+                        }
+                        _ => controller.decoupling_mut().clear_null_space(),
+                    }
+                    controller.compute(model, data, q, qd, goal, tau)?;
+                    Ok(())
+                };
+                osc_sim::servo::run(
+                    plant,
+                    schedule,
+                    progress,
+                    duration,
+                    &mut servo,
+                    Some(&mut recorder),
+                )
+            }
+            LoopController::ComputedTorque {
+                controller,
+                q_des,
+                zeros,
+            } => {
+                let mut servo = |r: &SensorReadings, tau: &mut [f64]| -> osc_sim::Result<()> {
+                    let reference = JointReference {
+                        q: q_des,
+                        qd: zeros,
+                        qdd: zeros,
+                    };
+                    controller.compute(r.q.as_slice(), r.qd.as_slice(), &reference, tau)?;
+                    Ok(())
+                };
+                osc_sim::servo::run(
+                    plant,
+                    schedule,
+                    progress,
+                    duration,
+                    &mut servo,
+                    Some(&mut recorder),
+                )
+            }
+        }
+        .map(|_| ())
+    });
+    // Write the controller's state back (its diagnostics now show the last step).
+    if let Some(c) = controller {
+        match lc {
+            LoopController::Goal {
+                controller,
+                posture,
+                ..
+            } => {
+                if let Ok(mut g) = c.extract::<PyRefMut<'_, PyGoalPositionController>>() {
+                    g.controller = controller;
+                    g.posture = posture;
+                }
+            }
+            LoopController::ComputedTorque { controller, .. } => {
+                if let Ok(mut ct) = c.extract::<PyRefMut<'_, PyComputedTorque>>() {
+                    ct.controller = controller;
+                }
+            }
+            LoopController::None | LoopController::Callback(_) => {}
+        }
+    }
+    result.sim()?;
+    recorder_dict(py, &recorder)
 }
 
 /// Simulation of the articulated dynamics of a model (osc-sim): a fixed step, RK4 or
@@ -267,20 +513,7 @@ impl PySimulator {
                 .unwrap_or(ProgressMode::Auto),
         };
         let model = model.model.clone();
-        let act = match actuation
-            .map(|a| args::text(a, "actuation"))
-            .transpose()?
-            .as_deref()
-        {
-            None | Some("model") => Actuation::from_model(&model),
-            Some("no_friction") => Actuation::from_model(&model).without_friction(),
-            Some("ideal") => Actuation::ideal(&model),
-            Some(other) => {
-                return Err(osc_error(format!(
-                    "`actuation` must be \"model\", \"no_friction\" or \"ideal\", got {other:?}"
-                )));
-            }
-        };
+        let act = actuation_arg(&model, actuation)?;
         let mut sim = Simulator::new(model, config).sim()?;
         sim.set_actuation(act).sim()?;
         Ok(Self { sim })
@@ -425,166 +658,27 @@ impl PySimulator {
         frame: Option<&Bound<'py, PyAny>>,
         record_every: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if !(duration.is_finite() && duration >= 0.0) {
-            return Err(osc_error(format!(
-                "`duration` must be finite and non-negative, got {duration}"
-            )));
-        }
-        if record_every == 0 {
-            return Err(osc_error("`record_every` must be at least 1"));
-        }
         let model = self.sim.model().clone();
-        let n = model.dof();
-        let mut frame_id: Option<FrameId> = frame.map(|f| resolve_frame(&model, f)).transpose()?;
-        let mut lc = LoopController::None;
-        if let Some(c) = controller.filter(|c| !c.is_none()) {
-            if let Ok(mut g) = c.extract::<PyRefMut<'_, PyGoalPositionController>>() {
-                if g.controller.decoupling().dof() != n {
-                    return Err(osc_error(
-                        "the controller was built for a model with another number of joints",
-                    ));
-                }
-                let Some(goal) = goal else {
-                    return Err(osc_error(
-                        "`goal` (3, the goal position) is required with a GoalPositionController",
-                    ));
-                };
-                let reference = crate::controllers::pose_reference(
-                    &g.controller.decoupling().task().selection,
-                    Some(goal),
-                    None,
-                    None,
-                    orientation,
-                    None,
-                    None,
-                )?;
-                frame_id = frame_id.or(Some(g.controller.decoupling().task().frame));
-                lc = LoopController::Goal {
-                    controller: g.controller.clone(),
-                    posture: g.posture.take(),
-                    goal: reference,
-                    data: model.create_data(),
-                    model: model.clone(),
-                };
-            } else if let Ok(ct) = c.extract::<PyRef<'_, PyComputedTorque>>() {
-                let Some(q_des) = q_des else {
-                    return Err(osc_error(
-                        "`q_des` (n, the joint set-point) is required with a ComputedTorque",
-                    ));
-                };
-                let q_des = arrays::vector(q_des, "q_des", Some(n))?;
-                arrays::check_finite("q_des", &q_des)?;
-                lc = LoopController::ComputedTorque {
-                    controller: ct.controller.clone(),
-                    q_des,
-                    zeros: vec![0.0; n],
-                };
-            } else if c.is_callable() {
-                lc = LoopController::Callback(c.clone().unbind());
-            } else {
-                return Err(osc_error(format!(
-                    "`controller` must be None, an osc.GoalPositionController, an \
-                     osc.ComputedTorque or a callable f(readings) -> tau, got {}",
-                    c.get_type().name()?
-                )));
-            }
-        }
-        let mut recorder = Recorder::new(n).with_decimation(record_every).sim()?;
-        if let Some(f) = frame_id {
-            recorder = recorder.with_frame(f).sim()?;
-        }
-        if self.sim.contact().is_some() {
-            recorder = recorder.with_contact_force().sim()?;
-        }
-        if let LoopController::Callback(callback) = &lc {
-            let mut raised: Option<PyErr> = None;
-            let mut servo = |r: &SensorReadings, tau: &mut [f64]| -> osc_sim::Result<()> {
-                python_servo_tick(py, callback, r, tau).map_err(|e| {
-                    raised = Some(e);
-                    SimError::InvalidParameter {
-                        name: "controller",
-                        reason: "the Python controller raised".into(),
-                    }
-                })
-            };
-            let result = self.sim.run(duration, &mut servo, Some(&mut recorder));
-            if let Some(e) = raised {
-                return Err(e);
-            }
-            result.sim()?;
-            return recorder_dict(py, &recorder);
-        }
-        let sim = &mut self.sim;
-        let result = py.detach(|| -> osc_sim::Result<()> {
-            match &mut lc {
-                LoopController::None | LoopController::Callback(_) => {
-                    sim.run(duration, &mut ZeroTorque, Some(&mut recorder))
-                }
-                LoopController::Goal {
-                    controller,
-                    posture,
-                    goal,
-                    model,
-                    data,
-                } => {
-                    let mut servo = |r: &SensorReadings, tau: &mut [f64]| -> osc_sim::Result<()> {
-                        let (q, qd) = (r.q.as_slice(), r.qd.as_slice());
-                        match posture.as_mut() {
-                            Some(p) if q.iter().chain(qd).all(|v| v.is_finite()) => {
-                                let qdd0 = p.acceleration(q, qd);
-                                controller
-                                    .decoupling_mut()
-                                    .set_null_space_acceleration(qdd0)?;
-                            }
-                            _ => controller.decoupling_mut().clear_null_space(),
-                        }
-                        controller.compute(model, data, q, qd, goal, tau)?;
-                        Ok(())
-                    };
-                    sim.run(duration, &mut servo, Some(&mut recorder))
-                }
-                LoopController::ComputedTorque {
-                    controller,
-                    q_des,
-                    zeros,
-                } => {
-                    let mut servo = |r: &SensorReadings, tau: &mut [f64]| -> osc_sim::Result<()> {
-                        let reference = JointReference {
-                            q: q_des,
-                            qd: zeros,
-                            qdd: zeros,
-                        };
-                        controller.compute(r.q.as_slice(), r.qd.as_slice(), &reference, tau)?;
-                        Ok(())
-                    };
-                    sim.run(duration, &mut servo, Some(&mut recorder))
-                }
-            }
-            .map(|_| ())
-        });
-        // Write the controller's state back (its diagnostics now show the last step).
-        if let Some(c) = controller {
-            match lc {
-                LoopController::Goal {
-                    controller,
-                    posture,
-                    ..
-                } => {
-                    if let Ok(mut g) = c.extract::<PyRefMut<'_, PyGoalPositionController>>() {
-                        g.controller = controller;
-                        g.posture = posture;
-                    }
-                }
-                LoopController::ComputedTorque { controller, .. } => {
-                    if let Ok(mut ct) = c.extract::<PyRefMut<'_, PyComputedTorque>>() {
-                        ct.controller = controller;
-                    }
-                }
-                LoopController::None | LoopController::Callback(_) => {}
-            }
-        }
-        result.sim()?;
-        recorder_dict(py, &recorder)
+        let schedule = *self.sim.schedule();
+        let progress = self.sim.config().progress;
+        let record_contact = self.sim.contact().is_some();
+        run_plant(
+            py,
+            &mut self.sim,
+            &model,
+            &schedule,
+            progress,
+            record_contact,
+            RunArgs {
+                duration,
+                controller,
+                goal,
+                orientation,
+                q_des,
+                frame,
+                record_every,
+            },
+        )
     }
 
     fn __repr__(&self) -> String {

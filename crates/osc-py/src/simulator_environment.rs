@@ -23,7 +23,7 @@ use crate::model::resolve_frame;
 use crate::simulator::{PySimulator, sim_error};
 
 /// The Python type name of `obj`, for error messages.
-fn type_name(obj: &Bound<'_, PyAny>) -> String {
+pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
     obj.get_type()
         .name()
         .map(|n| n.to_string())
@@ -32,7 +32,7 @@ fn type_name(obj: &Bound<'_, PyAny>) -> String {
 
 /// A real scalar argument: an int, a float or anything with `__float__` (a numpy scalar), but
 /// not a bool or a str; `None` gives `default`. The range (and NaN/inf) is checked by osc-sim.
-fn real(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
+pub(crate) fn real(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(default);
     };
@@ -51,7 +51,7 @@ fn real(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f6
 }
 
 /// A noise seed: a non-negative int (not a bool); `None` gives 0.
-fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+pub(crate) fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
     let Some(obj) = obj.filter(|o| !o.is_none()) else {
         return Ok(0);
     };
@@ -74,7 +74,7 @@ fn wrench_array<'py>(py: Python<'py>, w: &SpatialForce) -> Bound<'py, PyArray1<f
 }
 
 /// The contact state as a dict (see `PySimulator::contact`).
-fn contact_dict<'py>(py: Python<'py>, c: &ContactState) -> PyResult<Bound<'py, PyDict>> {
+pub(crate) fn contact_dict<'py>(py: Python<'py>, c: &ContactState) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("active", c.active)?;
     d.set_item("penetration", c.penetration)?;
@@ -198,22 +198,12 @@ impl PySimulator {
         moment_noise: Option<&Bound<'_, PyAny>>,
         seed: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
-        let model = self.sim.model();
-        let id = resolve_frame(model, frame)?;
-        let name = model
-            .frame(id)
-            .map_err(crate::errors::core_error)?
-            .name
-            .clone();
-        let defaults = ForceTorqueParameters::default();
-        let parameters = ForceTorqueParameters {
-            stiffness: real(stiffness, "stiffness", defaults.stiffness)?,
-            damping: real(damping, "damping", defaults.damping)?,
-            force_noise: real(force_noise, "force_noise", 0.0)?,
-            moment_noise: real(moment_noise, "moment_noise", 0.0)?,
-            seed: seed_arg(seed)?,
-        };
-        let sensor = ForceTorqueSensor::new(model, &name, parameters).map_err(sim_error)?;
+        let sensor = force_torque_sensor_arg(
+            self.sim.model(),
+            frame,
+            [stiffness, damping, force_noise, moment_noise],
+            seed,
+        )?;
         self.sim
             .set_force_torque_sensor(Some(sensor))
             .map_err(sim_error)
@@ -270,6 +260,28 @@ impl PySimulator {
     fn measure<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         readings_dict(py, self.sim.measure())
     }
+}
+
+/// A force/torque sensor at `frame` (name or index) of `model` from the Python arguments
+/// [stiffness, damping, force_noise, moment_noise] (None: the defaults k_s = 1e5 N/m,
+/// d_s = 100 N·s/m, no noise) and `seed`.
+pub(crate) fn force_torque_sensor_arg(
+    model: &osc_core::Model,
+    frame: &Bound<'_, PyAny>,
+    [stiffness, damping, force_noise, moment_noise]: [Option<&Bound<'_, PyAny>>; 4],
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<ForceTorqueSensor> {
+    let id = resolve_frame(model, frame)?;
+    let name = &model.frame(id).map_err(crate::errors::core_error)?.name;
+    let defaults = ForceTorqueParameters::default();
+    let parameters = ForceTorqueParameters {
+        stiffness: real(stiffness, "stiffness", defaults.stiffness)?,
+        damping: real(damping, "damping", defaults.damping)?,
+        force_noise: real(force_noise, "force_noise", 0.0)?,
+        moment_noise: real(moment_noise, "moment_noise", 0.0)?,
+        seed: seed_arg(seed)?,
+    };
+    ForceTorqueSensor::new(model, name, parameters).map_err(sim_error)
 }
 
 /// The dict of `Simulator.measure()` for one set of readings (t, q, qd and, with a sensor,

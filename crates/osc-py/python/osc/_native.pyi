@@ -882,6 +882,82 @@ class Simulator:
         wrench_rate (6,), each [moment; force] (moment first)."""
         ...
 
+class RapierSimulator:
+    """rapier3d-f64 multibody simulation of a model (fixed base) with a ground plane, tool balls
+    and contact forces read back from rapier's per-step impulses (F = Σ impulses / dt). rapier
+    is first order (semi-implicit Euler per substep, h = dt / substeps): its error against
+    `Simulator` RK4 is O(h). `run` is the same loop as `Simulator.run` (GIL released with a
+    built-in controller)."""
+
+    def __init__(
+        self,
+        model: Model,
+        dt: float = 1e-3,
+        substeps: int = 4,
+        *,
+        torque_refresh: Optional[str] = "per_step",
+        servo_period: Optional[float] = None,
+        actuation: Optional[str] = "model",
+        progress: Optional[Union[str, bool]] = "auto",
+    ) -> None: ...
+    def set_state(self, q: ArrayLike, qd: Optional[ArrayLike] = None) -> None: ...
+    def step(self, tau: Optional[ArrayLike] = None, steps: int = 1) -> None: ...
+    def run(
+        self,
+        duration: float,
+        controller: Optional[
+            Union["GoalPositionController", "ComputedTorque", Callable[[Dict[str, Any]], ArrayLike]]
+        ] = None,
+        *,
+        goal: Optional[ArrayLike] = None,
+        orientation: Optional[ArrayLike] = None,
+        q_des: Optional[ArrayLike] = None,
+        frame: Optional[Union[str, int]] = None,
+        record_every: int = 1,
+    ) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def substeps(self) -> int: ...
+    @property
+    def torque_refresh(self) -> str: ...
+    @property
+    def state(self) -> Dict[str, Any]: ...
+    @property
+    def t(self) -> float: ...
+    @property
+    def q(self) -> Array: ...
+    @property
+    def qd(self) -> Array: ...
+    def mass_matrix(self) -> Array:
+        """rapier's joint-space M(q) (n, n) at the current q (equals Model.mass_matrix(q))."""
+        ...
+    def frame_position(self, frame: Frame) -> Array: ...
+    def add_ground_plane(self, pose: Optional[ArrayLike] = None, friction: float = 0.5) -> None: ...
+    def add_tool_ball(self, frame: Frame, radius: float, friction: float = 0.5) -> None: ...
+    @property
+    def contact(self) -> Dict[str, Any]:
+        """active, penetration, point (3,), velocity (3,), normal_force, force (3,): F_contact of
+        eq. 4.49 (the tool ON the environment, base frame), from rapier's per-step impulses."""
+        ...
+    def set_force_torque_sensor(
+        self,
+        frame: Frame,
+        *,
+        stiffness: Optional[float] = None,
+        damping: Optional[float] = None,
+        force_noise: float = 0.0,
+        moment_noise: float = 0.0,
+        seed: int = 0,
+    ) -> None: ...
+    def remove_force_torque_sensor(self) -> None: ...
+    def measure(self) -> Dict[str, Any]:
+        """t, q (n,), qd (n,) and, with a force/torque sensor, wrench, wrench_base,
+        wrench_rate (6,), each [moment; force] (moment first)."""
+        ...
+
 def scenario_dynamic_consistency(
     *,
     duration: Optional[float] = None,
