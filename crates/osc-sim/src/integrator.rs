@@ -30,7 +30,8 @@
 //!   stops, contact) are evaluated explicitly at (q_k, q̇_k), as in the semi-implicit method.
 //!   The state exchanged with the caller stays (q, q̇): p is recomputed as A(q_k) q̇_k at the
 //!   start of a step, which reproduces the p of the previous step up to round-off. Cost per
-//!   step: two factorisations of A and a few O(n) gradient passes.
+//!   step: one factorisation of A (the simulator keeps the factor at q_{k+1} for the next
+//!   step) and a few O(n) gradient passes.
 //!
 //! All stage buffers are allocated once in [`IntegratorWorkspace::new`]; a step allocates
 //! nothing. The arithmetic is a fixed sequence of floating-point operations (the fixed-point

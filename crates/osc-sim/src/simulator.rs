@@ -112,6 +112,7 @@ pub struct Simulator {
     workspace: IntegratorWorkspace,
     contact_state: ContactState,
     readings: SensorReadings,
+    factored: FactoredConfiguration,
 }
 
 /// The right-hand side q̈ = f(q, q̇) of one step: borrows of the simulator's parts.
@@ -122,6 +123,19 @@ struct ArmDynamics<'a> {
     contact: Option<&'a PlaneContact>,
     applied: &'a [f64],
     torque: &'a mut [f64],
+    factored: &'a mut FactoredConfiguration,
+}
+
+/// The configuration whose A(q) and LᵀDL factor `data.mass_matrix` and `data.ltdl` hold.
+///
+/// The symplectic step factors A at q_k and at q_{k+1}; the second factor is the first of the
+/// next step, so it is kept. Only the symplectic step writes these two fields of the
+/// simulator's `Data` (ABA, the contact, the sensors and the energies leave them alone) and
+/// the model never changes, so the factor is valid whenever q is the same.
+#[derive(Debug, Clone)]
+struct FactoredConfiguration {
+    q: Vec<f64>,
+    valid: bool,
 }
 
 impl ArmDynamics<'_> {
@@ -157,8 +171,14 @@ impl SecondOrderDynamics for ArmDynamics<'_> {
 /// composite-COM pass: the pieces of the symplectic step.
 impl MechanicalSystem for ArmDynamics<'_> {
     fn factor_mass_matrix(&mut self, q: &[f64]) -> Result<()> {
+        if self.factored.valid && self.factored.q == q {
+            return Ok(());
+        }
+        self.factored.valid = false;
         mass_matrix(self.model, self.data, q)?;
         ltdl_factor(self.model, self.data)?;
+        self.factored.q.copy_from_slice(q);
+        self.factored.valid = true;
         Ok(())
     }
 
@@ -221,6 +241,10 @@ impl Simulator {
             workspace: IntegratorWorkspace::new(n),
             contact_state: ContactState::default(),
             readings: SensorReadings::zeros(n),
+            factored: FactoredConfiguration {
+                q: vec![0.0; n],
+                valid: false,
+            },
             model,
         };
         sim.refresh_observations()?;
@@ -410,6 +434,7 @@ impl Simulator {
             contact: self.contact.as_ref(),
             applied: &self.applied,
             torque: &mut self.stage_torque,
+            factored: &mut self.factored,
         };
         let result = self.workspace.step(
             self.config.integrator,

@@ -135,3 +135,57 @@ fn a_step_too_long_for_the_implicit_iteration_is_an_error_and_keeps_the_state() 
     fine.set_state(0.0, &q0, &qd0).unwrap();
     fine.step_n(100).unwrap();
 }
+
+#[test]
+fn the_symplectic_step_never_reuses_a_stale_mass_matrix_factor() {
+    // The simulator keeps the factor of A(q_{k+1}) for the next step. After a jump of the state
+    // (set_state) or steps of another integrator, a run must equal, bit for bit, the same run
+    // of a fresh simulator.
+    let model = puma();
+    let make = || {
+        let mut sim = Simulator::new(
+            model.clone(),
+            SimulatorConfig {
+                progress: ProgressMode::Off,
+                ..SimulatorConfig::with_integrator(Integrator::SymplecticEuler)
+            },
+        )
+        .unwrap();
+        sim.set_actuation(Actuation::ideal(&model)).unwrap();
+        sim
+    };
+    let (qa, qda) = (
+        [0.3, -0.8, 0.6, 0.4, -0.5, 0.7],
+        [0.8, -0.6, 1.0, 1.5, -1.2, 2.0],
+    );
+    let (qb, qdb) = (
+        [-0.2, 0.4, -0.9, 1.1, 0.6, -0.3],
+        [0.5, 0.2, -0.7, 0.9, -1.4, 0.6],
+    );
+    let mut reused = make();
+    reused.set_state(0.0, &qa, &qda).unwrap();
+    reused.step_n(50).unwrap();
+    reused.set_state(0.0, &qb, &qdb).unwrap();
+    reused.step_n(50).unwrap();
+    let mut fresh = make();
+    fresh.set_state(0.0, &qb, &qdb).unwrap();
+    fresh.step_n(50).unwrap();
+    assert_eq!(reused.state().q, fresh.state().q);
+    assert_eq!(reused.state().qd, fresh.state().qd);
+    // Interleaved with RK4 steps (which move q without touching the factor).
+    let mut mixed = make();
+    mixed.set_state(0.0, &qa, &qda).unwrap();
+    mixed.step_n(10).unwrap();
+    mixed.set_integrator(Integrator::Rk4);
+    mixed.step_n(10).unwrap();
+    let (q_mid, qd_mid) = (mixed.state().q.clone(), mixed.state().qd.clone());
+    mixed.set_integrator(Integrator::SymplecticEuler);
+    mixed.step_n(20).unwrap();
+    let mut reference = make();
+    reference
+        .set_state(0.0, q_mid.as_slice(), qd_mid.as_slice())
+        .unwrap();
+    reference.step_n(20).unwrap();
+    assert_eq!(mixed.state().q, reference.state().q);
+    assert_eq!(mixed.state().qd, reference.state().qd);
+}
