@@ -9,8 +9,8 @@ mod counting_allocator;
 use osc::Model;
 use osc::dynamics::{
     coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics,
-    kinetic_energy_gradient, ltdl_factor, ltdl_solve, ltdl_solve_columns, mass_matrix,
-    nonlinear_effects,
+    kinetic_energy_gradient, kinetic_energy_gradient_from_kinematics, ltdl_factor, ltdl_solve,
+    ltdl_solve_columns, mass_matrix, nonlinear_effects,
 };
 use osc::kinematics::{forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot, frame_pose};
 
@@ -62,6 +62,7 @@ fn per_cycle_algorithms_do_not_allocate() {
             coriolis_centrifugal(&model, data, &q, &qd).unwrap();
             gravity_torques(&model, data, &q).unwrap();
             kinetic_energy_gradient(&model, data, &q, &qd).unwrap();
+            kinetic_energy_gradient_from_kinematics(&model, data, &qd).unwrap();
             mass_matrix(&model, data, &q).unwrap();
             forward_dynamics(&model, data, &q, &qd, &qdd).unwrap();
             ltdl_factor(&model, data).unwrap();

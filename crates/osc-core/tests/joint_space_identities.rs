@@ -21,9 +21,10 @@ use osc_core::dynamics::ltdl::{ltdl_solve_l_columns, ltdl_solve_lt_columns};
 use osc_core::dynamics::mass_matrix_sum::mass_matrix_from_com_jacobians;
 use osc_core::dynamics::{
     ChristoffelWorkspace, coriolis_centrifugal, forward_dynamics, gravity_torques,
-    inverse_dynamics, kinetic_energy, kinetic_energy_gradient, ltdl_factor, ltdl_solve,
-    ltdl_solve_columns, mass_matrix, mass_matrix_derivatives, mass_matrix_time_derivative,
-    nonlinear_effects, potential_energy,
+    inverse_dynamics, kinetic_energy, kinetic_energy_gradient,
+    kinetic_energy_gradient_from_kinematics, ltdl_factor, ltdl_solve, ltdl_solve_columns,
+    mass_matrix, mass_matrix_derivatives, mass_matrix_time_derivative, nonlinear_effects,
+    potential_energy,
 };
 use osc_core::kinematics::{
     com_jacobians, frame_jacobian, frame_jacobian_dot_qdot, frame_pose, point_jacobian,
@@ -365,6 +366,14 @@ fn kinetic_energy_gradient_matches_finite_differences_and_the_mass_matrix_deriva
         let grad = kinetic_energy_gradient(m, &mut data, &r.q, &r.qd)
             .unwrap()
             .clone();
+        // The variant that reuses the joint transforms of the last call at q (here CRBA's).
+        mass_matrix(m, &mut data, &r.q).unwrap();
+        let reused = kinetic_energy_gradient_from_kinematics(m, &mut data, &r.qd)
+            .unwrap()
+            .clone();
+        ensure(reused == grad, || {
+            format!("from kinematics {reused} ≠ {grad}")
+        })?;
         let t = kinetic_energy(m, &mut data, &r.q, &r.qd).unwrap();
         let h = 1e-5;
         let fd = DVector::from_iterator(

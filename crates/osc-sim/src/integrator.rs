@@ -107,24 +107,25 @@ pub trait SecondOrderDynamics {
 
 /// A mechanical system in Lagrangian form, A(q) q̈ + b(q, q̇) + g(q) = Γ(q, q̇) (eq. 3.13), seen
 /// through the quantities of its Hamiltonian form (T = ½ q̇ᵀ A q̇, p = A q̇): what the
-/// symplectic integrator needs. All slices have length [`SecondOrderDynamics::dof`].
+/// symplectic integrator needs. Everything is evaluated at the configuration of the last
+/// [`Self::set_configuration`]; all slices have length [`SecondOrderDynamics::dof`].
 pub trait MechanicalSystem: SecondOrderDynamics {
-    /// Computes and factors A(q); [`Self::apply_mass_matrix`] and [`Self::solve_mass_matrix`]
-    /// use this factor until the next call.
-    fn factor_mass_matrix(&mut self, q: &[f64]) -> Result<()>;
+    /// Moves the system to configuration q: its kinematics and the factor of A(q) that
+    /// [`Self::apply_mass_matrix`] and [`Self::solve_mass_matrix`] use.
+    fn set_configuration(&mut self, q: &[f64]) -> Result<()>;
 
-    /// `out` = A v with the factored A.
+    /// `out` = A v.
     fn apply_mass_matrix(&self, v: &[f64], out: &mut [f64]);
 
-    /// `x` ← A⁻¹ x with the factored A.
+    /// `x` ← A⁻¹ x.
     fn solve_mass_matrix(&self, x: &mut [f64]) -> Result<()>;
 
     /// `out` = ∂T/∂q (q, q̇) = ½ (q̇ᵀ (∂A/∂q_i) q̇)_i.
-    fn kinetic_energy_gradient(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<()>;
+    fn kinetic_energy_gradient(&mut self, qd: &[f64], out: &mut [f64]) -> Result<()>;
 
     /// `out` = Γ(q, q̇) − g(q): the generalized forces other than inertia (motor torques,
     /// friction, stops, contact, minus gravity).
-    fn applied_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<()>;
+    fn applied_forces(&mut self, qd: &[f64], out: &mut [f64]) -> Result<()>;
 }
 
 /// Fixed-point iterations of the implicit symplectic step before it fails.
@@ -228,16 +229,16 @@ impl IntegratorWorkspace {
         h: f64,
     ) -> Result<()> {
         let n = self.n;
-        system.factor_mass_matrix(q)?;
+        system.set_configuration(q)?;
         system.apply_mass_matrix(qd, &mut self.momentum);
-        system.applied_forces(q, qd, &mut self.force)?;
+        system.applied_forces(qd, &mut self.force)?;
         // v (in v1) ← A(q_k)⁻¹ (p_k + h (∂T/∂q(q_k, v) − g + Γ)), starting from v = q̇_k; the
         // candidate p_{k+1} is kept in v2 and the new iterate is formed in v3.
         self.v1.copy_from_slice(qd);
         let mut previous_change = f64::INFINITY;
         let mut iterations = 0;
         loop {
-            system.kinetic_energy_gradient(q, &self.v1, &mut self.gradient)?;
+            system.kinetic_energy_gradient(&self.v1, &mut self.gradient)?;
             for i in 0..n {
                 self.v2[i] = self.momentum[i] + h * (self.force[i] + self.gradient[i]);
             }
@@ -274,7 +275,7 @@ impl IntegratorWorkspace {
         for i in 0..n {
             q[i] += h * self.v1[i];
         }
-        system.factor_mass_matrix(q)?;
+        system.set_configuration(q)?;
         qd.copy_from_slice(&self.v2);
         system.solve_mass_matrix(qd)
     }

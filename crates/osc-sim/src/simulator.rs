@@ -23,10 +23,10 @@
 
 use nalgebra::Vector3;
 use osc_core::dynamics::{
-    forward_dynamics, gravity_torques, kinetic_energy, kinetic_energy_gradient, ltdl_factor,
-    ltdl_solve, mass_matrix, potential_energy,
+    forward_dynamics, gravity_torques, kinetic_energy, kinetic_energy_gradient_from_kinematics,
+    ltdl_factor, ltdl_solve, mass_matrix, potential_energy,
 };
-use osc_core::kinematics::frame_pose;
+use osc_core::kinematics::{forward_kinematics, frame_pose};
 use osc_core::{Data, FrameId, Model, OscError};
 
 use crate::actuation::Actuation;
@@ -112,7 +112,7 @@ pub struct Simulator {
     workspace: IntegratorWorkspace,
     contact_state: ContactState,
     readings: SensorReadings,
-    factored: FactoredConfiguration,
+    configuration: MechanicalConfiguration,
 }
 
 /// The right-hand side q̈ = f(q, q̇) of one step: borrows of the simulator's parts.
@@ -123,19 +123,20 @@ struct ArmDynamics<'a> {
     contact: Option<&'a PlaneContact>,
     applied: &'a [f64],
     torque: &'a mut [f64],
-    factored: &'a mut FactoredConfiguration,
+    configuration: &'a mut MechanicalConfiguration,
 }
 
-/// The configuration whose A(q) and LᵀDL factor `data.mass_matrix` and `data.ltdl` hold.
+/// The configuration q of the symplectic step ([`MechanicalSystem::set_configuration`]) and
+/// whether `data.mass_matrix` / `data.ltdl` hold A(q) and its LᵀDL factor.
 ///
 /// The symplectic step factors A at q_k and at q_{k+1}; the second factor is the first of the
 /// next step, so it is kept. Only the symplectic step writes these two fields of the
 /// simulator's `Data` (ABA, the contact, the sensors and the energies leave them alone) and
 /// the model never changes, so the factor is valid whenever q is the same.
 #[derive(Debug, Clone)]
-struct FactoredConfiguration {
+struct MechanicalConfiguration {
     q: Vec<f64>,
-    valid: bool,
+    factored: bool,
 }
 
 impl ArmDynamics<'_> {
@@ -170,15 +171,18 @@ impl SecondOrderDynamics for ArmDynamics<'_> {
 /// A(q) by CRBA and its sparse LᵀDL factor, ∂T/∂q by osc-core's O(n) recursion, g(q) by the
 /// composite-COM pass: the pieces of the symplectic step.
 impl MechanicalSystem for ArmDynamics<'_> {
-    fn factor_mass_matrix(&mut self, q: &[f64]) -> Result<()> {
-        if self.factored.valid && self.factored.q == q {
+    fn set_configuration(&mut self, q: &[f64]) -> Result<()> {
+        let configuration = &mut *self.configuration;
+        if configuration.factored && configuration.q == q {
+            // A(q) is factored already; the joint transforms (used by ∂T/∂q) are refreshed.
+            forward_kinematics(self.model, self.data, q)?;
             return Ok(());
         }
-        self.factored.valid = false;
+        configuration.factored = false;
+        configuration.q.copy_from_slice(q);
         mass_matrix(self.model, self.data, q)?;
         ltdl_factor(self.model, self.data)?;
-        self.factored.q.copy_from_slice(q);
-        self.factored.valid = true;
+        configuration.factored = true;
         Ok(())
     }
 
@@ -193,14 +197,21 @@ impl MechanicalSystem for ArmDynamics<'_> {
         Ok(ltdl_solve(self.model, self.data, x)?)
     }
 
-    fn kinetic_energy_gradient(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<()> {
-        let gradient = kinetic_energy_gradient(self.model, self.data, q, qd)?;
+    fn kinetic_energy_gradient(&mut self, qd: &[f64], out: &mut [f64]) -> Result<()> {
+        // Every evaluation at the configuration (CRBA, FK, the contact's Jacobian, g) leaves
+        // the joint transforms at q: they are not recomputed for each iteration.
+        let gradient = kinetic_energy_gradient_from_kinematics(self.model, self.data, qd)?;
         out.copy_from_slice(gradient.as_slice());
         Ok(())
     }
 
-    fn applied_forces(&mut self, q: &[f64], qd: &[f64], out: &mut [f64]) -> Result<()> {
-        self.total_torque(q, qd)?;
+    fn applied_forces(&mut self, qd: &[f64], out: &mut [f64]) -> Result<()> {
+        let q = &self.configuration.q;
+        self.torque.copy_from_slice(self.applied);
+        self.actuation.add_passive_torques(q, qd, self.torque);
+        if let Some(contact) = self.contact {
+            contact.evaluate(self.model, self.data, q, qd, Some(self.torque))?;
+        }
         let g = gravity_torques(self.model, self.data, q)?;
         for ((o, t), gi) in out.iter_mut().zip(self.torque.iter()).zip(g.iter()) {
             *o = t - gi;
@@ -241,9 +252,9 @@ impl Simulator {
             workspace: IntegratorWorkspace::new(n),
             contact_state: ContactState::default(),
             readings: SensorReadings::zeros(n),
-            factored: FactoredConfiguration {
+            configuration: MechanicalConfiguration {
                 q: vec![0.0; n],
-                valid: false,
+                factored: false,
             },
             model,
         };
@@ -434,7 +445,7 @@ impl Simulator {
             contact: self.contact.as_ref(),
             applied: &self.applied,
             torque: &mut self.stage_torque,
-            factored: &mut self.factored,
+            configuration: &mut self.configuration,
         };
         let result = self.workspace.step(
             self.config.integrator,

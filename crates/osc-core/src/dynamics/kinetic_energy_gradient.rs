@@ -47,8 +47,23 @@ pub fn kinetic_energy_gradient<'d>(
     Ok(&data.tau)
 }
 
+/// As [`kinetic_energy_gradient`], at the configuration of the joint transforms left in `data`
+/// by the last call of any kinematics or dynamics function that takes q (forward kinematics,
+/// Jacobians, RNEA, CRBA, ABA, g all update them), without recomputing them: for iterations
+/// in q̇ at a fixed q, such as the implicit symplectic step. Checks `data` and q̇ only.
+pub fn kinetic_energy_gradient_from_kinematics<'d>(
+    model: &Model,
+    data: &'d mut Data,
+    qd: &[f64],
+) -> Result<&'d DVector<f64>> {
+    model.check_data(data)?;
+    check_vector("qd", qd, model.dof())?;
+    kinetic_energy_gradient_from_transforms(model, data, qd);
+    Ok(&data.tau)
+}
+
 /// [`kinetic_energy_gradient`] from the current `data.joint_transforms` (no kinematics update).
-pub(crate) fn kinetic_energy_gradient_from_transforms(model: &Model, data: &mut Data, qd: &[f64]) {
+fn kinetic_energy_gradient_from_transforms(model: &Model, data: &mut Data, qd: &[f64]) {
     forward_velocities(model, data, qd, None, &SpatialMotion::zeros());
     for i in 0..model.dof() {
         data.forces[i] = model.inertias[i].mul_motion(&data.velocities[i]);

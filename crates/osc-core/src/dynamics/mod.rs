@@ -38,7 +38,9 @@ pub use crba::mass_matrix;
 pub use energy::{kinetic_energy, potential_energy};
 pub use gravity::gravity_torques;
 pub use joint_space_model::update_joint_space_model;
-pub use kinetic_energy_gradient::kinetic_energy_gradient;
+pub use kinetic_energy_gradient::{
+    kinetic_energy_gradient, kinetic_energy_gradient_from_kinematics,
+};
 pub use ltdl::{
     ltdl_factor, ltdl_solve, ltdl_solve_columns, ltdl_solve_l_columns, ltdl_solve_lt_columns,
 };
