@@ -206,13 +206,12 @@ impl MechanicalSystem for ArmDynamics<'_> {
     }
 
     fn applied_forces(&mut self, qd: &[f64], out: &mut [f64]) -> Result<()> {
-        let q = &self.configuration.q;
-        self.torque.copy_from_slice(self.applied);
-        self.actuation.add_passive_torques(q, qd, self.torque);
-        if let Some(contact) = self.contact {
-            contact.evaluate(self.model, self.data, q, qd, Some(self.torque))?;
-        }
-        let g = gravity_torques(self.model, self.data, q)?;
+        // `total_torque` borrows the whole system: lend it the configuration (no allocation).
+        let q = std::mem::take(&mut self.configuration.q);
+        let torque = self.total_torque(&q, qd);
+        self.configuration.q = q;
+        torque?;
+        let g = gravity_torques(self.model, self.data, &self.configuration.q)?;
         for ((o, t), gi) in out.iter_mut().zip(self.torque.iter()).zip(g.iter()) {
             *o = t - gi;
         }
