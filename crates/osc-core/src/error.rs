@@ -95,6 +95,20 @@ pub(crate) fn check_vector(argument: &'static str, values: &[f64], expected: usi
     check_finite(argument, values)
 }
 
+/// Checks that the slice `values` (an output buffer, or an input whose values are checked
+/// elsewhere) has `expected` entries.
+#[inline]
+pub(crate) fn check_len(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
+    if values.len() != expected {
+        return Err(OscError::DimensionMismatch {
+            argument,
+            expected,
+            actual: values.len(),
+        });
+    }
+    Ok(())
+}
+
 /// Checks that every entry of `values` is finite.
 #[inline]
 pub(crate) fn check_finite(argument: &'static str, values: &[f64]) -> Result<()> {

@@ -10,6 +10,8 @@
 //!   inverses.
 //! * [`dynamics`]: chapter 3, joint-space dynamics A(q), b(q, q̇), g(q), Christoffel symbols,
 //!   RNEA / CRBA / ABA and the sparse LᵀDL factorisation.
+//! * [`controller`]: the one [`Controller`] interface that every controller implements
+//!   (measured state and sensed wrenches in, a reference, joint torques out).
 //! * [`control`]: §3.1.3 and §3.3, joint-space PID and computed-torque control.
 //! * [`operational`]: chapter 4 and §5.1, operational-space dynamics Λ, μ, p, the dynamically
 //!   consistent inverse J̄ and null-space projection, and operational-space control.
@@ -19,6 +21,7 @@
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
 
 pub mod control;
+pub mod controller;
 pub mod dynamics;
 mod error;
 pub mod kinematics;
@@ -27,5 +30,6 @@ pub mod operational;
 pub mod redundancy;
 pub mod spatial;
 
+pub use controller::{ControlInput, Controller};
 pub use error::{OscError, Result};
 pub use model::{Data, FrameId, Model};

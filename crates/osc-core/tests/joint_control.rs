@@ -14,7 +14,7 @@ use osc_core::control::{ComputedTorque, JointPid, JointReference};
 use osc_core::dynamics::{coriolis_centrifugal, forward_dynamics, gravity_torques, mass_matrix};
 use osc_core::model::{JointKind, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
-use osc_core::{Model, OscError};
+use osc_core::{ControlInput, Controller, Model, OscError};
 use support::bodies::rod;
 use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
 use support::random_robot::{
@@ -92,19 +92,19 @@ fn exact_computed_torque_decouples_the_random_chain() {
         let model = random_chain(&mut rng, n);
         let kp: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 100.0)).collect();
         let kv: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 20.0)).collect();
-        let mut controller = ComputedTorque::new(model.clone(), &kp, &kv).unwrap();
+        let mut controller = ComputedTorque::new(&model, &kp, &kv).unwrap();
         let mut plant = model.create_data();
+        let mut data = model.create_data();
         for _ in 0..5 {
             let q = rng.vector(n, 2.0);
             let qd = rng.vector(n, 2.0);
             let (q_d, qd_d, qdd_d) = (rng.vector(n, 2.0), rng.vector(n, 2.0), rng.vector(n, 2.0));
-            let reference = JointReference {
-                q: &q_d,
-                qd: &qd_d,
-                qdd: &qdd_d,
-            };
+            let reference = JointReference::new(&q_d, &qd_d, &qdd_d).unwrap();
             let mut tau = vec![0.0; n];
-            controller.compute(&q, &qd, &reference, &mut tau).unwrap();
+            let input = ControlInput::new(&q, &qd);
+            controller
+                .torque(&model, &mut data, &input, &reference, &mut tau)
+                .unwrap();
             // Γ* by hand.
             let command: Vec<f64> = (0..n)
                 .map(|i| qdd_d[i] + kv[i] * (qd_d[i] - qd[i]) + kp[i] * (q_d[i] - q[i]))
@@ -141,24 +141,21 @@ fn rnea_form_equals_the_literal_eq_3_23() {
         let model = random_chain(&mut rng, n);
         let kp: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 100.0)).collect();
         let kv: Vec<f64> = (0..n).map(|_| rng.uniform(0.0, 20.0)).collect();
-        let mut controller = ComputedTorque::new(model.clone(), &kp, &kv).unwrap();
+        let mut controller = ComputedTorque::new(&model, &kp, &kv).unwrap();
         let mut data = model.create_data();
         let q = rng.vector(n, 2.0);
         let qd = rng.vector(n, 2.0);
         let (q_d, qd_d, qdd_d) = (rng.vector(n, 2.0), rng.vector(n, 2.0), rng.vector(n, 2.0));
-        let reference = JointReference {
-            q: &q_d,
-            qd: &qd_d,
-            qdd: &qdd_d,
-        };
+        let reference = JointReference::new(&q_d, &qd_d, &qdd_d).unwrap();
         let mut tau_rnea = vec![0.0; n];
         let mut tau_explicit = vec![0.0; n];
+        let input = ControlInput::new(&q, &qd);
         controller
-            .compute(&q, &qd, &reference, &mut tau_rnea)
+            .torque(&model, &mut data, &input, &reference, &mut tau_rnea)
             .unwrap();
         let command = DVector::from_column_slice(controller.command());
         controller
-            .compute_explicit(&q, &qd, &reference, &mut tau_explicit)
+            .torque_explicit(&model, &mut data, &input, &reference, &mut tau_explicit)
             .unwrap();
 
         let a = mass_matrix(&model, &mut data, &q).unwrap().clone();
@@ -179,7 +176,7 @@ fn rnea_form_equals_the_literal_eq_3_23() {
 
 #[test]
 fn perturbed_estimates_break_the_decoupling() {
-    // The estimates really come from the model given at construction.
+    // The estimates really come from the estimate model.
     let mut rng = SplitMix64(33);
     let n = 4;
     let plant_model = random_chain(&mut rng, n);
@@ -190,19 +187,27 @@ fn perturbed_estimates_break_the_decoupling() {
         i.inertia_origin *= 1.2;
         i
     });
-    let mut controller = ComputedTorque::new(estimate, &[10.0; 4], &[5.0; 4]).unwrap();
+    let mut controller = ComputedTorque::new(&plant_model, &[10.0; 4], &[5.0; 4])
+        .unwrap()
+        .with_estimate_model(&plant_model, estimate)
+        .unwrap();
     let mut plant = plant_model.create_data();
+    let mut data = plant_model.create_data();
     let q = rng.vector(n, 1.0);
     let qd = rng.vector(n, 1.0);
     let zeros = [0.0; 4];
     let ones = [1.0; 4];
-    let reference = JointReference {
-        q: &ones,
-        qd: &zeros,
-        qdd: &zeros,
-    };
+    let reference = JointReference::new(&ones, &zeros, &zeros).unwrap();
     let mut tau = vec![0.0; n];
-    controller.compute(&q, &qd, &reference, &mut tau).unwrap();
+    controller
+        .torque(
+            &plant_model,
+            &mut data,
+            &ControlInput::new(&q, &qd),
+            &reference,
+            &mut tau,
+        )
+        .unwrap();
     let qdd = forward_dynamics(&plant_model, &mut plant, &q, &qd, &tau).unwrap();
     let mismatch = (0..n)
         .map(|i| (qdd[i] - controller.command()[i]).abs())
@@ -214,18 +219,18 @@ fn perturbed_estimates_break_the_decoupling() {
 fn gains_and_inputs_are_validated() {
     let model = arm_3dof();
     assert!(matches!(
-        ComputedTorque::new(model.clone(), &[1.0, -1.0, 1.0], &[1.0; 3]),
+        ComputedTorque::new(&model, &[1.0, -1.0, 1.0], &[1.0; 3]),
         Err(OscError::InvalidArgument { .. })
     ));
     assert!(matches!(
-        ComputedTorque::new(model.clone(), &[1.0; 3], &[1.0, 1.0]),
+        ComputedTorque::new(&model, &[1.0; 3], &[1.0, 1.0]),
         Err(OscError::DimensionMismatch { .. })
     ));
     assert!(matches!(
-        ComputedTorque::new(model.clone(), &[1.0; 3], &[f64::NAN; 3]),
+        ComputedTorque::new(&model, &[1.0; 3], &[f64::NAN; 3]),
         Err(OscError::NonFinite { .. })
     ));
-    let c = ComputedTorque::new(model.clone(), &[1.0; 3], &[1.0; 3]).unwrap();
+    let c = ComputedTorque::new(&model, &[1.0; 3], &[1.0; 3]).unwrap();
     assert!(matches!(
         c.clone()
             .with_integral(&[1.0, 1.0, -0.1], &[f64::INFINITY; 3], 1e-3),
@@ -241,15 +246,36 @@ fn gains_and_inputs_are_validated() {
     ));
     let mut c = c;
     let mut tau = [0.0; 3];
-    let r = JointReference {
-        q: &[0.0; 3],
-        qd: &[0.0; 3],
-        qdd: &[0.0; 2],
-    };
     assert!(matches!(
-        c.compute(&[0.0; 3], &[0.0; 3], &r, &mut tau),
+        JointReference::new(&[0.0; 3], &[0.0; 3], &[0.0; 2]),
         Err(OscError::DimensionMismatch { .. })
     ));
+    let mut data = model.create_data();
+    let (zero, two) = ([0.0; 3], JointReference::zeros(2));
+    assert!(matches!(
+        c.torque(
+            &model,
+            &mut data,
+            &ControlInput::new(&zero, &zero),
+            &two,
+            &mut tau
+        ),
+        Err(OscError::DimensionMismatch { .. })
+    ));
+    let mut pid3 = JointPid::new(&[1.0; 3], &[0.0; 3], &[1.0; 3]).unwrap();
+    assert!(
+        matches!(
+            pid3.torque(
+                &model,
+                &mut data,
+                &ControlInput::new(&zero, &zero),
+                &JointReference::zeros(3),
+                &mut tau
+            ),
+            Err(OscError::InvalidArgument { argument: "dt", .. })
+        ),
+        "the PID needs a sample period as a Controller"
+    );
 
     assert!(matches!(
         JointPid::new(&[1.0], &[-1.0], &[0.0]),
@@ -262,11 +288,11 @@ fn gains_and_inputs_are_validated() {
     let mut pid = JointPid::new(&[1.0], &[1.0], &[1.0]).unwrap();
     let mut out = [0.0];
     assert!(matches!(
-        pid.compute(&[0.0], &[0.0], &[1.0], &[0.0], -1e-3, &mut out),
+        pid.tick(&[0.0], &[0.0], &[1.0], &[0.0], -1e-3, &mut out),
         Err(OscError::InvalidArgument { .. })
     ));
     assert!(matches!(
-        pid.compute(&[f64::NAN], &[0.0], &[1.0], &[0.0], 1e-3, &mut out),
+        pid.tick(&[f64::NAN], &[0.0], &[1.0], &[0.0], 1e-3, &mut out),
         Err(OscError::NonFinite { .. })
     ));
     assert_eq!(
@@ -278,7 +304,7 @@ fn gains_and_inputs_are_validated() {
         pid.set_gains(&[1.0], &[1.0], &[-2.0]),
         Err(OscError::InvalidArgument { .. })
     ));
-    assert_eq!(pid.kd(), &[1.0]);
+    assert_eq!(pid.kv(), &[1.0]);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -302,8 +328,7 @@ fn simulate_unit_mass(
     let mut samples = vec![(0.0, 1.0)];
     let mut tau = [0.0];
     for k in 1..=steps {
-        pid.compute(&[q], &[qd], &[1.0], &[0.0], dt, &mut tau)
-            .unwrap();
+        pid.tick(&[q], &[qd], &[1.0], &[0.0], dt, &mut tau).unwrap();
         let a = tau[0] - load;
         q += qd * dt + 0.5 * a * dt * dt;
         qd += a * dt;
@@ -349,9 +374,9 @@ fn integrator_clamp_bounds_the_integral_action() {
     let mut tau = [0.0];
     let mut tau_free = [0.0];
     for k in 1..=100 {
-        pid.compute(&[0.0], &[0.0], &[1.0], &[0.0], dt, &mut tau)
+        pid.tick(&[0.0], &[0.0], &[1.0], &[0.0], dt, &mut tau)
             .unwrap();
-        free.compute(&[0.0], &[0.0], &[1.0], &[0.0], dt, &mut tau_free)
+        free.tick(&[0.0], &[0.0], &[1.0], &[0.0], dt, &mut tau_free)
             .unwrap();
         let z = (k as f64 * dt).min(0.25);
         assert_relative_eq!(pid.integral()[0], z, epsilon = 1e-12);
@@ -361,9 +386,9 @@ fn integrator_clamp_bounds_the_integral_action() {
     // The error reverses: the clamped integrator unwinds at once from its bound, the free one
     // keeps pushing the wrong way until it has unwound its excess of 0.75.
     for k in 1..=10 {
-        pid.compute(&[0.0], &[0.0], &[-1.0], &[0.0], dt, &mut tau)
+        pid.tick(&[0.0], &[0.0], &[-1.0], &[0.0], dt, &mut tau)
             .unwrap();
-        free.compute(&[0.0], &[0.0], &[-1.0], &[0.0], dt, &mut tau_free)
+        free.tick(&[0.0], &[0.0], &[-1.0], &[0.0], dt, &mut tau_free)
             .unwrap();
         assert_relative_eq!(tau[0], 2.0 * (0.25 - k as f64 * dt), epsilon = 1e-12);
         assert_relative_eq!(tau_free[0], 2.0 * (1.0 - k as f64 * dt), epsilon = 1e-12);
@@ -397,14 +422,14 @@ fn output_saturation_freezes_the_integrator() {
     let mut tau = [0.0];
     // e = 1: Γ = 1 + z > 0.5, saturated, and e pushes further into the saturation: z frozen.
     for _ in 0..50 {
-        pid.compute(&[0.0], &[0.0], &[1.0], &[0.0], dt, &mut tau)
+        pid.tick(&[0.0], &[0.0], &[1.0], &[0.0], dt, &mut tau)
             .unwrap();
         assert_eq!(tau[0], 0.5);
         assert_eq!(pid.integral()[0], 0.0);
     }
     // e = 0.1: unsaturated, the integrator runs: z_k = 0.1 k dt, Γ = 0.1 + z.
     for k in 1..=20 {
-        pid.compute(&[0.0], &[0.0], &[0.1], &[0.0], dt, &mut tau)
+        pid.tick(&[0.0], &[0.0], &[0.1], &[0.0], dt, &mut tau)
             .unwrap();
         let z = 0.1 * k as f64 * dt;
         assert_relative_eq!(pid.integral()[0], z, epsilon = 1e-12);
@@ -463,24 +488,23 @@ fn computed_torque_closed_loop_follows_the_decoupled_error_dynamics() {
     // joint error follows e(t) = e0 (1 + ω t) e^(−ω t), whatever the coupling and gravity.
     let model = arm_3dof();
     let omega = 4.0;
-    let mut controller = ComputedTorque::critically_damped(model.clone(), &[omega; 3]).unwrap();
+    let mut controller = ComputedTorque::critically_damped(&model, &[omega; 3]).unwrap();
     assert_eq!(controller.kp(), &[16.0; 3]);
     assert_eq!(controller.kv(), &[8.0; 3]);
     let mut data = model.create_data();
+    let mut controller_data = model.create_data();
     let q0 = [0.2, -0.4, 1.2];
     let goal = [1.0, 0.5, -0.3];
     let (mut q, mut qd) = (q0.to_vec(), vec![0.0; 3]);
-    let zeros = [0.0; 3];
+    let reference = JointReference::set_point(&goal).unwrap();
     let h = 1e-3;
     let mut worst: f64 = 0.0;
     for step in 1..=4000 {
         rk4_step(&model, &mut data, &mut q, &mut qd, h, &mut |q, qd, tau| {
-            let reference = JointReference {
-                q: &goal,
-                qd: &zeros,
-                qdd: &zeros,
-            };
-            controller.compute(q, qd, &reference, tau).unwrap();
+            let input = ControlInput::new(q, qd);
+            controller
+                .torque(&model, &mut controller_data, &input, &reference, tau)
+                .unwrap();
         });
         let t = step as f64 * h;
         for i in 0..3 {
@@ -521,18 +545,17 @@ fn computed_torque_with_wrong_estimates_needs_the_integral_term() {
     let a = 4.0;
     let dt = 1e-3;
     let goal = [0.5, 0.6, -0.8];
-    let zeros = [0.0; 3];
+    let reference = JointReference::set_point(&goal).unwrap();
     let run = |mut controller: ComputedTorque| -> Vec<f64> {
         let mut data = plant.create_data();
+        let mut controller_data = plant.create_data();
         let (mut q, mut qd) = (vec![0.0, 0.2, 0.3], vec![0.0; 3]);
         let mut tau = vec![0.0; 3];
         for _ in 0..10_000 {
-            let reference = JointReference {
-                q: &goal,
-                qd: &zeros,
-                qdd: &zeros,
-            };
-            controller.compute(&q, &qd, &reference, &mut tau).unwrap();
+            let input = ControlInput::new(&q, &qd);
+            controller
+                .torque(&plant, &mut controller_data, &input, &reference, &mut tau)
+                .unwrap();
             let held = tau.clone();
             rk4_step(&plant, &mut data, &mut q, &mut qd, dt, &mut |_, _, out| {
                 out.copy_from_slice(&held)
@@ -543,11 +566,15 @@ fn computed_torque_with_wrong_estimates_needs_the_integral_term() {
     let kv = [3.0 * a; 3];
     let kp = [3.0 * a * a; 3];
     let ki = [a * a * a; 3];
-    let without = run(ComputedTorque::new(estimate.clone(), &kp, &kv).unwrap());
-    let with = run(ComputedTorque::new(estimate, &kp, &kv)
-        .unwrap()
-        .with_integral(&ki, &[f64::INFINITY; 3], dt)
-        .unwrap());
+    let with_estimate = |c: ComputedTorque| c.with_estimate_model(&plant, estimate.clone());
+    let without = run(with_estimate(ComputedTorque::new(&plant, &kp, &kv).unwrap()).unwrap());
+    let with = run(with_estimate(
+        ComputedTorque::new(&plant, &kp, &kv)
+            .unwrap()
+            .with_integral(&ki, &[f64::INFINITY; 3], dt)
+            .unwrap(),
+    )
+    .unwrap());
     let norm = |e: &[f64]| e.iter().map(|v| v * v).sum::<f64>().sqrt();
     eprintln!(
         "steady-state error without / with integral: {:e} / {:e}",
@@ -573,25 +600,25 @@ fn controllers_do_not_allocate() {
     );
     let mut rng = SplitMix64(34);
     let model = random_chain(&mut rng, 7);
-    let mut controller = ComputedTorque::new(model, &[10.0; 7], &[5.0; 7])
+    let mut controller = ComputedTorque::new(&model, &[10.0; 7], &[5.0; 7])
         .unwrap()
         .with_integral(&[1.0; 7], &[2.0; 7], 1e-3)
         .unwrap();
+    let mut data = model.create_data();
     let (q, qd) = (rng.vector(7, 1.0), rng.vector(7, 1.0));
     let (q_d, qd_d, qdd_d) = (rng.vector(7, 1.0), rng.vector(7, 1.0), rng.vector(7, 1.0));
-    let reference = JointReference {
-        q: &q_d,
-        qd: &qd_d,
-        qdd: &qdd_d,
-    };
+    let reference = JointReference::new(&q_d, &qd_d, &qdd_d).unwrap();
     let mut tau = vec![0.0; 7];
+    let input = ControlInput::new(&q, &qd);
     assert_eq!(
-        allocations_after_warm_up(|| controller.compute(&q, &qd, &reference, &mut tau).unwrap()),
+        allocations_after_warm_up(|| controller
+            .torque(&model, &mut data, &input, &reference, &mut tau)
+            .unwrap()),
         0
     );
     assert_eq!(
         allocations_after_warm_up(|| controller
-            .compute_explicit(&q, &qd, &reference, &mut tau)
+            .torque_explicit(&model, &mut data, &input, &reference, &mut tau)
             .unwrap()),
         0
     );
@@ -602,7 +629,46 @@ fn controllers_do_not_allocate() {
         .with_output_limit(&[50.0; 7])
         .unwrap();
     assert_eq!(
-        allocations_after_warm_up(|| pid.compute(&q, &qd, &q_d, &qd_d, 1e-3, &mut tau).unwrap()),
+        allocations_after_warm_up(|| pid.tick(&q, &qd, &q_d, &qd_d, 1e-3, &mut tau).unwrap()),
         0
     );
+    let mut pid = pid.with_sample_period(1e-3).unwrap();
+    assert_eq!(
+        allocations_after_warm_up(|| pid
+            .torque(&model, &mut data, &input, &reference, &mut tau)
+            .unwrap()),
+        0
+    );
+}
+
+#[test]
+fn pid_as_a_controller_equals_its_tick() {
+    // The Controller implementation is the tick with the configured sample period, q̈_d unused.
+    let model = arm_3dof();
+    let mut data = model.create_data();
+    let make = || {
+        JointPid::new(&[30.0, 20.0, 10.0], &[5.0; 3], &[4.0; 3])
+            .unwrap()
+            .with_integral_limit(&[2.0; 3])
+            .unwrap()
+    };
+    let (mut a, mut b) = (make().with_sample_period(2e-3).unwrap(), make());
+    let reference = JointReference::new(&[0.3, -0.2, 0.1], &[0.1; 3], &[7.0; 3]).unwrap();
+    let (mut ta, mut tb) = ([0.0; 3], [0.0; 3]);
+    for k in 0..50 {
+        let q = [0.01 * k as f64, -0.02, 0.03];
+        let qd = [0.1, 0.0, -0.1];
+        a.torque(
+            &model,
+            &mut data,
+            &ControlInput::new(&q, &qd),
+            &reference,
+            &mut ta,
+        )
+        .unwrap();
+        b.tick(&q, &qd, &[0.3, -0.2, 0.1], &[0.1; 3], 2e-3, &mut tb)
+            .unwrap();
+        assert_eq!(ta, tb);
+    }
+    assert_eq!(a.integral(), b.integral());
 }

@@ -4,22 +4,27 @@
 //! the torque over each step).
 
 #[allow(dead_code)]
+#[path = "support/control.rs"]
+mod control;
+#[allow(dead_code)]
 #[path = "support/counting_allocator.rs"]
 mod counting_allocator;
 
+use control::{Compute, wrench_at_frame};
 use counting_allocator::{CountingAllocator, allocations_after_warm_up};
 use nalgebra::{DVector, Matrix3, Rotation3, Unit, Vector3, Vector6};
 use osc_core::dynamics::forward_dynamics;
 use osc_core::kinematics::{frame_jacobian, frame_jacobian_dot_qdot, frame_pose};
 use osc_core::operational::controllers::{
     DynamicDecoupling, ForceDamping, ForceGains, GoalPositionController, MotionForceReference,
-    OrientationErrorKind, PassiveController, ServoGains, TrajectoryTracking, TwoRateController,
-    UnifiedMotionForce,
+    OrientationErrorKind, PassiveController, ServoGains, TaskCommand, TrajectoryTracking,
+    TwoRateController, UnifiedMotionForce,
 };
 use osc_core::operational::orientation_error::orientation_error;
-use osc_core::operational::reference::PoseReference;
+use osc_core::operational::reference::{PoseReference, PoseSetPoint};
 use osc_core::operational::selection::{TaskFrameAttachment, TaskFrameSelection};
 use osc_core::operational::{Task, TaskDynamics, TaskSelection};
+use osc_core::{ControlInput, Controller};
 use osc_core::{Data, FrameId, Model, OscError};
 
 #[global_allocator]
@@ -271,7 +276,7 @@ fn run_passive(gravity_compensation: bool, seconds: f64) -> (f64, f64) {
     let frame = model.frame_id("flange").unwrap();
     let mut data = model.create_data();
     let goal_pose = frame_pose(&model, &mut data, &PUMA_DOWN, frame).unwrap();
-    let goal = PoseReference::stationary(goal_pose.translation, goal_pose.rotation).unwrap();
+    let goal = PoseSetPoint::new(goal_pose.translation, goal_pose.rotation).unwrap();
     let mut controller = PassiveController::new(
         &model,
         pose_task(&model),
@@ -357,7 +362,14 @@ fn exact_decoupling_gives_unit_mass_behaviour() {
                 let mut data = model.create_data();
                 let mut tau = vec![0.0; n];
                 decoupling
-                    .compute(&model, &mut data, &q, &qd, &f_star, &mut tau)
+                    .compute(
+                        &model,
+                        &mut data,
+                        &q,
+                        &qd,
+                        &TaskCommand::new(&f_star).unwrap(),
+                        &mut tau,
+                    )
                     .unwrap();
                 let mut sim = model.create_data();
                 let qdd = forward_dynamics(&model, &mut sim, &q, &qd, &tau)
@@ -397,7 +409,14 @@ fn perturbed_acceleration(s: f64, coriolis: bool) -> (Vec<f64>, Vec<f64>) {
     let mut data = model.create_data();
     let mut tau = vec![0.0; 6];
     decoupling
-        .compute(&model, &mut data, &q, &qd, &f_star, &mut tau)
+        .compute(
+            &model,
+            &mut data,
+            &q,
+            &qd,
+            &TaskCommand::new(&f_star).unwrap(),
+            &mut tau,
+        )
         .unwrap();
     let mut sim = model.create_data();
     let qdd = forward_dynamics(&model, &mut sim, &q, &qd, &tau)
@@ -468,7 +487,7 @@ fn goal_position_moves_on_a_straight_line_at_v_max() {
     let mut data = model.create_data();
     let start = frame_pose(&model, &mut data, &PUMA_Q, frame).unwrap();
     let x_goal = start.translation + Vector3::new(-0.2, 0.25, -0.2);
-    let goal = PoseReference::stationary(x_goal, start.rotation).unwrap();
+    let goal = PoseSetPoint::new(x_goal, start.rotation).unwrap();
     let v_max = 0.5;
     let decoupling = DynamicDecoupling::new(&model, pose_task(&model)).unwrap();
     let mut controller = GoalPositionController::new(
@@ -531,7 +550,7 @@ fn orientation_goal_converges_about_a_fixed_axis() {
     let axis = Unit::new_normalize(Vector3::new(1.0, -2.0, 0.5));
     let angle = 60f64.to_radians();
     let r_goal = Rotation3::from_axis_angle(&axis, angle).into_inner() * start.rotation;
-    let goal = PoseReference::stationary(start.translation, r_goal).unwrap();
+    let goal = PoseSetPoint::new(start.translation, r_goal).unwrap();
     let omega_max = 1.0;
     for kind in [
         OrientationErrorKind::DirectionCosines,
@@ -661,7 +680,7 @@ fn run_panda_circle(
                     .set_null_space_acceleration(&qdd0)
                     .unwrap();
                 two_rate
-                    .command(&model, &mut data, &plant.q, &plant.qd, &reference, &mut tau)
+                    .compute(&model, &mut data, &plant.q, &plant.qd, &reference, &mut tau)
                     .unwrap();
             }
         }
@@ -797,11 +816,13 @@ fn run_unified(damping: ForceDamping, force_gains: ForceGains, supply_rate: bool
         let reference = MotionForceReference {
             motion: circle.at(k as f64 * DT),
             desired_force,
-            sensed_force: sensed,
-            sensed_force_rate: rate,
         };
+        // The wrench is sensed at the flange, the operational point.
+        let (_, r_flange, _) = plant.frame_state(frame);
+        let wrench = [wrench_at_frame(frame, &r_flange, &sensed, rate.as_ref())];
+        let input = ControlInput::new(&plant.q, &plant.qd).with_wrenches(&wrench);
         controller
-            .compute(&model, &mut data, &plant.q, &plant.qd, &reference, &mut tau)
+            .torque(&model, &mut data, &input, &reference, &mut tau)
             .unwrap();
         plant.step(&tau, Some(&wall));
         let (p, r, _) = plant.frame_state(frame);
@@ -934,7 +955,7 @@ fn two_rate_refreshed_every_step_equals_single_rate() {
                 .set_null_space_acceleration(&qdd0)
                 .unwrap();
             two_rate
-                .command(&model, &mut data, &q, &qd, &reference, &mut t2)
+                .compute(&model, &mut data, &q, &qd, &reference, &mut t2)
                 .unwrap();
             let rel = max_abs_diff(&t1, &t2) / (1.0 + norm(&t1));
             worst = worst.max(rel);
@@ -947,10 +968,23 @@ fn two_rate_refreshed_every_step_equals_single_rate() {
             let f_star = rng.vec(6, 3.0);
             direct.set_null_space_acceleration(&qdd0).unwrap();
             direct
-                .compute(&model, &mut data, &q, &qd, &f_star, &mut t1)
+                .compute(
+                    &model,
+                    &mut data,
+                    &q,
+                    &qd,
+                    &TaskCommand::new(&f_star).unwrap(),
+                    &mut t1,
+                )
                 .unwrap();
             two_rate
-                .command_with_acceleration(&model, &mut data, &q, &qd, &f_star, &mut t2)
+                .command_with_acceleration(
+                    &model,
+                    &mut data,
+                    &ControlInput::new(&q, &qd),
+                    &f_star,
+                    &mut t2,
+                )
                 .unwrap();
             let rel = max_abs_diff(&t1, &t2) / (1.0 + norm(&t1));
             worst = worst.max(rel);
@@ -1058,22 +1092,59 @@ fn bad_arguments_are_rejected() {
     // Torques before any update; the two-rate command before any refresh.
     let mut fresh = decoupling.clone();
     let mut tau = vec![0.0; 6];
-    assert!(is_invalid(fresh.torque(&[0.0; 6], &mut tau)));
+    assert!(is_invalid(
+        fresh.decoupled_torque(&[0.0; 6], None, &mut tau)
+    ));
     let mut two_rate = TwoRateController::new(&model, decoupling.clone(), g, g).unwrap();
     let mut data = model.create_data();
     let reference = PoseReference::stationary(Vector3::zeros(), Matrix3::identity()).unwrap();
-    assert!(is_invalid(two_rate.command(
+    assert!(is_invalid(two_rate.compute(
         &model, &mut data, &PUMA_Q, &[0.0; 6], &reference, &mut tau
     )));
     // Wrong sizes.
     let mut d = decoupling.clone();
     assert!(matches!(
-        d.compute(&model, &mut data, &PUMA_Q, &[0.0; 6], &[0.0; 3], &mut tau),
+        d.decoupled_torque(&[0.0; 3], None, &mut tau),
         Err(OscError::DimensionMismatch { .. })
     ));
     assert!(matches!(
-        d.compute(&model, &mut data, &PUMA_Q, &[0.0; 5], &[0.0; 6], &mut tau),
+        TaskCommand::new(&[0.0; 7]),
         Err(OscError::DimensionMismatch { .. })
+    ));
+    let zero = TaskCommand::default();
+    assert!(matches!(
+        d.compute(&model, &mut data, &PUMA_Q, &[0.0; 5], &zero, &mut tau),
+        Err(OscError::DimensionMismatch { .. })
+    ));
+    assert!(matches!(
+        d.compute(&model, &mut data, &PUMA_Q, &[0.0; 6], &zero, &mut tau[..5]),
+        Err(OscError::DimensionMismatch { .. })
+    ));
+    // A sensed wrench at a frame the model does not have.
+    let mut unified = UnifiedMotionForce::new(
+        decoupling.clone(),
+        selection,
+        g,
+        g,
+        ForceGains::zero(),
+        ForceGains::zero(),
+        ForceDamping::Velocity,
+    )
+    .unwrap();
+    let bogus = [wrench_at_frame(
+        FrameId(999),
+        &Matrix3::identity(),
+        &Vector6::zeros(),
+        None,
+    )];
+    let input = ControlInput::new(&PUMA_Q, &[0.0; 6]).with_wrenches(&bogus);
+    let force_reference = MotionForceReference {
+        motion: reference,
+        desired_force: Vector6::zeros(),
+    };
+    assert!(matches!(
+        unified.torque(&model, &mut data, &input, &force_reference, &mut tau),
+        Err(OscError::IndexOutOfRange { .. })
     ));
 }
 
@@ -1123,23 +1194,30 @@ fn per_cycle_calls_do_not_allocate() {
     let force_reference = MotionForceReference {
         motion: reference,
         desired_force: Vector6::new(0.0, 0.0, -5.0, 0.0, 0.0, 0.0),
-        sensed_force: Vector6::new(0.0, 0.0, -4.0, 0.0, 0.0, 0.0),
-        sensed_force_rate: None,
     };
+    let sensed = [wrench_at_frame(
+        frame,
+        &start.rotation,
+        &Vector6::new(0.0, 0.0, -4.0, 0.0, 0.0, 0.0),
+        None,
+    )];
+    let force_input = ControlInput::new(&q, &qd).with_wrenches(&sensed);
+    let goal_set_point = PoseSetPoint::new(reference.position, reference.orientation).unwrap();
+    let command = TaskCommand::new(&[0.1; 6]).unwrap();
     let counts = [
         allocations_after_warm_up(|| {
             passive
-                .compute(&model, &mut data, &q, &qd, &reference, &mut tau)
+                .compute(&model, &mut data, &q, &qd, &goal_set_point, &mut tau)
                 .unwrap()
         }),
         allocations_after_warm_up(|| {
             direct.set_null_space_acceleration(&qdd0).unwrap();
             direct
-                .compute(&model, &mut data, &q, &qd, &[0.1; 6], &mut tau)
+                .compute(&model, &mut data, &q, &qd, &command, &mut tau)
                 .unwrap()
         }),
         allocations_after_warm_up(|| {
-            goal.compute(&model, &mut data, &q, &qd, &reference, &mut tau)
+            goal.compute(&model, &mut data, &q, &qd, &goal_set_point, &mut tau)
                 .unwrap()
         }),
         allocations_after_warm_up(|| {
@@ -1149,12 +1227,12 @@ fn per_cycle_calls_do_not_allocate() {
         }),
         allocations_after_warm_up(|| {
             unified
-                .compute(&model, &mut data, &q, &qd, &force_reference, &mut tau)
+                .torque(&model, &mut data, &force_input, &force_reference, &mut tau)
                 .unwrap()
         }),
         allocations_after_warm_up(|| {
             two_rate
-                .command(&model, &mut data, &q, &qd, &reference, &mut tau)
+                .compute(&model, &mut data, &q, &qd, &reference, &mut tau)
                 .unwrap()
         }),
     ];

@@ -103,7 +103,7 @@ fn compute(
     let refs: Vec<&[f64]> = f_stars.iter().map(|f| f.as_slice()).collect();
     let mut tau = vec![0.0; 7];
     hierarchy
-        .compute(&panda.model, &mut panda.data, &refs, gamma0, &mut tau)
+        .torque_from_joint_space_model(&panda.model, &mut panda.data, &refs, gamma0, &mut tau)
         .unwrap();
     tau
 }
@@ -315,7 +315,13 @@ fn a_level_with_no_motion_left_is_dropped() {
         let rho = repeated.authority(2).unwrap();
         assert!(rho > 1e-3 && rho <= 1.0, "{rho}");
         let refs: [&[f64]; 2] = [&[0.0; 3], &[1.0; 3]];
-        let e = exact.compute(&panda.model, &mut panda.data, &refs, None, &mut [0.0; 7]);
+        let e = exact.torque_from_joint_space_model(
+            &panda.model,
+            &mut panda.data,
+            &refs,
+            None,
+            &mut [0.0; 7],
+        );
         assert!(matches!(e, Err(OscError::SingularMatrix { .. })), "{e:?}");
     }
     println!(
@@ -476,7 +482,7 @@ fn hierarchy_compute_does_not_allocate() {
     let count = allocations_after_warm_up(|| {
         update_joint_space_model(model, data, &q, &qd).unwrap();
         hierarchy
-            .compute(model, data, &[&f1, &f2, &f3], Some(&gamma0), &mut tau)
+            .torque_from_joint_space_model(model, data, &[&f1, &f2, &f3], Some(&gamma0), &mut tau)
             .unwrap();
     });
     assert_eq!(count, 0);
@@ -495,24 +501,31 @@ fn hierarchy_rejects_bad_input() {
     let (model, data) = (&panda.model, &mut panda.data);
     let f = [0.0; 3];
     let mut tau = [0.0; 7];
-    let e = hierarchy.compute(model, data, &[&f], None, &mut tau);
+    let e = hierarchy.torque_from_joint_space_model(model, data, &[&f], None, &mut tau);
     assert!(
         matches!(e, Err(OscError::DimensionMismatch { .. })),
         "{e:?}"
     );
-    let e = hierarchy.compute(model, data, &[&f, &[0.0; 2]], None, &mut tau);
+    let e = hierarchy.torque_from_joint_space_model(model, data, &[&f, &[0.0; 2]], None, &mut tau);
     assert!(
         matches!(e, Err(OscError::DimensionMismatch { .. })),
         "{e:?}"
     );
-    let e = hierarchy.compute(model, data, &[&f, &[f64::NAN, 0.0, 0.0]], None, &mut tau);
+    let e = hierarchy.torque_from_joint_space_model(
+        model,
+        data,
+        &[&f, &[f64::NAN, 0.0, 0.0]],
+        None,
+        &mut tau,
+    );
     assert!(matches!(e, Err(OscError::NonFinite { .. })), "{e:?}");
-    let e = hierarchy.compute(model, data, &[&f, &f], Some(&[0.0; 6]), &mut tau);
+    let e =
+        hierarchy.torque_from_joint_space_model(model, data, &[&f, &f], Some(&[0.0; 6]), &mut tau);
     assert!(
         matches!(e, Err(OscError::DimensionMismatch { .. })),
         "{e:?}"
     );
-    let e = hierarchy.compute(model, data, &[&f, &f], None, &mut [0.0; 8]);
+    let e = hierarchy.torque_from_joint_space_model(model, data, &[&f, &f], None, &mut [0.0; 8]);
     assert!(
         matches!(e, Err(OscError::DimensionMismatch { .. })),
         "{e:?}"
@@ -520,6 +533,12 @@ fn hierarchy_rejects_bad_input() {
     assert!(hierarchy.force(2).is_err());
     let other = load_model_file("planar_3r.urdf");
     let mut other_data = other.create_data();
-    let e = hierarchy.compute(&other, &mut other_data, &[&f, &f], None, &mut [0.0; 3]);
+    let e = hierarchy.torque_from_joint_space_model(
+        &other,
+        &mut other_data,
+        &[&f, &f],
+        None,
+        &mut [0.0; 3],
+    );
     assert!(e.is_err());
 }

@@ -12,24 +12,26 @@
 //!   regularised Coulomb friction), applied as J_vᵀ F.
 //! * [`sensors`]: joint encoders (quantisation, seeded noise) and a wrist force/torque sensor
 //!   (§4.4.3), with the deterministic noise source of [`rng`].
-//! * [`Servo`] ([`servo`]): the controller in the loop at its own rate, zero-order hold, the
-//!   low-rate refresh hook of §4.4.5, and [`servo::run`] for any [`Plant`] ([`plant`]).
+//! * [`ControlLoop`] ([`servo`]): any [`osc_core::Controller`] in the loop at its own rate,
+//!   zero-order hold, the low-rate refresh of §4.4.5, a fixed or time-varying reference, and
+//!   [`servo::run`] for any [`Plant`] ([`plant`]).
 //! * [`Recorder`] ([`recording`]): time series written as CSV; [`progress`]: a progress
 //!   indicator on stderr for long runs.
 //! * [`rapier_backend`]: the same `Model` as a rapier3d-f64 multibody.
-//! * [`scenarios`]: the scenarios of the notes (dynamic consistency, goal position, trajectory
-//!   tracking, force control, passive vs decoupling, robustness), each a `run(&config)` that
-//!   returns its metrics and time series.
+//!
+//! The scenarios of the notes, run on this simulator, are the crate `osc-scenarios`.
 //!
 //! ```
-//! use osc_sim::{Simulator, SimulatorConfig, actuation::Actuation, servo::ZeroTorque};
+//! use osc_core::controller::ZeroTorque;
+//! use osc_sim::{ControlLoop, Simulator, SimulatorConfig, actuation::Actuation};
 //! let model = osc_core::Model::from_urdf_file(
 //!     concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planar_3r.urdf")).unwrap();
 //! let mut sim = Simulator::new(model.clone(), SimulatorConfig::default()).unwrap();
 //! sim.set_actuation(Actuation::ideal(&model)).unwrap();
 //! sim.set_state(0.0, &[0.3, -0.2, 0.1], &[0.0; 3]).unwrap();
 //! let e0 = sim.mechanical_energy().unwrap();
-//! sim.run(0.5, &mut ZeroTorque, None).unwrap();
+//! let mut passive = ControlLoop::fixed(ZeroTorque, model, ());
+//! sim.run(0.5, &mut passive, None).unwrap();
 //! assert!((sim.mechanical_energy().unwrap() - e0).abs() < 1e-6 * (1.0 + e0.abs()));
 //! ```
 
@@ -41,7 +43,6 @@ pub mod plant;
 pub mod progress;
 pub mod recording;
 pub mod rng;
-pub mod scenarios;
 pub mod sensors;
 pub mod servo;
 pub mod simulator;
@@ -51,7 +52,7 @@ pub use error::{Result, SimError};
 pub use integrator::Integrator;
 pub use plant::Plant;
 pub use recording::Recorder;
-pub use servo::{Servo, ServoSchedule};
+pub use servo::{ControlLoop, FixedReference, ReferenceSource, ServoSchedule};
 pub use simulator::{Simulator, SimulatorConfig};
 pub use state::State;
 pub mod rapier_backend;

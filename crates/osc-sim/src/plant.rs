@@ -4,7 +4,7 @@
 //! command held over the step (zero-order hold) and can be read by sensors: the ABA simulator
 //! of this crate ([`crate::Simulator`]), the rapier backend, and later the multi-arm rigs (one
 //! plant, the q of all arms concatenated). [`crate::servo::run`] drives any plant with any
-//! [`crate::Servo`].
+//! [`crate::ControlLoop`].
 
 use nalgebra::Vector3;
 use osc_core::FrameId;

@@ -7,7 +7,7 @@
 //! * `tau0` … `tau{n−1}`: the motor torque applied over the following step (after saturation);
 //! * `x`, `y`, `z`: the position of a chosen frame in the base frame ([`Recorder::with_frame`]);
 //! * the task-error columns named by [`Recorder::with_task_errors`], filled from the slot that
-//!   [`Recorder::set_task_error`] (or [`crate::Servo::task_error`]) writes;
+//!   [`Recorder::set_task_error`] (or the controller's [`osc_core::Controller::task_error`] in a run) writes;
 //! * `fc_x`, `fc_y`, `fc_z`: the contact force F_contact of eq. 4.49 (the force of the tool on
 //!   the environment, base frame; [`Recorder::with_contact_force`]).
 //!

@@ -26,6 +26,7 @@
 //! seeded Gaussian noise is added to the output, not to the filter state.
 
 use nalgebra::{DVector, Matrix3, Vector3};
+use osc_core::controller::{ControlInput, SensedWrench};
 use osc_core::kinematics::frame_pose;
 use osc_core::spatial::SpatialForce;
 use osc_core::{Data, FrameId, Model};
@@ -129,29 +130,6 @@ impl Default for ForceTorqueParameters {
     }
 }
 
-/// One force/torque reading.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct ForceTorqueReading {
-    /// The wrench f_s (moment = angular part, force = linear part) about the sensor origin, in
-    /// the sensor axes: what the sensor outputs (noise included).
-    pub wrench: SpatialForce,
-    /// The same wrench in the base-frame axes (still about the sensor origin, noise included),
-    /// R_s f_s, for controllers written in the base frame (eq. 4.52).
-    pub wrench_base: SpatialForce,
-    /// ḟ_s = (W − f_s)/τ_s in the sensor axes (noise-free; zero when τ_s = 0).
-    pub wrench_rate: SpatialForce,
-}
-
-impl Default for ForceTorqueReading {
-    fn default() -> Self {
-        Self {
-            wrench: SpatialForce::zeros(),
-            wrench_base: SpatialForce::zeros(),
-            wrench_rate: SpatialForce::zeros(),
-        }
-    }
-}
-
 /// A force/torque sensor at a model frame, in series with the contact (module docs).
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForceTorqueSensor {
@@ -246,8 +224,10 @@ impl ForceTorqueSensor {
         }
     }
 
-    /// One reading: the filter state plus noise, its base-frame version and the rate.
-    pub fn read(&mut self) -> ForceTorqueReading {
+    /// One reading: the filter state plus noise, its base-frame version and the rate
+    /// ḟ_s = (W − f_s)/τ_s (noise-free; `None` when τ_s = 0, the sensor then has no lag to
+    /// differentiate).
+    pub fn read(&mut self) -> SensedWrench {
         let p = self.parameters;
         let mut noise = |sigma: f64| {
             Vector3::new(
@@ -259,19 +239,18 @@ impl ForceTorqueSensor {
         let force = self.state.linear + noise(p.force_noise);
         let moment = self.state.angular + noise(p.moment_noise);
         let tau = self.time_constant();
-        let rate = if tau > 0.0 {
+        let rate = (tau > 0.0).then(|| {
             SpatialForce::new(
                 (self.input.angular - self.state.angular) / tau,
                 (self.input.linear - self.state.linear) / tau,
             )
-        } else {
-            SpatialForce::zeros()
-        };
-        ForceTorqueReading {
-            wrench: SpatialForce::new(moment, force),
-            wrench_base: SpatialForce::new(self.rotation * moment, self.rotation * force),
-            wrench_rate: rate,
-        }
+        });
+        SensedWrench::from_sensor_axes(
+            self.frame,
+            SpatialForce::new(moment, force),
+            &self.rotation,
+            rate,
+        )
     }
 }
 
@@ -284,8 +263,9 @@ pub struct SensorReadings {
     pub q: DVector<f64>,
     /// Encoder velocities.
     pub qd: DVector<f64>,
-    /// The force/torque sensor, when the arm has one.
-    pub force_torque: Option<ForceTorqueReading>,
+    /// The force/torque sensor, when the arm has one: the wrench of the tool on the
+    /// environment about the sensor origin (osc-core's [`SensedWrench`]).
+    pub force_torque: Option<SensedWrench>,
 }
 
 impl SensorReadings {
@@ -296,6 +276,16 @@ impl SensorReadings {
             q: DVector::zeros(dof),
             qd: DVector::zeros(dof),
             force_torque: None,
+        }
+    }
+
+    /// The readings as a controller's input ([`osc_core::Controller::torque`]).
+    pub fn control_input(&self) -> ControlInput<'_> {
+        ControlInput {
+            time: self.time,
+            q: self.q.as_slice(),
+            qd: self.qd.as_slice(),
+            wrenches: self.force_torque.as_slice(),
         }
     }
 }

@@ -1,21 +1,34 @@
-//! The controller in the loop: a [`Servo`] computes joint torques at its own rate, the plant
-//! holds them between servo ticks (zero-order hold), and an optional low-rate
-//! [`Servo::refresh`] hook implements the two-rate structure of §4.4.5 (dynamic coefficients
+//! The controller in the loop: any [`osc_core::Controller`] computes joint torques at its own
+//! rate, the plant holds them between servo ticks (zero-order hold), and the optional low-rate
+//! [`Controller::refresh`] implements the two-rate structure of §4.4.5 (dynamic coefficients
 //! refreshed at a lower rate than the servo).
 //!
+//! A [`ControlLoop`] is a controller with what it needs in the loop: its own copy of the system
+//! it commands (the robot [`osc_core::Model`], never the plant's internals), its workspace, and
+//! its reference, updated at every servo tick by a [`ReferenceSource`] (a fixed set-point,
+//! [`FixedReference`], or any `FnMut(t, &mut reference)`). The plant's sensor readings
+//! ([`SensorReadings::control_input`]: the encoders' q and q̇, the wrist sensor's wrench) are
+//! the controller's [`osc_core::ControlInput`].
+//!
 //! Timing of [`run`], with h the plant step, k = servo period / h and r = refresh period /
-//! servo period (both integers, checked by [`ServoSchedule::new`]): at every step index s of the
-//! run (s = 0, 1, …, counted from the start of the run),
+//! servo period (both integers, checked by [`ServoSchedule::new`]; the refresh period is the
+//! schedule's, or else the controller's own [`Controller::refresh_period`]): at every step index
+//! s of the run (s = 0, 1, …, counted from the start of the run),
 //!
 //! 1. if s is a multiple of k (a servo tick): the sensors are sampled
-//!    ([`Plant::measure`]); if the tick index is a multiple of r, [`Servo::refresh`] is called;
-//!    then [`Servo::torque`], and the result becomes the held command ([`Plant::set_command`]);
+//!    ([`Plant::measure`]); the reference is updated at the reading's time; if the tick index is
+//!    a multiple of r, [`Controller::refresh`] is called; then [`Controller::torque`], and the
+//!    result becomes the held command ([`Plant::set_command`]);
 //! 2. if the recorder is due (s a multiple of its decimation), one row is recorded: the state at
-//!    the start of the step and the torque applied over it;
+//!    the start of the step, the torque applied over it and the controller's
+//!    [`Controller::task_error`];
 //! 3. the plant advances by h.
 //!
-//! After the last step the final state is recorded (when due). The servo thus sees the sensors
-//! at t = s h and its torque acts over [s h, (s + k) h).
+//! After the last step the final state is recorded (when due). The controller thus sees the
+//! sensors at t = s h and its torque acts over [s h, (s + k) h). Nothing in the loop allocates
+//! after the first tick, and the loop is generic (no dynamic dispatch).
+
+use osc_core::controller::{ControlledSystem, Controller, WorkspaceOf};
 
 use crate::error::{Result, SimError, check_positive};
 use crate::plant::Plant;
@@ -23,46 +36,109 @@ use crate::progress::{Progress, ProgressMode};
 use crate::recording::Recorder;
 use crate::sensors::SensorReadings;
 
-/// A controller: joint torques from the sensor readings (time, measured q and q̇, force/torque).
-pub trait Servo {
-    /// The joint-torque command for the next servo period, written to `torque` (length = dof).
-    fn torque(&mut self, readings: &SensorReadings, torque: &mut [f64]) -> Result<()>;
+/// Where the reference of a [`ControlLoop`] comes from: updated in place at every servo tick.
+pub trait ReferenceSource<R> {
+    /// Writes the reference at time `time` (s) into `reference`.
+    fn update(&mut self, time: f64, reference: &mut R) -> Result<()>;
+}
 
-    /// The low-rate hook of §4.4.5: refresh configuration-dependent coefficients (Λ, J̄, p, the
-    /// μ coefficients, …) from the readings. Called just before [`Self::torque`] on every r-th
-    /// servo tick (the first tick included) when the schedule has a refresh period; the default
-    /// does nothing.
-    fn refresh(&mut self, readings: &SensorReadings) -> Result<()> {
-        let _ = readings;
+/// A fixed reference (a set-point): the reference given to the loop is never changed.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct FixedReference;
+
+impl<R> ReferenceSource<R> for FixedReference {
+    fn update(&mut self, _time: f64, _reference: &mut R) -> Result<()> {
         Ok(())
     }
-
-    /// The current task errors, copied into the recorder's task-error columns at every recorded
-    /// row when the recorder has such columns (empty by default: the columns keep what
-    /// [`Recorder::set_task_error`] last wrote). Its length must match the recorder's columns.
-    fn task_error(&self) -> &[f64] {
-        &[]
-    }
 }
 
-/// Any closure `FnMut(&SensorReadings, &mut [f64]) -> Result<()>` is a servo (no refresh hook,
-/// no task errors).
-impl<F> Servo for F
+/// A trajectory: `f(t, &mut reference)` writes the reference at time t.
+impl<R, F> ReferenceSource<R> for F
 where
-    F: FnMut(&SensorReadings, &mut [f64]) -> Result<()>,
+    F: FnMut(f64, &mut R) -> Result<()>,
 {
-    fn torque(&mut self, readings: &SensorReadings, torque: &mut [f64]) -> Result<()> {
-        self(readings, torque)
+    fn update(&mut self, time: f64, reference: &mut R) -> Result<()> {
+        self(time, reference)
     }
 }
 
-/// A servo that commands zero torque.
-#[derive(Debug, Clone, Copy, Default)]
-pub struct ZeroTorque;
+/// A controller in the loop (module docs): the controller, its system and workspace, its
+/// reference and the source that updates the reference.
+pub struct ControlLoop<C: Controller, S = FixedReference> {
+    controller: C,
+    system: C::System,
+    workspace: WorkspaceOf<C>,
+    reference: C::Reference,
+    source: S,
+}
 
-impl Servo for ZeroTorque {
-    fn torque(&mut self, _readings: &SensorReadings, torque: &mut [f64]) -> Result<()> {
-        torque.fill(0.0);
+impl<C: Controller> ControlLoop<C, FixedReference> {
+    /// `controller` on `system` (its own copy of the robot model) with the fixed `reference`.
+    pub fn fixed(controller: C, system: C::System, reference: C::Reference) -> Self {
+        Self::new(controller, system, reference, FixedReference)
+    }
+}
+
+impl<C: Controller, S: ReferenceSource<C::Reference>> ControlLoop<C, S> {
+    /// `controller` on `system` with the reference `reference`, updated at every servo tick by
+    /// `source` (the initial value is used only if the source leaves it unchanged).
+    pub fn new(controller: C, system: C::System, reference: C::Reference, source: S) -> Self {
+        let workspace = system.create_workspace();
+        Self {
+            controller,
+            system,
+            workspace,
+            reference,
+            source,
+        }
+    }
+
+    /// The controller.
+    pub fn controller(&self) -> &C {
+        &self.controller
+    }
+
+    /// The controller, e.g. to change a gain between runs.
+    pub fn controller_mut(&mut self) -> &mut C {
+        &mut self.controller
+    }
+
+    /// The system the controller commands.
+    pub fn system(&self) -> &C::System {
+        &self.system
+    }
+
+    /// The reference of the last tick.
+    pub fn reference(&self) -> &C::Reference {
+        &self.reference
+    }
+
+    /// The controller's workspace (its kinematics and dynamics of the last tick).
+    pub fn workspace(&self) -> &WorkspaceOf<C> {
+        &self.workspace
+    }
+
+    /// The controller, taken out of the loop.
+    pub fn into_controller(self) -> C {
+        self.controller
+    }
+
+    /// Updates the reference at the readings' time, refreshes the controller if `refresh`,
+    /// and writes its torque for the readings to `torque`.
+    fn tick(&mut self, readings: &SensorReadings, refresh: bool, torque: &mut [f64]) -> Result<()> {
+        self.source.update(readings.time, &mut self.reference)?;
+        let input = readings.control_input();
+        if refresh {
+            self.controller
+                .refresh(&self.system, &mut self.workspace, &input)?;
+        }
+        self.controller.torque(
+            &self.system,
+            &mut self.workspace,
+            &input,
+            &self.reference,
+            torque,
+        )?;
         Ok(())
     }
 }
@@ -151,9 +227,9 @@ impl ServoSchedule {
 pub struct RunSummary {
     /// Plant steps taken.
     pub steps: u64,
-    /// Servo ticks ([`Servo::torque`] calls).
+    /// Servo ticks ([`Controller::torque`] calls).
     pub servo_ticks: u64,
-    /// [`Servo::refresh`] calls.
+    /// [`Controller::refresh`] calls.
     pub refreshes: u64,
     /// Plant time at the end.
     pub end_time: f64,
@@ -178,23 +254,25 @@ pub fn steps_in(duration: f64, h: f64) -> Result<u64> {
     Ok(n as u64)
 }
 
-/// Runs `plant` for `duration` (rounded to a whole number of plant steps) with `servo` in the
-/// loop on `schedule` (module docs for the timing), recording into `recorder` when given and
+/// Runs `plant` for `duration` (rounded to a whole number of plant steps) with `control` in
+/// the loop on `schedule` (module docs for the timing), recording into `recorder` when given and
 /// showing a progress indicator per `progress`.
 ///
-/// Errors: a schedule made for another step size, a failing servo or plant step (the run stops
-/// there; the plant keeps the state reached).
-pub fn run<P, S>(
+/// Errors: a schedule made for another step size, a controller refresh period that is not a
+/// whole number of servo periods, a controller system of another size than the plant, a
+/// failing controller or plant step (the run stops there; the plant keeps the state reached).
+pub fn run<P, C, S>(
     plant: &mut P,
     schedule: &ServoSchedule,
     progress: ProgressMode,
     duration: f64,
-    servo: &mut S,
+    control: &mut ControlLoop<C, S>,
     mut recorder: Option<&mut Recorder>,
 ) -> Result<RunSummary>
 where
     P: Plant + ?Sized,
-    S: Servo + ?Sized,
+    C: Controller,
+    S: ReferenceSource<C::Reference>,
 {
     let h = plant.step_size();
     if (schedule.step() - h).abs() > 1e-12 * h {
@@ -206,6 +284,25 @@ where
             ),
         });
     }
+    if control.system.dof() != plant.dof() {
+        return Err(SimError::InvalidParameter {
+            name: "controller",
+            reason: format!(
+                "commands {} joints, the plant has {}",
+                control.system.dof(),
+                plant.dof()
+            ),
+        });
+    }
+    let refresh_ticks = match (schedule.refresh_ticks(), control.controller.refresh_period()) {
+        (Some(r), _) => Some(r),
+        (None, Some(period)) => Some(integer_ratio(
+            "refresh_period",
+            period / schedule.servo_period(),
+            "the servo period",
+        )?),
+        (None, None) => None,
+    };
     let steps = steps_in(duration, h)?;
     let mut torque = vec![0.0; plant.dof()];
     if let Some(rec) = recorder.as_deref_mut() {
@@ -223,22 +320,20 @@ where
     let t_start = plant.time();
     for s in 0..steps {
         if s.is_multiple_of(k) {
-            let refresh_due = schedule
-                .refresh_ticks()
-                .is_some_and(|r| summary.servo_ticks.is_multiple_of(r as u64));
+            let refresh_due =
+                refresh_ticks.is_some_and(|r| summary.servo_ticks.is_multiple_of(r as u64));
             let readings = plant.measure()?;
+            control.tick(readings, refresh_due, &mut torque)?;
             if refresh_due {
-                servo.refresh(readings)?;
                 summary.refreshes += 1;
             }
-            servo.torque(readings, &mut torque)?;
             summary.servo_ticks += 1;
             plant.set_command(&torque)?;
         }
         if let Some(rec) = recorder.as_deref_mut()
             && s.is_multiple_of(rec.decimation() as u64)
         {
-            record_row(rec, plant, servo)?;
+            record_row(rec, plant, &control.controller)?;
         }
         plant.step()?;
         summary.steps += 1;
@@ -247,19 +342,19 @@ where
     if let Some(rec) = recorder.as_deref_mut()
         && steps.is_multiple_of(rec.decimation() as u64)
     {
-        record_row(rec, plant, servo)?;
+        record_row(rec, plant, &control.controller)?;
     }
     meter.finish();
     summary.end_time = plant.time();
     Ok(summary)
 }
 
-fn record_row<P, S>(rec: &mut Recorder, plant: &mut P, servo: &S) -> Result<()>
+fn record_row<P, C>(rec: &mut Recorder, plant: &mut P, controller: &C) -> Result<()>
 where
     P: Plant + ?Sized,
-    S: Servo + ?Sized,
+    C: Controller,
 {
-    let errors = servo.task_error();
+    let errors = controller.task_error();
     if !errors.is_empty() && rec.task_error_len() > 0 {
         rec.set_task_error(errors)?;
     }

@@ -37,7 +37,7 @@ use crate::plant::Plant;
 use crate::progress::ProgressMode;
 use crate::recording::Recorder;
 use crate::sensors::{EncoderModel, Encoders, ForceTorqueSensor, SensorReadings};
-use crate::servo::{RunSummary, Servo, ServoSchedule};
+use crate::servo::{ControlLoop, ReferenceSource, RunSummary, ServoSchedule};
 use crate::state::State;
 
 /// Default plant step: 1 ms.
@@ -573,17 +573,21 @@ impl Simulator {
         Ok(())
     }
 
-    /// Runs for `duration` (rounded to whole steps) with `servo` in the loop at the configured
-    /// rates, recording into `recorder` when given ([`crate::servo::run`]).
-    pub fn run<S: Servo + ?Sized>(
+    /// Runs for `duration` (rounded to whole steps) with `control` in the loop at the
+    /// configured rates, recording into `recorder` when given ([`crate::servo::run`]).
+    pub fn run<C, S>(
         &mut self,
         duration: f64,
-        servo: &mut S,
+        control: &mut ControlLoop<C, S>,
         recorder: Option<&mut Recorder>,
-    ) -> Result<RunSummary> {
+    ) -> Result<RunSummary>
+    where
+        C: osc_core::Controller,
+        S: ReferenceSource<C::Reference>,
+    {
         let schedule = self.schedule;
         let progress = self.config.progress;
-        crate::servo::run(self, &schedule, progress, duration, servo, recorder)
+        crate::servo::run(self, &schedule, progress, duration, control, recorder)
     }
 }
 

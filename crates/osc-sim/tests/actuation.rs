@@ -1,29 +1,15 @@
 //! Actuation and joint effects against closed forms and against osc-core's ABA.
 
+mod support;
+
 use nalgebra::{Matrix3, Vector3};
 use osc_core::Model;
 use osc_core::dynamics::forward_dynamics;
 use osc_core::model::{JointKind, JointLimits, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
 use osc_sim::actuation::Actuation;
-use osc_sim::progress::ProgressMode;
 use osc_sim::{Integrator, SimError, Simulator, SimulatorConfig};
-
-fn config(integrator: Integrator) -> SimulatorConfig {
-    SimulatorConfig {
-        integrator,
-        progress: ProgressMode::Off,
-        ..SimulatorConfig::default()
-    }
-}
-
-fn panda() -> Model {
-    Model::from_urdf_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/panda.urdf"
-    ))
-    .unwrap()
-}
+use support::{config, panda};
 
 /// A rotor about the vertical z axis (gravity −z does no work on it): inertia `inertia` about
 /// the axis plus the rotor inertia `armature`.
@@ -49,28 +35,15 @@ fn rotor(inertia: f64, armature: f64) -> Model {
     b.build().unwrap()
 }
 
-/// A pendulum about +y: the rod along the body x axis, COM at `l`. Gravity −z gives the torque
-/// +m g l cos q about +y, towards q = π/2 (q = 0: horizontal; q = π/2: hanging down).
+/// A pendulum about +y: the rod along the body x axis, COM at `l` ([`support::pendulum`]).
 fn pendulum(mass: f64, l: f64, limits: JointLimits) -> Model {
-    let rod = SpatialInertia::from_com(
+    support::pendulum(support::Pendulum {
         mass,
-        Vector3::new(l, 0.0, 0.0),
-        Matrix3::from_diagonal(&Vector3::new(1e-3, 0.02, 0.02)),
-    )
-    .unwrap();
-    let mut b = ModelBuilder::new("pendulum");
-    let j = b
-        .add_joint(
-            "hinge",
-            JointKind::Revolute,
-            None,
-            Transform::identity(),
-            Vector3::y(),
-            rod,
-        )
-        .unwrap();
-    b.set_limits(j, limits).unwrap();
-    b.build().unwrap()
+        com: l,
+        transverse_inertia: 0.02,
+        limits,
+        tip: None,
+    })
 }
 
 #[test]

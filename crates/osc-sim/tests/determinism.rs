@@ -1,45 +1,44 @@
 //! Determinism (bit-for-bit repeatable runs, seeds that matter) and allocation-free stepping.
 
-#[path = "../../osc-core/tests/support/counting_allocator.rs"]
-mod counting_allocator;
+mod support;
 
-use counting_allocator::{CountingAllocator, allocations_after_warm_up};
+use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
 use nalgebra::Vector3;
+use osc_core::controller::{ControlInput, Controller};
 use osc_core::dynamics::gravity_torques;
 use osc_core::{Data, Model};
 use osc_sim::contact::{ContactParameters, Plane, PlaneContact};
 use osc_sim::progress::ProgressMode;
-use osc_sim::sensors::{EncoderModel, ForceTorqueParameters, ForceTorqueSensor, SensorReadings};
-use osc_sim::{Integrator, Recorder, Servo, Simulator, SimulatorConfig};
+use osc_sim::sensors::{EncoderModel, ForceTorqueParameters, ForceTorqueSensor};
+use osc_sim::{ControlLoop, Integrator, Recorder, Simulator, SimulatorConfig};
+use support::panda;
 
 #[global_allocator]
 static ALLOCATOR: CountingAllocator = CountingAllocator;
-
-fn panda() -> Model {
-    Model::from_urdf_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/panda.urdf"
-    ))
-    .unwrap()
-}
 
 const Q0: [f64; 7] = [0.1, -0.3, 0.05, -2.2, 0.02, 2.0, 0.8];
 
 /// Joint PD with gravity compensation on the (noisy) readings, pushing the tool down into the
 /// plane a little (goal 3 cm below the start in joint 2).
-struct Pd {
-    model: Model,
-    data: Data,
-    goal: [f64; 7],
-}
+struct Pd;
 
-impl Servo for Pd {
-    fn torque(&mut self, r: &SensorReadings, tau: &mut [f64]) -> osc_sim::Result<()> {
-        let g = gravity_torques(&self.model, &mut self.data, r.q.as_slice())?;
+impl Controller for Pd {
+    type System = Model;
+    type Reference = [f64; 7];
+
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        r: &ControlInput<'_>,
+        goal: &[f64; 7],
+        tau: &mut [f64],
+    ) -> osc_core::Result<()> {
+        let g = gravity_torques(model, data, r.q)?;
         for i in 0..7 {
-            tau[i] = g[i] + 100.0 * (self.goal[i] - r.q[i]) - 10.0 * r.qd[i];
+            tau[i] = g[i] + 100.0 * (goal[i] - r.q[i]) - 10.0 * r.qd[i];
         }
-        if let Some(ft) = &r.force_torque {
+        if let Some(ft) = r.wrench() {
             tau[0] += 1e-3 * ft.wrench.linear.z;
         }
         Ok(())
@@ -105,11 +104,7 @@ fn trajectory(integrator: Integrator, seed: u64) -> (String, Vec<u64>) {
     let model = sim.model().clone();
     let mut goal = Q0;
     goal[1] += 0.05;
-    let mut servo = Pd {
-        data: model.create_data(),
-        model: model.clone(),
-        goal,
-    };
+    let mut servo = ControlLoop::fixed(Pd, model.clone(), goal);
     let mut rec = Recorder::new(7)
         .with_frame(model.frame_id("hand_tcp").unwrap())
         .unwrap()

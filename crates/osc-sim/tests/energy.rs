@@ -2,23 +2,15 @@
 //! velocities, eq. 3.5–3.6, U from the link positions, eq. 3.21): algorithms independent of the
 //! ABA that produces the trajectory.
 
-use nalgebra::{Matrix3, Vector3};
+mod support;
+
 use osc_core::dynamics::{kinetic_energy, potential_energy};
-use osc_core::model::{JointKind, ModelBuilder};
-use osc_core::spatial::{SpatialInertia, Transform};
+use osc_core::model::JointLimits;
 use osc_core::{Data, Model};
 use osc_sim::actuation::Actuation;
 use osc_sim::progress::ProgressMode;
-use osc_sim::sensors::SensorReadings;
 use osc_sim::{Integrator, Recorder, Simulator, SimulatorConfig};
-
-fn model_file(name: &str) -> Model {
-    Model::from_urdf_file(format!(
-        "{}/../../models/{name}",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap()
-}
+use support::{closure_loop, model_file};
 
 /// A non-trivial PUMA state: every joint moving, away from the singularities, inside the limits.
 const Q0: [f64; 6] = [0.3, -0.8, 0.6, 0.4, -0.5, 0.7];
@@ -83,23 +75,13 @@ fn rk4_conserves_the_puma_energy_to_1e_6_over_10_s() {
 /// Euler is exactly the symplectic Euler method, whose energy error is bounded (it conserves a
 /// modified energy within O(h)).
 fn pendulum() -> Model {
-    let rod = SpatialInertia::from_com(
-        2.0,
-        Vector3::new(0.6, 0.0, 0.0),
-        Matrix3::from_diagonal(&Vector3::new(1e-3, 0.06, 0.06)),
-    )
-    .unwrap();
-    let mut b = ModelBuilder::new("pendulum");
-    b.add_joint(
-        "hinge",
-        JointKind::Revolute,
-        None,
-        Transform::identity(),
-        Vector3::y(),
-        rod,
-    )
-    .unwrap();
-    b.build().unwrap()
+    support::pendulum(support::Pendulum {
+        mass: 2.0,
+        com: 0.6,
+        transverse_inertia: 0.06,
+        limits: JointLimits::default(),
+        tip: None,
+    })
 }
 
 #[test]
@@ -228,13 +210,13 @@ fn power_balance_change_of_energy_equals_actuator_work() {
         let mut sim = ideal_sim(&model, integrator, 1e-3);
         sim.set_servo_rates(Some(5e-3), None).unwrap();
         sim.set_state(0.0, &Q0, &QD0).unwrap();
-        let mut servo = |r: &SensorReadings, tau: &mut [f64]| {
+        let mut servo = closure_loop(&model, |r, tau| {
             for (i, t) in tau.iter_mut().enumerate() {
                 let amplitude = [20.0, 30.0, 15.0, 2.0, 2.0, 1.0][i];
                 *t = amplitude * (2.0 * (i as f64 + 1.0) * r.time).sin();
             }
             Ok(())
-        };
+        });
         let mut rec = Recorder::new(6);
         sim.run(2.0, &mut servo, Some(&mut rec)).unwrap();
         let n = 6;

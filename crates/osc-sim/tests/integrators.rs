@@ -1,11 +1,13 @@
 //! The integrators on their own: convergence orders against a closed-form solution, the
 //! requirements of the symplectic method, and its failure mode.
 
-use osc_core::Model;
+mod support;
+
 use osc_sim::actuation::Actuation;
 use osc_sim::integrator::{IntegratorWorkspace, SecondOrderDynamics};
 use osc_sim::progress::ProgressMode;
 use osc_sim::{Integrator, SimError, Simulator, SimulatorConfig};
+use support::puma;
 
 /// q̈ = −ω² q: a system that provides q̈ only (no A(q), no ∂T/∂q).
 struct Oscillator {
@@ -84,14 +86,6 @@ fn integrator_names_round_trip() {
         assert_eq!(Integrator::from_name(integrator.name()), Some(integrator));
     }
     assert_eq!(Integrator::from_name("leapfrog"), None);
-}
-
-fn puma() -> Model {
-    Model::from_urdf_file(format!(
-        "{}/../../models/puma560_akb.urdf",
-        env!("CARGO_MANIFEST_DIR")
-    ))
-    .unwrap()
 }
 
 #[test]

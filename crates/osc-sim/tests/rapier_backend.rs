@@ -6,8 +6,9 @@
 //! this file. rapier assembles its own M(q) = Σ Jᵢᵀ Mᵢ Jᵢ from its own link Jacobians and
 //! integrates with its own first-order scheme, so agreement is not by construction.
 
-use std::path::PathBuf;
 use std::time::Instant;
+
+mod support;
 
 use nalgebra::{DMatrix, DVector};
 use osc_core::dynamics::{forward_dynamics, mass_matrix};
@@ -18,19 +19,8 @@ use osc_core::{Data, Model};
 use osc_sim::Plant;
 use osc_sim::progress::ProgressMode;
 use osc_sim::rapier_backend::{RapierOptions, RapierPlant, TorqueRefresh};
-use osc_sim::sensors::SensorReadings;
 use osc_sim::servo::{ServoSchedule, run};
-
-fn model(file: &str) -> Model {
-    let path = PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../models")
-        .join(file);
-    Model::from_urdf_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-fn puma() -> Model {
-    model("puma560_akb.urdf")
-}
+use support::{closure_loop, model_file as model, puma};
 
 /// Deterministic, non-trivial joint vectors (large angles, both signs, several turns).
 fn sample_states(n: usize) -> Vec<(Vec<f64>, Vec<f64>)> {
@@ -410,10 +400,10 @@ fn the_servo_loop_drives_the_rapier_plant_deterministically() {
         let mut plant = RapierPlant::new(&model, 1e-3, 4).unwrap();
         plant.set_state(&q0, &[0.0; 6]).unwrap();
         let schedule = ServoSchedule::every_step(1e-3).unwrap();
-        let mut servo = |r: &SensorReadings, out: &mut [f64]| -> osc_sim::Result<()> {
-            pd(r.q.as_slice(), r.qd.as_slice(), out);
+        let mut servo = closure_loop(&model, |r, out| {
+            pd(r.q, r.qd, out);
             Ok(())
-        };
+        });
         run(
             &mut plant,
             &schedule,

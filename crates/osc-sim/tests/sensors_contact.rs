@@ -1,64 +1,35 @@
 //! Contact with a plane, the force/torque sensor and the encoders, against closed forms and
 //! static equilibria.
 
+mod support;
+
 use nalgebra::{DVector, Matrix3, Vector3};
-use osc_core::Model;
+use osc_core::controller::{ControlInput, Controller};
 use osc_core::dynamics::gravity_torques;
+use osc_core::{Data, Model};
 use osc_core::kinematics::{frame_jacobian, frame_pose};
 use osc_core::model::{JointKind, JointLimits, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
 use osc_sim::actuation::Actuation;
 use osc_sim::contact::{ContactParameters, ContactState, Plane, PlaneContact};
-use osc_sim::progress::ProgressMode;
-use osc_sim::sensors::{
-    EncoderModel, Encoders, ForceTorqueParameters, ForceTorqueSensor, SensorReadings,
-};
-use osc_sim::{Integrator, Simulator, SimulatorConfig};
+use osc_sim::sensors::{EncoderModel, Encoders, ForceTorqueParameters, ForceTorqueSensor};
+use osc_sim::{ControlLoop, Integrator, Simulator, SimulatorConfig};
+use support::panda;
 
 fn config() -> SimulatorConfig {
-    SimulatorConfig {
-        integrator: Integrator::Rk4,
-        progress: ProgressMode::Off,
-        ..SimulatorConfig::default()
-    }
-}
-
-fn panda() -> Model {
-    Model::from_urdf_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/panda.urdf"
-    ))
-    .unwrap()
+    support::config(Integrator::Rk4)
 }
 
 /// A pendulum about +y (rod along body x, COM at `lc`, tool frame "tip" at `length`). Gravity
 /// torque +m g lc cos q about +y (towards q = π/2, hanging).
 fn pendulum(mass: f64, lc: f64, length: f64) -> Model {
-    let rod = SpatialInertia::from_com(
+    support::pendulum(support::Pendulum {
         mass,
-        Vector3::new(lc, 0.0, 0.0),
-        Matrix3::from_diagonal(&Vector3::new(1e-3, 0.05, 0.05)),
-    )
-    .unwrap();
-    let mut b = ModelBuilder::new("pendulum");
-    let j = b
-        .add_joint(
-            "hinge",
-            JointKind::Revolute,
-            None,
-            Transform::identity(),
-            Vector3::y(),
-            rod,
-        )
-        .unwrap();
-    b.set_limits(j, JointLimits::default()).unwrap();
-    b.add_frame(
-        "tip",
-        Some(j),
-        Transform::from_translation(Vector3::new(length, 0.0, 0.0)),
-    )
-    .unwrap();
-    b.build().unwrap()
+        com: lc,
+        transverse_inertia: 0.05,
+        limits: JointLimits::default(),
+        tip: Some(length),
+    })
 }
 
 #[test]
@@ -95,18 +66,25 @@ fn a_tool_resting_on_the_plane_carries_the_closed_form_weight() {
 
 /// A pressing servo for the Panda: Γ = g(q) + J_vᵀ F_push − K_d q̇ (J_v of `hand_tcp`).
 struct Press {
-    model: Model,
-    data: osc_core::Data,
     tcp: osc_core::FrameId,
     push: Vector3<f64>,
     last: DVector<f64>,
 }
 
-impl osc_sim::Servo for Press {
-    fn torque(&mut self, r: &SensorReadings, tau: &mut [f64]) -> osc_sim::Result<()> {
-        let q = r.q.as_slice();
-        let g = gravity_torques(&self.model, &mut self.data, q)?.clone();
-        let j = frame_jacobian(&self.model, &mut self.data, q, self.tcp)?;
+impl Controller for Press {
+    type System = Model;
+    type Reference = ();
+
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        r: &ControlInput<'_>,
+        _: &(),
+        tau: &mut [f64],
+    ) -> osc_core::Result<()> {
+        let g = gravity_torques(model, data, r.q)?.clone();
+        let j = frame_jacobian(model, data, r.q, self.tcp)?;
         for i in 0..tau.len() {
             let jv = j.fixed_view::<3, 1>(0, i);
             tau[i] = g[i] + jv.dot(&self.push) - 2.0 * r.qd[i];
@@ -137,13 +115,12 @@ fn a_pressed_tool_balances_the_applied_force_and_the_sensor_reads_it() {
     .unwrap();
     sim.set_state(0.0, &q0, &[0.0; 7]).unwrap();
     let push = Vector3::new(0.0, 0.0, -20.0);
-    let mut servo = Press {
-        model: model.clone(),
-        data: model.create_data(),
+    let press = Press {
         tcp,
         push,
         last: DVector::zeros(7),
     };
+    let mut servo = ControlLoop::fixed(press, model.clone(), ());
     sim.run(4.0, &mut servo, None).unwrap();
     let c = *sim.contact_state();
     let q = sim.state().q.clone();
@@ -352,7 +329,8 @@ fn force_torque_sensor_lags_with_the_time_constant_ds_over_ks() {
         assert!((sensor.filtered().linear - expected).norm() < 1e-12);
     }
     let reading = sensor.read();
-    assert!((reading.wrench_rate.linear - (w.linear - reading.wrench.linear) / tau).norm() < 1e-9);
+    let rate = reading.wrench_rate.expect("a sensor with a lag reports its rate");
+    assert!((rate.linear - (w.linear - reading.wrench.linear) / tau).norm() < 1e-9);
 }
 
 fn mean_std(x: &[f64]) -> (f64, f64) {

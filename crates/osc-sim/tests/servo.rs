@@ -1,25 +1,27 @@
-//! The controller loop: zero-order hold, rate validation, the refresh hook, a settling PD.
+//! The controller loop: zero-order hold, rate validation, the refresh hook, reference
+//! sources, a settling PD, no allocation per tick.
+
+mod support;
 
 use std::cell::RefCell;
 use std::rc::Rc;
 
 use nalgebra::{Matrix3, Vector3};
+use osc_core::controller::{ControlInput, Controller, ZeroTorque};
 use osc_core::dynamics::gravity_torques;
 use osc_core::model::{JointKind, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
 use osc_core::{Data, Model};
 use osc_sim::actuation::Actuation;
 use osc_sim::progress::ProgressMode;
-use osc_sim::sensors::SensorReadings;
-use osc_sim::{Integrator, Recorder, Servo, ServoSchedule, SimError, Simulator, SimulatorConfig};
+use osc_sim::{
+    ControlLoop, Integrator, Recorder, ServoSchedule, SimError, Simulator, SimulatorConfig,
+};
+use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
+use support::{closure_loop, puma};
 
-fn puma() -> Model {
-    Model::from_urdf_file(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../models/puma560_akb.urdf"
-    ))
-    .unwrap()
-}
+#[global_allocator]
+static ALLOCATOR: CountingAllocator = CountingAllocator;
 
 fn sim_with(model: &Model, servo_period: f64, refresh_period: Option<f64>) -> Simulator {
     let config = SimulatorConfig {
@@ -42,12 +44,12 @@ fn torques_are_held_between_servo_ticks() {
     // A servo whose output changes at every call: the k-th call commands k on every joint.
     let calls = Rc::new(RefCell::new(Vec::<f64>::new()));
     let log = calls.clone();
-    let mut servo = move |r: &SensorReadings, tau: &mut [f64]| {
+    let mut servo = closure_loop(&model, move |r, tau| {
         log.borrow_mut().push(r.time);
         let k = log.borrow().len() as f64;
         tau.fill(k);
         Ok(())
-    };
+    });
     let mut rec = Recorder::new(6);
     let summary = sim.run(0.1, &mut servo, Some(&mut rec)).unwrap();
     assert_eq!(summary.steps, 100);
@@ -113,10 +115,14 @@ fn servo_and_refresh_periods_must_be_multiples() {
     assert!(sim.set_servo_rates(Some(3e-3), Some(12e-3)).is_ok());
     assert_eq!(sim.schedule().refresh_ticks(), Some(4));
     // A negative duration is an error too.
-    assert!(
-        sim.run(-1.0, &mut osc_sim::servo::ZeroTorque, None)
-            .is_err()
-    );
+    let mut zero = ControlLoop::fixed(ZeroTorque, model.clone(), ());
+    assert!(sim.run(-1.0, &mut zero, None).is_err());
+    // A controller for another arm is an error, not a panic.
+    let mut other = ControlLoop::fixed(ZeroTorque, support::panda(), ());
+    assert!(matches!(
+        sim.run(0.1, &mut other, None),
+        Err(SimError::InvalidParameter { name: "controller", .. })
+    ));
 }
 
 /// Records the order and times of refresh and torque calls.
@@ -125,21 +131,37 @@ struct TwoRateProbe {
     events: Vec<(char, f64)>,
     refreshed_at: f64,
     errors: [f64; 2],
+    /// The refresh period the probe asks for.
+    period: Option<f64>,
 }
 
-impl Servo for TwoRateProbe {
-    fn refresh(&mut self, r: &SensorReadings) -> osc_sim::Result<()> {
+impl Controller for TwoRateProbe {
+    type System = Model;
+    type Reference = ();
+
+    fn refresh(&mut self, _: &Model, _: &mut Data, r: &ControlInput<'_>) -> osc_core::Result<()> {
         self.events.push(('r', r.time));
         self.refreshed_at = r.time;
         Ok(())
     }
 
-    fn torque(&mut self, r: &SensorReadings, tau: &mut [f64]) -> osc_sim::Result<()> {
+    fn torque(
+        &mut self,
+        _: &Model,
+        _: &mut Data,
+        r: &ControlInput<'_>,
+        _: &(),
+        tau: &mut [f64],
+    ) -> osc_core::Result<()> {
         self.events.push(('t', r.time));
         tau.fill(0.0);
         // Age of the coefficients, as a task error.
         self.errors = [r.time - self.refreshed_at, r.time];
         Ok(())
+    }
+
+    fn refresh_period(&self) -> Option<f64> {
+        self.period
     }
 
     fn task_error(&self) -> &[f64] {
@@ -151,10 +173,11 @@ impl Servo for TwoRateProbe {
 fn the_refresh_hook_runs_at_its_own_rate_before_the_servo() {
     let model = puma();
     let mut sim = sim_with(&model, 2e-3, Some(10e-3));
-    let mut probe = TwoRateProbe::default();
+    let mut probe = ControlLoop::fixed(TwoRateProbe::default(), model.clone(), ());
     let mut rec = Recorder::new(6).with_task_errors(&["age", "time"]).unwrap();
     let summary = sim.run(0.1, &mut probe, Some(&mut rec)).unwrap();
     assert_eq!((summary.servo_ticks, summary.refreshes), (50, 10));
+    let probe = probe.into_controller();
     let refreshes: Vec<f64> = probe
         .events
         .iter()
@@ -184,18 +207,112 @@ fn the_refresh_hook_runs_at_its_own_rate_before_the_servo() {
     assert!(rec.to_csv_string().starts_with("t,q0,"));
 }
 
+#[test]
+fn without_a_schedule_the_controller_chooses_its_refresh_period() {
+    // No refresh period in the simulator's schedule: the controller's own (10 ms) applies; a
+    // period that is not a whole number of servo periods is an error.
+    let model = puma();
+    let mut sim = sim_with(&model, 2e-3, None);
+    let probe = TwoRateProbe {
+        period: Some(10e-3),
+        ..TwoRateProbe::default()
+    };
+    let mut control = ControlLoop::fixed(probe, model.clone(), ());
+    let summary = sim.run(0.1, &mut control, None).unwrap();
+    assert_eq!((summary.servo_ticks, summary.refreshes), (50, 10));
+    control.controller_mut().period = Some(3e-3);
+    assert!(matches!(
+        sim.run(0.1, &mut control, None),
+        Err(SimError::InvalidParameter { name: "refresh_period", .. })
+    ));
+    // The schedule's period wins over the controller's.
+    let mut sim = sim_with(&model, 2e-3, Some(20e-3));
+    control.controller_mut().period = Some(10e-3);
+    let summary = sim.run(0.1, &mut control, None).unwrap();
+    assert_eq!(summary.refreshes, 5);
+}
+
+#[test]
+fn a_reference_source_updates_the_reference_at_every_tick() {
+    // The reference is a function of the reading's time, written in place before the torque.
+    let model = puma();
+    let mut sim = sim_with(&model, 5e-3, None);
+    struct Echo;
+    impl Controller for Echo {
+        type System = Model;
+        type Reference = [f64; 6];
+        fn torque(
+            &mut self,
+            _: &Model,
+            _: &mut Data,
+            _: &ControlInput<'_>,
+            reference: &[f64; 6],
+            tau: &mut [f64],
+        ) -> osc_core::Result<()> {
+            tau.copy_from_slice(reference);
+            Ok(())
+        }
+    }
+    let source = |t: f64, r: &mut [f64; 6]| {
+        r.fill(1000.0 * t);
+        Ok(())
+    };
+    let mut control = ControlLoop::new(Echo, model.clone(), [0.0; 6], source);
+    let mut rec = Recorder::new(6);
+    sim.run(0.05, &mut control, Some(&mut rec)).unwrap();
+    let tau = rec.column("tau3").unwrap();
+    for (s, v) in tau.iter().take(50).enumerate() {
+        assert_eq!(*v, ((s / 5) * 5) as f64, "row {s}");
+    }
+    assert_eq!(control.reference(), &[45.0; 6]);
+}
+
+#[test]
+fn a_servo_tick_allocates_nothing() {
+    // A run allocates its torque buffer and nothing per tick: a 1-tick and a 200-tick run of
+    // the same controller allocate the same.
+    let model = puma();
+    let mut sim = sim_with(&model, 1e-3, None);
+    sim.set_state(0.0, &[0.1, -0.5, 0.4, 0.0, 0.3, 0.0], &[0.0; 6])
+        .unwrap();
+    let mut control = ControlLoop::fixed(
+        JointPd {
+            goal: vec![0.0; 6],
+            kp: vec![100.0; 6],
+            kv: vec![20.0; 6],
+        },
+        model.clone(),
+        (),
+    );
+    let short = allocations_after_warm_up(|| {
+        sim.run(1e-3, &mut control, None).unwrap();
+    });
+    let long = allocations_after_warm_up(|| {
+        sim.run(0.2, &mut control, None).unwrap();
+    });
+    assert_eq!(short, long, "allocations per run: {short} (1 tick), {long} (200 ticks)");
+}
+
 /// Joint PD with gravity compensation, Γ = g(q) + K_p (q_d − q) − K_v q̇, on the measured state.
 struct JointPd {
-    model: Model,
-    data: Data,
     goal: Vec<f64>,
     kp: Vec<f64>,
     kv: Vec<f64>,
 }
 
-impl Servo for JointPd {
-    fn torque(&mut self, r: &SensorReadings, tau: &mut [f64]) -> osc_sim::Result<()> {
-        let g = gravity_torques(&self.model, &mut self.data, r.q.as_slice())?;
+impl Controller for JointPd {
+    type System = Model;
+    type Reference = ();
+
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        r: &ControlInput<'_>,
+        _: &(),
+        tau: &mut [f64],
+    ) -> osc_core::Result<()> {
+        let g = gravity_torques(model, data, r.q)?;
         for i in 0..tau.len() {
             tau[i] = g[i] + self.kp[i] * (self.goal[i] - r.q[i]) - self.kv[i] * r.qd[i];
         }
@@ -212,13 +329,12 @@ fn a_joint_pd_servo_settles_the_puma() {
     let inertia = [3.0, 5.0, 1.2, 0.25, 0.2, 0.2];
     let w = 20.0;
     let goal = vec![0.5, -0.9, 0.8, -0.3, 0.6, 1.0];
-    let mut servo = JointPd {
-        data: model.create_data(),
-        model: model.clone(),
+    let pd = JointPd {
         goal: goal.clone(),
         kp: inertia.iter().map(|m| m * w * w).collect(),
         kv: inertia.iter().map(|m| 2.0 * m * w).collect(),
     };
+    let mut servo = ControlLoop::fixed(pd, model.clone(), ());
     let mut sim = sim_with(&model, 2e-3, None);
     sim.set_state(0.0, &[0.0, -0.5, 0.3, 0.0, 0.2, 0.0], &[0.0; 6])
         .unwrap();
@@ -267,10 +383,10 @@ fn a_pd_rotor_follows_the_closed_form_critically_damped_response() {
     for integrator in [Integrator::Rk4, Integrator::SemiImplicitEuler] {
         let mut sim = sim_with(&model, 1e-3, None);
         sim.set_integrator(integrator);
-        let mut servo = |r: &SensorReadings, tau: &mut [f64]| {
+        let mut servo = closure_loop(&model, |r, tau| {
             tau[0] = kp * (goal - r.q[0]) - kv * r.qd[0];
             Ok(())
-        };
+        });
         let mut rec = Recorder::new(1);
         sim.run(1.5, &mut servo, Some(&mut rec)).unwrap();
         let (t, q) = (rec.column("t").unwrap(), rec.column("q0").unwrap());
@@ -306,8 +422,8 @@ fn the_recorder_writes_a_csv_that_reads_back_bit_for_bit() {
         .unwrap();
     rec.set_task_error(&[0.25, -1.0 / 3.0]).unwrap();
     assert!(rec.set_task_error(&[1.0]).is_err());
-    sim.run(0.2, &mut osc_sim::servo::ZeroTorque, Some(&mut rec))
-        .unwrap();
+    let mut zero = ControlLoop::fixed(ZeroTorque, model.clone(), ());
+    sim.run(0.2, &mut zero, Some(&mut rec)).unwrap();
     assert_eq!(rec.len(), 21);
     let header: Vec<String> = ["t"]
         .into_iter()

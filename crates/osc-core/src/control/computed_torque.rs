@@ -2,48 +2,39 @@
 
 use nalgebra::{DVector, DVectorView, DVectorViewMut};
 
+use super::JointReference;
 use super::pid::{check_gains, check_limits};
+use crate::controller::{ControlInput, Controller, EstimateModel};
 use crate::dynamics::{inverse_dynamics, mass_matrix, nonlinear_effects};
-use crate::error::check_vector;
+use crate::error::check_len;
 use crate::{Data, Model, OscError, Result};
-
-/// A joint-space reference: desired positions q_d, velocities q̇_d and accelerations q̈_d
-/// (each of length n).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct JointReference<'a> {
-    /// q_d.
-    pub q: &'a [f64],
-    /// q̇_d.
-    pub qd: &'a [f64],
-    /// q̈_d.
-    pub qdd: &'a [f64],
-}
 
 /// The computed-torque controller (dynamic decoupling, §3.3):
 ///
 /// Γ = Â(q) Γ* + b̂(q, q̇) + ĝ(q)  (eq. 3.23),
 /// Γ* = q̈_d + K_v (q̇_d − q̇) + K_p (q_d − q) [+ K_i ∫(q_d − q) dt],
 ///
-/// with diagonal gains. Â, b̂ and ĝ are those of the model given at construction: the plant's
-/// own model for exact decoupling (then q̈ = Γ* and every joint error obeys
-/// ë + k_v ė + k_p e = 0), or a perturbed copy (e.g. built with [`Model::map_inertias`]) to
-/// study robustness. Rotor inertias of the model enter Â as in the dynamics module.
+/// with diagonal gains. Â, b̂ and ĝ are those of the model passed to each call (exact
+/// decoupling when it is the robot's own model: then q̈ = Γ* and every joint error obeys
+/// ë + k_v ė + k_p e = 0), or of an estimate model held by the controller
+/// ([`Self::with_estimate_model`], e.g. a copy built with [`Model::map_inertias`]) to study
+/// robustness. Rotor inertias of the model enter Â as in the dynamics module.
 ///
-/// [`ComputedTorque::compute`] evaluates eq. 3.23 in one recursive Newton–Euler pass: the
-/// inverse dynamics at q̈ = Γ* is exactly Â Γ* + b̂ + ĝ (eq. 3.13), in O(n) and without forming
-/// Â. [`ComputedTorque::compute_explicit`] forms Â (CRBA) and b̂ + ĝ (RNEA) and multiplies; the
-/// two agree to rounding.
+/// As a [`Controller`] (reference [`JointReference`]) it evaluates eq. 3.23 in one recursive
+/// Newton–Euler pass: the inverse dynamics at q̈ = Γ* is exactly Â Γ* + b̂ + ĝ (eq. 3.13), in
+/// O(n) and without forming Â. [`ComputedTorque::torque_explicit`] forms Â (CRBA) and b̂ + ĝ
+/// (RNEA) and multiplies; the two agree to rounding.
 ///
 /// The optional integral term ([`ComputedTorque::with_integral`]) uses the same rectangle
 /// integrator and clamp as [`super::JointPid`]: z ← clamp(z + e dt) before Γ* is evaluated,
 /// |k_i,i z_i| ≤ limit_i (acceleration units). It removes the steady-state error caused by
 /// wrong estimates (e.g. ĝ ≠ g).
 ///
-/// Owns its [`Data`]; sized once; `compute` does not allocate.
+/// Sized once; a control step does not allocate.
 #[derive(Debug, Clone)]
 pub struct ComputedTorque {
-    model: Model,
-    data: Data,
+    n: usize,
+    estimate: Option<EstimateModel>,
     kp: DVector<f64>,
     kv: DVector<f64>,
     ki: DVector<f64>,
@@ -56,19 +47,18 @@ pub struct ComputedTorque {
 }
 
 impl ComputedTorque {
-    /// A computed-torque controller on `model` (the estimates Â, b̂, ĝ) with proportional and
-    /// derivative gains K_p = diag(`kp`), K_v = diag(`kv`) (length n, finite, ≥ 0).
+    /// A computed-torque controller for `model` with proportional and derivative gains
+    /// K_p = diag(`kp`), K_v = diag(`kv`) (length n, finite, ≥ 0).
     ///
     /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`],
     /// [`OscError::InvalidArgument`] for a negative gain.
-    pub fn new(model: Model, kp: &[f64], kv: &[f64]) -> Result<Self> {
+    pub fn new(model: &Model, kp: &[f64], kv: &[f64]) -> Result<Self> {
         let n = model.dof();
         check_gains("kp", kp, n)?;
         check_gains("kv", kv, n)?;
-        let data = model.create_data();
         Ok(Self {
-            model,
-            data,
+            n,
+            estimate: None,
             kp: DVector::from_column_slice(kp),
             kv: DVector::from_column_slice(kv),
             ki: DVector::zeros(n),
@@ -83,18 +73,27 @@ impl ComputedTorque {
     /// k_p = ω², k_v = 2ω, so that e(t) = (e_0 + (ė_0 + ω e_0) t) e^(−ω t).
     ///
     /// Errors: as [`ComputedTorque::new`] (ω must be finite and ≥ 0).
-    pub fn critically_damped(model: Model, natural_frequency: &[f64]) -> Result<Self> {
+    pub fn critically_damped(model: &Model, natural_frequency: &[f64]) -> Result<Self> {
         check_gains("natural_frequency", natural_frequency, model.dof())?;
-        let mut c = Self::new(
-            model,
-            &vec![0.0; natural_frequency.len()],
-            &vec![0.0; natural_frequency.len()],
-        )?;
-        for (i, w) in natural_frequency.iter().enumerate() {
-            c.kp[i] = w * w;
-            c.kv[i] = 2.0 * w;
-        }
-        Ok(c)
+        let kp: Vec<f64> = natural_frequency.iter().map(|w| w * w).collect();
+        let kv: Vec<f64> = natural_frequency.iter().map(|w| 2.0 * w).collect();
+        Self::new(model, &kp, &kv)
+    }
+
+    /// Takes Â, b̂ and ĝ from `estimate`, a model with the kinematics of `model` (the robot)
+    /// and other dynamic parameters, instead of the model passed to each call.
+    ///
+    /// Errors: [`OscError::WorkspaceMismatch`] for another number of joints,
+    /// [`OscError::InvalidArgument`] if the kinematics differ.
+    pub fn with_estimate_model(mut self, model: &Model, estimate: Model) -> Result<Self> {
+        self.check_model(model)?;
+        self.estimate = Some(EstimateModel::new(model, estimate)?);
+        Ok(self)
+    }
+
+    /// The estimate model, if one is held.
+    pub fn estimate_model(&self) -> Option<&Model> {
+        self.estimate.as_ref().map(|e| &e.model)
     }
 
     /// Adds the integral term K_i ∫(q_d − q) dt to Γ*, integrated with period `dt` at every
@@ -103,7 +102,7 @@ impl ComputedTorque {
     /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`],
     /// [`OscError::InvalidArgument`] for negative gains or limits, or dt ≤ 0.
     pub fn with_integral(mut self, ki: &[f64], integral_limit: &[f64], dt: f64) -> Result<Self> {
-        let n = self.model.dof();
+        let n = self.n;
         check_gains("ki", ki, n)?;
         check_limits("integral_limit", integral_limit, n)?;
         if !dt.is_finite() || dt <= 0.0 {
@@ -118,14 +117,9 @@ impl ComputedTorque {
         Ok(self)
     }
 
-    /// The model providing Â, b̂, ĝ.
-    pub fn model(&self) -> &Model {
-        &self.model
-    }
-
     /// Number of joints n.
     pub fn dof(&self) -> usize {
-        self.model.dof()
+        self.n
     }
 
     /// K_p (diagonal).
@@ -158,80 +152,64 @@ impl ComputedTorque {
         self.integral.fill(0.0);
     }
 
-    /// The joint torques Γ of eq. 3.23 for the state (q, q̇) and the reference, written to
-    /// `out`, as Γ = RNEA(q, q̇, q̈ = Γ*) = Â Γ* + b̂ + ĝ. Advances the integrator (if any) by dt.
-    /// No allocation.
-    ///
-    /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`]. On error the integrator
-    /// is unchanged.
-    pub fn compute(
-        &mut self,
-        q: &[f64],
-        qd: &[f64],
-        reference: &JointReference<'_>,
-        out: &mut [f64],
-    ) -> Result<()> {
-        self.check(q, qd, reference, out)?;
-        self.update_command(q, qd, reference);
-        let tau = inverse_dynamics(&self.model, &mut self.data, q, qd, self.command.as_slice())?;
-        out.copy_from_slice(tau.as_slice());
-        Ok(())
-    }
-
-    /// As [`ComputedTorque::compute`], but evaluating eq. 3.23 literally: Â(q) by the composite
+    /// As [`Controller::torque`], but evaluating eq. 3.23 literally: Â(q) by the composite
     /// rigid body algorithm, b̂ + ĝ by RNEA at q̈ = 0, then Γ = Â Γ* + (b̂ + ĝ). O(n²); for
     /// cross-checking and for users who need Â anyway. No allocation.
     ///
-    /// Errors: as [`ComputedTorque::compute`].
-    pub fn compute_explicit(
+    /// Errors: as [`Controller::torque`].
+    pub fn torque_explicit(
         &mut self,
-        q: &[f64],
-        qd: &[f64],
-        reference: &JointReference<'_>,
+        model: &Model,
+        data: &mut Data,
+        input: &ControlInput<'_>,
+        reference: &JointReference,
         out: &mut [f64],
     ) -> Result<()> {
-        self.check(q, qd, reference, out)?;
-        self.update_command(q, qd, reference);
-        mass_matrix(&self.model, &mut self.data, q)?;
-        nonlinear_effects(&self.model, &mut self.data, q, qd)?;
-        let n = self.model.dof();
+        self.check(model, data, input, reference, out)?;
+        self.update_command(input.q, input.qd, reference);
+        let (m, d) = EstimateModel::select(&mut self.estimate, model, data);
+        mass_matrix(m, d, input.q)?;
+        nonlinear_effects(m, d, input.q, input.qd)?;
+        let n = self.n;
         let mut tau = DVectorViewMut::from_slice(out, n);
-        tau.copy_from(&self.data.bias);
+        tau.copy_from(&d.bias);
         tau.gemv(
             1.0,
-            &self.data.mass_matrix,
+            &d.mass_matrix,
             &DVectorView::from_slice(self.command.as_slice(), n),
             1.0,
         );
         Ok(())
     }
 
-    fn check(
-        &self,
-        q: &[f64],
-        qd: &[f64],
-        reference: &JointReference<'_>,
-        out: &[f64],
-    ) -> Result<()> {
-        let n = self.model.dof();
-        check_vector("q", q, n)?;
-        check_vector("qd", qd, n)?;
-        check_vector("reference.q", reference.q, n)?;
-        check_vector("reference.qd", reference.qd, n)?;
-        check_vector("reference.qdd", reference.qdd, n)?;
-        if out.len() != n {
-            return Err(OscError::DimensionMismatch {
-                argument: "out",
-                expected: n,
-                actual: out.len(),
+    fn check_model(&self, model: &Model) -> Result<()> {
+        if model.dof() != self.n {
+            return Err(OscError::WorkspaceMismatch {
+                model_dof: model.dof(),
+                data_dof: self.n,
             });
         }
         Ok(())
     }
 
+    fn check(
+        &self,
+        model: &Model,
+        data: &Data,
+        input: &ControlInput<'_>,
+        reference: &JointReference,
+        out: &[f64],
+    ) -> Result<()> {
+        self.check_model(model)?;
+        model.check_data(data)?;
+        input.check(self.n)?;
+        reference.check(self.n)?;
+        check_len("out", out, self.n)
+    }
+
     /// Γ* = q̈_d + K_v ė + K_p e + K_i z, after z ← clamp(z + e dt).
-    fn update_command(&mut self, q: &[f64], qd: &[f64], reference: &JointReference<'_>) {
-        for i in 0..self.model.dof() {
+    fn update_command(&mut self, q: &[f64], qd: &[f64], reference: &JointReference) {
+        for i in 0..self.n {
             let e = reference.q[i] - q[i];
             let ed = reference.qd[i] - qd[i];
             let ki = self.ki[i];
@@ -242,5 +220,32 @@ impl ComputedTorque {
             self.command[i] =
                 reference.qdd[i] + self.kv[i] * ed + self.kp[i] * e + ki * self.integral[i];
         }
+    }
+}
+
+impl Controller for ComputedTorque {
+    type System = Model;
+    type Reference = JointReference;
+
+    /// The joint torques Γ of eq. 3.23 for the state of `input` and the reference, written to
+    /// `out`, as Γ = RNEA(q, q̇, q̈ = Γ*) = Â Γ* + b̂ + ĝ. Advances the integrator (if any) by dt.
+    /// No allocation.
+    ///
+    /// Errors: [`OscError::WorkspaceMismatch`], [`OscError::DimensionMismatch`],
+    /// [`OscError::NonFinite`]. On error the integrator is unchanged.
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        input: &ControlInput<'_>,
+        reference: &JointReference,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.check(model, data, input, reference, out)?;
+        self.update_command(input.q, input.qd, reference);
+        let (m, d) = EstimateModel::select(&mut self.estimate, model, data);
+        let tau = inverse_dynamics(m, d, input.q, input.qd, self.command.as_slice())?;
+        out.copy_from_slice(tau.as_slice());
+        Ok(())
     }
 }

@@ -2,18 +2,21 @@
 
 use nalgebra::DVector;
 
-use crate::error::check_vector;
-use crate::{OscError, Result};
+use super::JointReference;
+use crate::controller::{ControlInput, Controller};
+use crate::error::{check_len, check_vector};
+use crate::{Data, Model, OscError, Result};
 
 /// An independent-joint PID controller (§3.1.3): every joint i is servoed on its own,
 ///
-/// Γ_i = k_p,i e_i + k_i,i z_i + k_d,i ė_i,  e = q_d − q,  ė = q̇_d − q̇,  z_i ≈ ∫ e_i dt,
+/// Γ_i = k_p,i e_i + k_i,i z_i + k_v,i ė_i,  e = q_d − q,  ė = q̇_d − q̇,  z_i ≈ ∫ e_i dt,
 ///
 /// ignoring the dynamic coupling between joints (the gains are tuned for an average
 /// configuration, and disturbance rejection relies on large gains and high servo rates).
 ///
 /// The integrator is a rectangle rule evaluated before the output: at every call
-/// z ← clamp(z + e dt), then Γ is computed with the new z. Two anti-windup mechanisms:
+/// z ← clamp(z + e dt), then Γ is computed with the new z, dt being the sample period
+/// ([`JointPid::with_sample_period`]). Two anti-windup mechanisms:
 ///
 /// * **integrator clamp** ([`JointPid::with_integral_limit`]): the integral contribution is
 ///   bounded, |k_i,i z_i| ≤ limit_i (the state z_i itself is clamped to ±limit_i / k_i,i);
@@ -21,15 +24,17 @@ use crate::{OscError, Result};
 ///   integration — while Γ_i is saturated and e_i pushes further into the saturation the
 ///   integrator is frozen.
 ///
-/// Both limits default to +∞. Sized once; [`JointPid::compute`] does not allocate.
+/// Both limits default to +∞. As a [`Controller`] its reference is a [`JointReference`] (q_d,
+/// q̇_d; q̈_d is not used) and it ignores the model. Sized once; a tick does not allocate.
 #[derive(Debug, Clone, PartialEq)]
 pub struct JointPid {
     kp: DVector<f64>,
     ki: DVector<f64>,
-    kd: DVector<f64>,
+    kv: DVector<f64>,
     integral_limit: DVector<f64>,
     output_limit: DVector<f64>,
     integral: DVector<f64>,
+    sample_period: Option<f64>,
 }
 
 impl JointPid {
@@ -38,19 +43,47 @@ impl JointPid {
     ///
     /// Errors: [`OscError::DimensionMismatch`] for lengths that differ, [`OscError::NonFinite`],
     /// [`OscError::InvalidArgument`] for a negative gain.
-    pub fn new(kp: &[f64], ki: &[f64], kd: &[f64]) -> Result<Self> {
+    pub fn new(kp: &[f64], ki: &[f64], kv: &[f64]) -> Result<Self> {
         let n = kp.len();
         check_gains("kp", kp, n)?;
         check_gains("ki", ki, n)?;
-        check_gains("kd", kd, n)?;
+        check_gains("kv", kv, n)?;
         Ok(Self {
             kp: DVector::from_column_slice(kp),
             ki: DVector::from_column_slice(ki),
-            kd: DVector::from_column_slice(kd),
+            kv: DVector::from_column_slice(kv),
             integral_limit: DVector::from_element(n, f64::INFINITY),
             output_limit: DVector::from_element(n, f64::INFINITY),
             integral: DVector::zeros(n),
+            sample_period: None,
         })
+    }
+
+    /// The sample period dt (s, finite, > 0) by which every tick advances the integrator.
+    ///
+    /// Errors: [`OscError::InvalidArgument`] for dt ≤ 0 or non-finite.
+    pub fn with_sample_period(mut self, dt: f64) -> Result<Self> {
+        self.set_sample_period(dt)?;
+        Ok(self)
+    }
+
+    /// Changes the sample period (see [`Self::with_sample_period`]).
+    ///
+    /// Errors: as [`Self::with_sample_period`]; on error nothing changes.
+    pub fn set_sample_period(&mut self, dt: f64) -> Result<()> {
+        if !dt.is_finite() || dt <= 0.0 {
+            return Err(OscError::InvalidArgument {
+                argument: "dt",
+                reason: format!("the time step must be finite and > 0, got {dt}"),
+            });
+        }
+        self.sample_period = Some(dt);
+        Ok(())
+    }
+
+    /// The sample period, if set.
+    pub fn sample_period(&self) -> Option<f64> {
+        self.sample_period
     }
 
     /// Bounds the integral contribution |k_i,i z_i| ≤ `limits[i]` (torque units, ≥ 0, +∞ for
@@ -84,14 +117,14 @@ impl JointPid {
     /// Replaces the gains (the integrator state is kept, then re-clamped).
     ///
     /// Errors: as [`JointPid::new`]; on error nothing changes.
-    pub fn set_gains(&mut self, kp: &[f64], ki: &[f64], kd: &[f64]) -> Result<()> {
+    pub fn set_gains(&mut self, kp: &[f64], ki: &[f64], kv: &[f64]) -> Result<()> {
         let n = self.dof();
         check_gains("kp", kp, n)?;
         check_gains("ki", ki, n)?;
-        check_gains("kd", kd, n)?;
+        check_gains("kv", kv, n)?;
         self.kp.copy_from_slice(kp);
         self.ki.copy_from_slice(ki);
-        self.kd.copy_from_slice(kd);
+        self.kv.copy_from_slice(kv);
         self.clamp_integral();
         Ok(())
     }
@@ -106,9 +139,9 @@ impl JointPid {
         self.ki.as_slice()
     }
 
-    /// Derivative gains k_d.
-    pub fn kd(&self) -> &[f64] {
-        self.kd.as_slice()
+    /// Derivative (velocity) gains k_v.
+    pub fn kv(&self) -> &[f64] {
+        self.kv.as_slice()
     }
 
     /// The integrator state z ≈ ∫(q_d − q) dt.
@@ -121,12 +154,13 @@ impl JointPid {
         self.integral.fill(0.0);
     }
 
-    /// One servo tick: advances the integrator by `dt` and writes the joint torques
-    /// Γ = K_p e + K_i z + K_d ė to `out` (all vectors of length n).
+    /// One servo tick without a model (the PID law needs none): advances the integrator by
+    /// `dt` and writes Γ = K_p e + K_i z + K_v ė to `out` (all vectors of length n). The
+    /// [`Controller`] implementation is this tick with the configured sample period.
     ///
     /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`],
     /// [`OscError::InvalidArgument`] for dt ≤ 0 or non-finite. On error the state is unchanged.
-    pub fn compute(
+    pub fn tick(
         &mut self,
         q: &[f64],
         qd: &[f64],
@@ -140,13 +174,7 @@ impl JointPid {
         check_vector("qd", qd, n)?;
         check_vector("q_des", q_des, n)?;
         check_vector("qd_des", qd_des, n)?;
-        if out.len() != n {
-            return Err(OscError::DimensionMismatch {
-                argument: "out",
-                expected: n,
-                actual: out.len(),
-            });
-        }
+        check_len("out", out, n)?;
         if !dt.is_finite() || dt <= 0.0 {
             return Err(OscError::InvalidArgument {
                 argument: "dt",
@@ -156,7 +184,7 @@ impl JointPid {
         for i in 0..n {
             let e = q_des[i] - q[i];
             let ed = qd_des[i] - qd[i];
-            let (kp, ki, kd) = (self.kp[i], self.ki[i], self.kd[i]);
+            let (kp, ki, kv) = (self.kp[i], self.ki[i], self.kv[i]);
             let z_old = self.integral[i];
             let z_new = if ki > 0.0 {
                 clamp_state(z_old + e * dt, self.integral_limit[i] / ki)
@@ -164,10 +192,10 @@ impl JointPid {
                 z_old
             };
             let limit = self.output_limit[i];
-            let unsaturated = kp * e + ki * z_new + kd * ed;
+            let unsaturated = kp * e + ki * z_new + kv * ed;
             let (z, tau) = if unsaturated.abs() > limit && e * unsaturated > 0.0 {
                 // Saturated and integrating further into the saturation: freeze z.
-                (z_old, (kp * e + ki * z_old + kd * ed).clamp(-limit, limit))
+                (z_old, (kp * e + ki * z_old + kv * ed).clamp(-limit, limit))
             } else {
                 (z_new, unsaturated.clamp(-limit, limit))
             };
@@ -184,6 +212,48 @@ impl JointPid {
                     clamp_state(self.integral[i], self.integral_limit[i] / self.ki[i]);
             }
         }
+    }
+}
+
+impl Controller for JointPid {
+    type System = Model;
+    type Reference = JointReference;
+
+    /// One servo tick: advances the integrator by the sample period and writes the joint
+    /// torques Γ = K_p e + K_i z + K_v ė to `out` (n). The model is only checked for its size.
+    ///
+    /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`],
+    /// [`OscError::InvalidArgument`] without a sample period. On error the state is unchanged.
+    fn torque(
+        &mut self,
+        model: &Model,
+        _: &mut Data,
+        input: &ControlInput<'_>,
+        reference: &JointReference,
+        out: &mut [f64],
+    ) -> Result<()> {
+        let n = self.dof();
+        if model.dof() != n {
+            return Err(OscError::WorkspaceMismatch {
+                model_dof: model.dof(),
+                data_dof: n,
+            });
+        }
+        input.check(n)?;
+        let dt = self
+            .sample_period
+            .ok_or_else(|| OscError::InvalidArgument {
+                argument: "dt",
+                reason: "set the sample period (with_sample_period) before the first tick".into(),
+            })?;
+        self.tick(
+            input.q,
+            input.qd,
+            reference.q.as_slice(),
+            reference.qd.as_slice(),
+            dt,
+            out,
+        )
     }
 }
 

@@ -251,14 +251,61 @@ pub fn euler_parameter_rates(
     Ok((lambda_dot, lambda_ddot))
 }
 
+/// A pose set-point: the goal of the goal-position (§4.3.3) and passive (§4.3.1)
+/// controllers, a position x_g of the operational point and an orientation R_g, in R0.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PoseSetPoint {
+    /// x_g, the goal position of the operational point.
+    pub position: Vector3<f64>,
+    /// R_g, the goal orientation (columns s1, s2, s3).
+    pub orientation: Matrix3<f64>,
+}
+
+impl PoseSetPoint {
+    /// A set-point, checked.
+    ///
+    /// Errors: [`OscError::NonFinite`], [`OscError::InvalidArgument`] if `orientation` is not a
+    /// rotation matrix within [`ROTATION_TOLERANCE`].
+    pub fn new(position: Vector3<f64>, orientation: Matrix3<f64>) -> Result<Self> {
+        check_finite("position", position.as_slice())?;
+        check_rotation("orientation", &orientation, ROTATION_TOLERANCE)?;
+        Ok(Self {
+            position,
+            orientation,
+        })
+    }
+
+    /// A position goal with the identity orientation (for tasks that do not control the
+    /// orientation).
+    ///
+    /// Errors: [`OscError::NonFinite`].
+    pub fn at_position(position: Vector3<f64>) -> Result<Self> {
+        Self::new(position, Matrix3::identity())
+    }
+}
+
+impl From<PoseSetPoint> for PoseReference {
+    /// The set-point held at rest (zero velocities and accelerations).
+    fn from(goal: PoseSetPoint) -> Self {
+        Self {
+            position: goal.position,
+            velocity: Vector3::zeros(),
+            acceleration: Vector3::zeros(),
+            orientation: goal.orientation,
+            angular_velocity: Vector3::zeros(),
+            angular_acceleration: Vector3::zeros(),
+        }
+    }
+}
+
 /// A desired end-effector motion at one instant, in the base frame R0: what the
 /// trajectory-tracking servo of §4.4.5 consumes,
 /// 𝓕* = ẍ_pd − k_p(x_p − x_pd) − k_v(ẋ_p − ẋ_pd) and
 /// 𝓜* = ω̇_d − k_p δΦ − k_v(ω − ω_d).
 ///
 /// Position in Cartesian coordinates (E_p = I₃); the orientation as a rotation matrix, with the
-/// angular velocity and acceleration (not coordinate rates). A goal position (§4.3.3) is a
-/// [`PoseReference::stationary`] reference.
+/// angular velocity and acceleration (not coordinate rates). A goal (§4.3.3) is a
+/// [`PoseSetPoint`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct PoseReference {
     /// x_pd, desired position of the operational point.

@@ -55,10 +55,13 @@
 //! [`TaskDynamics::update_with_jacobian`] for Λ_k|prec, A⁻¹ J_k|precᵀ and J̄_k|prec, F_k, and
 //! Γ += J_k|precᵀ F_k, q̈_acc += A⁻¹ J_k|precᵀ F_k; finally P_Lᵀ Γ0 = N_Lᵀ ⋯ N_1ᵀ Γ0.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Vector6};
 
+use super::PostureTask;
+use crate::controller::{ControlInput, Controller};
 use crate::dynamics::ltdl::{solve_d, solve_l, solve_lt};
-use crate::error::check_vector;
+use crate::dynamics::update_joint_space_model;
+use crate::error::{check_len, check_vector};
 use crate::kinematics::jacobian::fill_point_jacobian;
 use crate::kinematics::jacobian_dot::frame_bias_acceleration;
 use crate::operational::{InversionPolicy, Task, TaskConditioning, TaskDynamics};
@@ -114,14 +117,20 @@ struct Level {
 /// posture_torque(&model, &data, &posture_acceleration, &mut gamma0)?;
 /// let (f1, f2) = ([0.0, 0.0, 0.5], [0.0; 3]); // desired ẍ of each level
 /// let mut tau = [0.0; 7];
-/// hierarchy.compute(&model, &mut data, &[&f1, &f2], Some(&gamma0), &mut tau)?;
+/// hierarchy.torque_from_joint_space_model(&model, &mut data, &[&f1, &f2], Some(&gamma0), &mut tau)?;
 /// # Ok::<(), osc_core::OscError>(())
 /// ```
+///
+/// As a [`Controller`] (reference [`HierarchyCommand`]) a tick updates the joint-space model
+/// at the measured state and applies the optional posture level ([`Self::with_posture`]):
+/// Γ0 = A q̈* + b + g with q̈* = −(∇V0 + k_vq q̇) ([`posture_torque`]), projected by P_Lᵀ.
 #[derive(Debug, Clone)]
 pub struct TaskHierarchy {
     n: usize,
     policy: InversionPolicy,
     levels: Vec<Level>,
+    posture: Option<PostureTask>,
+    posture_torque: Vec<f64>,
     /// A⁻¹(Γ_prec − b − g) of the levels processed so far.
     acceleration: DVector<f64>,
     /// Scratch for P_Lᵀ Γ0.
@@ -164,7 +173,44 @@ impl TaskHierarchy {
             levels,
             acceleration: DVector::zeros(n),
             projected_torque: vec![0.0; n],
+            posture: None,
+            posture_torque: vec![0.0; n],
         })
+    }
+
+    /// The same with a posture as the lowest level (see the type documentation).
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] for a posture of another number of joints.
+    pub fn with_posture(mut self, posture: PostureTask) -> Result<Self> {
+        self.set_posture(Some(posture))?;
+        Ok(self)
+    }
+
+    /// Sets or removes the posture level.
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] for a posture of another number of joints.
+    pub fn set_posture(&mut self, posture: Option<PostureTask>) -> Result<()> {
+        if let Some(p) = &posture
+            && p.dof() != self.n
+        {
+            return Err(OscError::DimensionMismatch {
+                argument: "posture (joints)",
+                expected: self.n,
+                actual: p.dof(),
+            });
+        }
+        self.posture = posture;
+        Ok(())
+    }
+
+    /// The posture level, if any.
+    pub fn posture(&self) -> Option<&PostureTask> {
+        self.posture.as_ref()
+    }
+
+    /// The task dimensions m_k, level by level.
+    pub fn dims(&self) -> impl Iterator<Item = usize> + '_ {
+        self.levels.iter().map(|l| l.m)
     }
 
     /// The same with another inversion policy for Λ_k|prec at every level (it also sets the
@@ -192,18 +238,18 @@ impl TaskHierarchy {
         Ok(&self.level(k)?.task)
     }
 
-    /// J_k of the last [`Self::compute`] (m_k × n).
+    /// J_k of the last torque (m_k × n).
     pub fn task_jacobian(&self, k: usize) -> Result<&DMatrix<f64>> {
         Ok(&self.level(k)?.jacobian)
     }
 
-    /// J̇_k q̇ of the last [`Self::compute`] (m_k).
+    /// J̇_k q̇ of the last the last torque (m_k).
     pub fn task_bias_acceleration(&self, k: usize) -> Result<&[f64]> {
         let level = self.level(k)?;
         Ok(&level.bias_acceleration[..level.m])
     }
 
-    /// The projected Jacobian J_k|prec = J_k P_{k−1} of the last [`Self::compute`].
+    /// The projected Jacobian J_k|prec = J_k P_{k−1} of the last the last torque.
     pub fn projected_jacobian(&self, k: usize) -> Result<&DMatrix<f64>> {
         Ok(&self.level(k)?.projected)
     }
@@ -214,20 +260,20 @@ impl TaskHierarchy {
         Ok(&self.level(k)?.dynamics)
     }
 
-    /// The operational force F_k of the last [`Self::compute`] (m_k).
+    /// The operational force F_k of the last the last torque (m_k).
     pub fn force(&self, k: usize) -> Result<&[f64]> {
         let level = self.level(k)?;
         Ok(&level.force[..level.m])
     }
 
-    /// Conditioning of Λ_k|prec⁻¹ at the last [`Self::compute`]; `regularized` flags a
+    /// Conditioning of Λ_k|prec⁻¹ at the last the last torque; `regularized` flags a
     /// singular or conflicting level.
     pub fn conditioning(&self, k: usize) -> Result<TaskConditioning> {
         Ok(self.level(k)?.conditioning)
     }
 
     /// The authority ρ_k = tr Λ_k|prec⁻¹ / tr Λ_k⁻¹ ∈ [0, 1] of level k at the last
-    /// [`Self::compute`]: how much of the task's inverse inertia J_k A⁻¹ J_kᵀ survives the
+    /// the last torque: how much of the task's inverse inertia J_k A⁻¹ J_kᵀ survives the
     /// projection into the null space of the higher levels (P A⁻¹ Pᵀ ≼ A⁻¹, so ρ_k ≤ 1; ρ_1 = 1).
     ///
     /// The damped inverse of Λ_k|prec⁻¹ is relative to its own largest eigenvalue, so it cannot
@@ -240,7 +286,7 @@ impl TaskHierarchy {
         Ok(self.level(k)?.authority)
     }
 
-    /// Whether level k took part in the last [`Self::compute`] (see [`Self::authority`]).
+    /// Whether level k took part in the last the last torque (see [`Self::authority`]).
     pub fn is_active(&self, k: usize) -> Result<bool> {
         Ok(self.level(k)?.active)
     }
@@ -261,11 +307,34 @@ impl TaskHierarchy {
     /// `data` must hold the joint-space model at the current state
     /// ([`crate::dynamics::update_joint_space_model`]); `data.jacobian` is overwritten. No
     /// allocation.
-    pub fn compute(
+    pub fn torque_from_joint_space_model(
         &mut self,
         model: &Model,
         data: &mut Data,
         f_stars: &[&[f64]],
+        gamma0: Option<&[f64]>,
+        out: &mut [f64],
+    ) -> Result<()> {
+        if f_stars.len() != self.levels.len() {
+            return Err(OscError::DimensionMismatch {
+                argument: "f_stars (one per level)",
+                expected: self.levels.len(),
+                actual: f_stars.len(),
+            });
+        }
+        for (level, f_star) in self.levels.iter().zip(f_stars) {
+            check_len("f_star", f_star, level.m)?;
+        }
+        self.project(model, data, |k| f_stars[k], gamma0, out)
+    }
+
+    /// The body of [`Self::torque_from_joint_space_model`], with the command of level k the
+    /// first m_k entries of `f_star_of(k)` (k < the number of levels; at least m_k entries).
+    fn project<'f>(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        f_star_of: impl Fn(usize) -> &'f [f64],
         gamma0: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<()> {
@@ -277,26 +346,14 @@ impl TaskHierarchy {
                 data_dof: n,
             });
         }
-        if f_stars.len() != self.levels.len() {
-            return Err(OscError::DimensionMismatch {
-                argument: "f_stars (one per level)",
-                expected: self.levels.len(),
-                actual: f_stars.len(),
-            });
-        }
-        for (level, f_star) in self.levels.iter().zip(f_stars) {
-            check_vector("f_star", f_star, level.m)?;
+        for (k, level) in self.levels.iter().enumerate() {
+            let f = f_star_of(k);
+            check_vector("f_star", &f[..level.m.min(f.len())], level.m)?;
         }
         if let Some(g0) = gamma0 {
             check_vector("gamma0", g0, n)?;
         }
-        if out.len() != n {
-            return Err(OscError::DimensionMismatch {
-                argument: "out",
-                expected: n,
-                actual: out.len(),
-            });
-        }
+        check_len("out", out, n)?;
 
         // q̈_acc = A⁻¹(−b − g).
         for (a, b) in self.acceleration.iter_mut().zip(data.bias.iter()) {
@@ -307,10 +364,11 @@ impl TaskHierarchy {
         solve_l(model, data, &mut self.acceleration);
         out.fill(0.0);
 
-        for (k, f_star) in f_stars.iter().enumerate() {
+        for k in 0..self.levels.len() {
             let (higher, rest) = self.levels.split_at_mut(k);
             let level = &mut rest[0];
             let m = level.m;
+            let f_star = &f_star_of(k)[..m];
             fill_task_jacobian(model, data, level)?;
             // J_k|prec = J_k N_1 N_2|1 ⋯ N_{k−1}|prec.
             level.projected.copy_from(&level.jacobian);
@@ -427,13 +485,7 @@ pub fn posture_torque(
     model.check_data(data)?;
     let n = model.dof();
     check_vector("posture_acceleration", posture_acceleration, n)?;
-    if out.len() != n {
-        return Err(OscError::DimensionMismatch {
-            argument: "out",
-            expected: n,
-            actual: out.len(),
-        });
-    }
+    check_len("out", out, n)?;
     for (r, o) in out.iter_mut().enumerate() {
         let row = data.mass_matrix.row(r);
         *o = data.bias[r]
@@ -486,5 +538,99 @@ fn project_rows(x: &mut DMatrix<f64>, m: usize, h: &Level, n: usize) {
             }
             x[(r, c)] -= s;
         }
+    }
+}
+
+/// The command of a [`TaskHierarchy`] at one tick: the desired task acceleration F_k* of every
+/// level (first m_k entries of each 6-vector), highest priority first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HierarchyCommand {
+    /// F_k*, one per level.
+    pub accelerations: Vec<Vector6<f64>>,
+}
+
+impl HierarchyCommand {
+    /// Zero commands for `levels` levels.
+    pub fn zeros(levels: usize) -> Self {
+        Self {
+            accelerations: vec![Vector6::zeros(); levels],
+        }
+    }
+
+    /// The commands F_k* (m_k ≤ 6 entries each, the rest zero).
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] for more than 6 entries,
+    /// [`OscError::NonFinite`].
+    pub fn new(accelerations: &[&[f64]]) -> Result<Self> {
+        let mut c = Self::zeros(accelerations.len());
+        for (a, v) in c.accelerations.iter_mut().zip(accelerations) {
+            if v.len() > 6 {
+                return Err(OscError::DimensionMismatch {
+                    argument: "accelerations (per level)",
+                    expected: 6,
+                    actual: v.len(),
+                });
+            }
+            crate::error::check_finite("accelerations", v)?;
+            a.as_mut_slice()[..v.len()].copy_from_slice(v);
+        }
+        Ok(c)
+    }
+}
+
+impl Controller for TaskHierarchy {
+    type System = Model;
+    type Reference = HierarchyCommand;
+
+    /// Γ of the prioritized formulation for the state of `input` and the level commands: the
+    /// joint-space model at (q, q̇) ([`update_joint_space_model`] into `data`), the posture
+    /// level if configured, then [`Self::torque_from_joint_space_model`].
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] for a command with another number of levels;
+    /// otherwise as [`update_joint_space_model`] and
+    /// [`Self::torque_from_joint_space_model`].
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        input: &ControlInput<'_>,
+        reference: &HierarchyCommand,
+        out: &mut [f64],
+    ) -> Result<()> {
+        if reference.accelerations.len() != self.levels.len() {
+            return Err(OscError::DimensionMismatch {
+                argument: "accelerations (one per level)",
+                expected: self.levels.len(),
+                actual: reference.accelerations.len(),
+            });
+        }
+        if model.dof() != self.n {
+            return Err(OscError::WorkspaceMismatch {
+                model_dof: model.dof(),
+                data_dof: self.n,
+            });
+        }
+        input.check(self.n)?;
+        check_len("out", out, self.n)?;
+        update_joint_space_model(model, data, input.q, input.qd)?;
+        let gamma0 = match &mut self.posture {
+            Some(p) => {
+                let qdd = p.acceleration(input.q, input.qd)?;
+                posture_torque(model, data, qdd, &mut self.posture_torque)?;
+                true
+            }
+            None => false,
+        };
+        // Lend the posture torque to `project` (which borrows the whole hierarchy).
+        let posture = std::mem::take(&mut self.posture_torque);
+        let result = self.project(
+            model,
+            data,
+            |k| reference.accelerations[k].as_slice(),
+            gamma0.then_some(posture.as_slice()),
+            out,
+        );
+        self.posture_torque = posture;
+        result
     }
 }

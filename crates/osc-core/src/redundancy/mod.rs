@@ -7,13 +7,17 @@
 //!   §5.1.3 and the exact stability condition D ≻ 0 ⇔ k_v, k_vq > 0.
 //! * [`hierarchy`]: prioritized task hierarchies with dynamically consistent recursive
 //!   projection (higher levels exactly undisturbed by lower ones), and the posture level.
+//! * [`posture`]: the joint posture task q̈0 = −(∇V0 + k_vq q̇) that the controllers apply in
+//!   the null space.
 
 pub mod dissipation;
 pub mod hierarchy;
 pub mod null_space_potential;
+pub mod posture;
 
 pub use dissipation::{check_dissipation, dissipation_matrix, dissipative_torque};
-pub use hierarchy::{TaskHierarchy, posture_torque};
+pub use hierarchy::{HierarchyCommand, TaskHierarchy, posture_torque};
 pub use null_space_potential::{
     JointLimitPotential, NullSpacePotential, PosturePotential, PotentialSum, null_space_torque,
 };
+pub use posture::PostureTask;

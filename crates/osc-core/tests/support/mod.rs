@@ -8,6 +8,7 @@
 //! * [`property`]: a proptest driver that reports the worst error of a run.
 //! * [`random_robot`]: random chains and trees (`RobotSpec`) with valid inertias.
 //! * [`bodies`]: closed-form inertias (box, rod).
+//! * [`control`]: a controller's tick from a bare (q, q̇); sensed wrenches at a frame.
 //! * [`finite_difference`]: central differences (displaced configurations, the Jacobian of a
 //!   pose by differences of forward kinematics).
 //! * [`coordinates`]: the lists of representations, angle wrap-around.
@@ -19,6 +20,7 @@
 #![allow(dead_code)]
 
 pub mod bodies;
+pub mod control;
 pub mod coordinates;
 pub mod counting_allocator;
 pub mod dynamics;

@@ -4,10 +4,12 @@
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector3, Vector6};
 
+use crate::controller::{ControlInput, Controller, EstimateModel};
 use crate::dynamics::update_joint_space_model;
-use crate::error::check_vector;
+use crate::error::{check_len, check_vector};
 use crate::kinematics::{forward_kinematics, frame_jacobian_from_kinematics};
 use crate::operational::{InversionPolicy, Task, TaskConditioning, TaskDynamics, TaskSelection};
+use crate::redundancy::PostureTask;
 use crate::{Data, FrameId, Model, OscError, Result};
 
 /// The measured operational state of a task frame: the pose (x_p, R) and the velocities
@@ -46,68 +48,13 @@ impl OperationalState {
     }
 }
 
-/// A second model, with the same kinematics as the robot and perturbed dynamic parameters
-/// (e.g. from [`Model::map_inertias`]), from which a controller takes its estimates Λ̂, μ̂, p̂
-/// and ĝ (eq. 4.22–4.26), with its own workspace.
-#[derive(Debug, Clone)]
-pub(super) struct EstimateModel {
-    pub(super) model: Model,
-    pub(super) data: Data,
-}
-
-impl EstimateModel {
-    /// `estimate` as the dynamic model of `plant`, whose kinematics it must share.
-    pub(super) fn new(plant: &Model, estimate: Model) -> Result<Self> {
-        check_same_kinematics(plant, &estimate)?;
-        let data = estimate.create_data();
-        Ok(Self {
-            model: estimate,
-            data,
-        })
-    }
-}
-
-/// Checks that `estimate` has the kinematics of `plant`: same tree, joint types, axes and
-/// placements, and the same frames. Inertias, rotor inertias, friction, limits and gravity may
-/// differ.
-fn check_same_kinematics(plant: &Model, estimate: &Model) -> Result<()> {
-    let mismatch = |reason: String| {
-        Err(OscError::InvalidArgument {
-            argument: "estimate",
-            reason,
-        })
-    };
-    if plant.dof() != estimate.dof() || plant.parents() != estimate.parents() {
-        return mismatch(format!(
-            "the estimate model must have the robot's kinematic tree ({} dof, got {})",
-            plant.dof(),
-            estimate.dof()
-        ));
-    }
-    for (i, (a, b)) in plant.joints().iter().zip(estimate.joints()).enumerate() {
-        if a.kind != b.kind || a.axis != b.axis || a.placement != b.placement {
-            return mismatch(format!("joint {i} differs in type, axis or placement"));
-        }
-    }
-    if plant.frames().len() != estimate.frames().len() {
-        return mismatch("the estimate model must have the robot's frames".into());
-    }
-    for (a, b) in plant.frames().iter().zip(estimate.frames()) {
-        if a.body != b.body || a.placement != b.placement {
-            return mismatch(format!("frame `{}` differs", a.name));
-        }
-    }
-    Ok(())
-}
-
-/// Checks the per-cycle inputs of a controller: `model`/`data` of `n` dof, q, q̇ (n) and the
-/// output `out` (n).
+/// Checks the per-cycle inputs of a controller: `model`/`data` of `n` dof, the input (q, q̇ of
+/// n finite entries, finite time and wrenches) and the output `out` (n).
 pub(super) fn check_cycle(
     model: &Model,
     data: &Data,
     n: usize,
-    q: &[f64],
-    qd: &[f64],
+    input: &ControlInput<'_>,
     out: &[f64],
 ) -> Result<()> {
     model.check_data(data)?;
@@ -117,21 +64,8 @@ pub(super) fn check_cycle(
             data_dof: n,
         });
     }
-    check_vector("q", q, n)?;
-    check_vector("qd", qd, n)?;
+    input.check(n)?;
     check_len("out", out, n)
-}
-
-/// Checks the length of an output slice.
-pub(super) fn check_len(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
-    if out.len() != expected {
-        return Err(OscError::DimensionMismatch {
-            argument,
-            expected,
-            actual: out.len(),
-        });
-    }
-    Ok(())
 }
 
 /// Forward kinematics at q on (`model`, `data`), the basic Jacobian J0 of `frame` copied into
@@ -189,15 +123,67 @@ pub(super) fn selected_jacobian_transpose_mul(
     }
 }
 
-/// What the null-space input holds.
+/// The explicit null-space input set by the caller.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum NullSpaceInput {
-    /// No null-space torque.
+    /// None: Γ0 comes from the posture task, if one is configured.
     None,
     /// Γ0 itself.
     Torque,
     /// q̈0, with Γ0 = Â q̈0.
     Acceleration,
+}
+
+/// The command of dynamic decoupling at one tick (its [`Controller::Reference`]): F*, the
+/// input of the decoupled unit-mass system I ẍ = F* (eq. 4.27), and an operational force added
+/// to F (e.g. a sensed contact force, eq. 4.52). Only the first m entries (the task dimension)
+/// are used; in the task's coordinates S x₆.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TaskCommand {
+    /// F* (first m entries).
+    pub acceleration: Vector6<f64>,
+    /// The force added to F = Λ̂F* + μ̂ + p̂ (first m entries; zero for none).
+    pub force: Vector6<f64>,
+}
+
+impl TaskCommand {
+    /// F* = `acceleration` (m ≤ 6 entries, the rest zero) and no added force.
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] for more than 6 entries, [`OscError::NonFinite`].
+    pub fn new(acceleration: &[f64]) -> Result<Self> {
+        let mut c = Self::default();
+        c.set_acceleration(acceleration)?;
+        Ok(c)
+    }
+
+    /// Sets F* (m ≤ 6 entries, the rest zero).
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] for more than 6 entries, [`OscError::NonFinite`].
+    pub fn set_acceleration(&mut self, acceleration: &[f64]) -> Result<()> {
+        fill_six("acceleration", acceleration, &mut self.acceleration)
+    }
+
+    /// Sets the added force (m ≤ 6 entries, the rest zero).
+    ///
+    /// Errors: as [`Self::set_acceleration`].
+    pub fn set_force(&mut self, force: &[f64]) -> Result<()> {
+        fill_six("force", force, &mut self.force)
+    }
+}
+
+/// `out` = `values` padded with zeros to 6 entries.
+fn fill_six(argument: &'static str, values: &[f64], out: &mut Vector6<f64>) -> Result<()> {
+    if values.len() > 6 {
+        return Err(OscError::DimensionMismatch {
+            argument,
+            expected: 6,
+            actual: values.len(),
+        });
+    }
+    crate::error::check_finite(argument, values)?;
+    out.fill(0.0);
+    out.as_mut_slice()[..values.len()].copy_from_slice(values);
+    Ok(())
 }
 
 /// Dynamic decoupling of a task (§4.3.2):
@@ -207,10 +193,12 @@ enum NullSpaceInput {
 /// ```
 ///
 /// with Nᵀ = I − Jᵀ J̄ᵀ the dynamically consistent null-space projector (§5.1) and Γ0 a
-/// null-space torque supplied by the caller (posture, joint limits, dissipation: see the
-/// redundancy module). With exact estimates the end effector behaves as the unit mass
-/// I ẍ = F* (eq. 4.27), whatever Γ0; with estimates it obeys ẍ = G F* + η (eq. 4.22–4.26),
-/// G = Λ⁻¹Λ̂, η = Λ⁻¹(μ̃ + p̃).
+/// null-space torque: from a configured [`PostureTask`] (Γ0 = Â q̈0 with
+/// q̈0 = −(∇V0 + k_vq q̇), §5.1.3–5.1.4), or given explicitly by the caller
+/// ([`Self::set_null_space_torque`], [`Self::set_null_space_acceleration`], which take
+/// precedence over the posture until [`Self::clear_null_space`]). With exact estimates the end
+/// effector behaves as the unit mass I ẍ = F* (eq. 4.27), whatever Γ0; with estimates it obeys
+/// ẍ = G F* + η (eq. 4.22–4.26), G = Λ⁻¹Λ̂, η = Λ⁻¹(μ̃ + p̃).
 ///
 /// **Estimates.** By default Λ̂, μ̂, p̂ are those of the model passed to each call (exact
 /// decoupling when it is the robot's model). [`Self::with_estimate_model`] holds instead a
@@ -219,12 +207,13 @@ enum NullSpaceInput {
 /// ([`Self::with_coriolis_compensation`]): the notes advise it when μ̂ is poor, since a bad μ̂
 /// can destabilise the damping (end of §4.3.2). p̂ can be switched off too.
 ///
-/// **Cycle.** [`Self::compute`] = [`Self::update`] (the dynamic estimate and the measured state
-/// at (q, q̇)) followed by [`Self::torque`] (F and Γ for a given F*). The other controllers call
-/// the two halves themselves. The kinematics (x, R, J, ϑ = J q̇) always come from the model and
-/// workspace passed to the call; the dynamics from the estimate model if one is held. Without
-/// an estimate model, `data` receives the full joint-space model at (q, q̇)
-/// ([`update_joint_space_model`]); with one, `data` receives forward kinematics only.
+/// **Cycle.** As a [`Controller`] (reference [`TaskCommand`]): [`Self::update`] (the dynamic
+/// estimate and the measured state at (q, q̇)) followed by [`Self::decoupled_torque`] (F and Γ
+/// for the given F*). The other controllers call the two halves themselves. The kinematics
+/// (x, R, J, ϑ = J q̇) always come from the model and workspace passed to the call; the
+/// dynamics from the estimate model if one is held. Without an estimate model, `data` receives
+/// the full joint-space model at (q, q̇) ([`update_joint_space_model`]); with one, `data`
+/// receives forward kinematics only.
 ///
 /// No allocation after construction.
 #[derive(Debug, Clone)]
@@ -240,6 +229,9 @@ pub struct DynamicDecoupling {
     state: OperationalState,
     null_space: NullSpaceInput,
     null_space_input: DVector<f64>,
+    posture: Option<PostureTask>,
+    /// True when the posture's q̈0 was evaluated at the state of the last `update_state`.
+    posture_ready: bool,
     gamma0: DVector<f64>,
     zero_velocity: DVector<f64>,
     f_star: [f64; 6],
@@ -268,6 +260,8 @@ impl DynamicDecoupling {
             state: OperationalState::default(),
             null_space: NullSpaceInput::None,
             null_space_input: DVector::zeros(n),
+            posture: None,
+            posture_ready: false,
             gamma0: DVector::zeros(n),
             zero_velocity: DVector::zeros(n),
             f_star: [0.0; 6],
@@ -277,8 +271,8 @@ impl DynamicDecoupling {
         })
     }
 
-    /// Takes Λ̂, μ̂, p̂ (and Â for [`Self::set_null_space_acceleration`]) from `estimate`, a
-    /// model with the kinematics of `model` (the robot) and other dynamic parameters, e.g.
+    /// Takes Λ̂, μ̂, p̂ (and Â for the null-space acceleration) from `estimate`, a model with the
+    /// kinematics of `model` (the robot) and other dynamic parameters, e.g.
     /// `model.map_inertias(|_, i| scaled(i))` (eq. 4.22–4.26).
     ///
     /// Errors: [`OscError::InvalidArgument`] if the kinematics differ (tree, joint types, axes,
@@ -308,6 +302,38 @@ impl DynamicDecoupling {
     pub fn with_policy(mut self, policy: InversionPolicy) -> Result<Self> {
         self.dynamics = self.dynamics.clone().with_policy(policy)?;
         Ok(self)
+    }
+
+    /// The same with the null-space posture task `posture` (see [`Self::set_posture`]).
+    ///
+    /// Errors: as [`Self::set_posture`].
+    pub fn with_posture(mut self, posture: PostureTask) -> Result<Self> {
+        self.set_posture(Some(posture))?;
+        Ok(self)
+    }
+
+    /// Sets (or removes) the null-space posture: when no explicit null-space input is set,
+    /// Γ0 = Â q̈0 with q̈0 = −(∇V0 + k_vq q̇) at the state of each [`Self::update_state`].
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] for a posture of another number of joints.
+    pub fn set_posture(&mut self, posture: Option<PostureTask>) -> Result<()> {
+        if let Some(p) = &posture
+            && p.dof() != self.n
+        {
+            return Err(OscError::DimensionMismatch {
+                argument: "posture (joints)",
+                expected: self.n,
+                actual: p.dof(),
+            });
+        }
+        self.posture = posture;
+        self.posture_ready = false;
+        Ok(())
+    }
+
+    /// The null-space posture, if any.
+    pub fn posture(&self) -> Option<&PostureTask> {
+        self.posture.as_ref()
     }
 
     /// The task.
@@ -341,7 +367,8 @@ impl DynamicDecoupling {
     }
 
     /// Γ0 (n) to be projected into the dynamically consistent null space, Γ += NᵀΓ0, from the
-    /// next [`Self::torque`] on (until changed or cleared).
+    /// next [`Self::decoupled_torque`] on (until changed or cleared; it takes precedence over
+    /// the posture).
     ///
     /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`].
     pub fn set_null_space_torque(&mut self, gamma0: &[f64]) -> Result<()> {
@@ -352,8 +379,9 @@ impl DynamicDecoupling {
     }
 
     /// A null-space input given as a joint acceleration q̈0: Γ0 = Â q̈0 with Â the mass matrix
-    /// (estimate) of the last [`Self::update_model`], then Γ += NᵀΓ0. For instance the posture
-    /// torque Γ0 = −Â(k_p(q − q0) + k_v q̇) of §5.1 is q̈0 = −k_p(q − q0) − k_v q̇.
+    /// (estimate) of the last [`Self::update_model`], then Γ += NᵀΓ0 (until changed or
+    /// cleared; it takes precedence over the posture). For instance the posture torque
+    /// Γ0 = −Â(k_p(q − q0) + k_v q̇) of §5.1 is q̈0 = −k_p(q − q0) − k_v q̇.
     ///
     /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`].
     pub fn set_null_space_acceleration(&mut self, qdd0: &[f64]) -> Result<()> {
@@ -363,7 +391,7 @@ impl DynamicDecoupling {
         Ok(())
     }
 
-    /// No null-space torque.
+    /// No explicit null-space input (the posture, if any, applies again).
     pub fn clear_null_space(&mut self) {
         self.null_space = NullSpaceInput::None;
     }
@@ -421,10 +449,7 @@ impl DynamicDecoupling {
         self.check_model(model)?;
         model.check_data(data)?;
         let qd = qd.unwrap_or(self.zero_velocity.as_slice());
-        let (m, d) = match &mut self.estimate {
-            Some(e) => (&e.model, &mut e.data),
-            None => (model, data),
-        };
+        let (m, d) = EstimateModel::select(&mut self.estimate, model, data);
         update_joint_space_model(m, d, q, qd)?;
         let conditioning = self.dynamics.update(m, d)?;
         self.mass_matrix.copy_from(&d.mass_matrix);
@@ -440,14 +465,13 @@ impl DynamicDecoupling {
         data: &mut Data,
         f: impl FnOnce(&Model, &mut Data, &TaskDynamics) -> R,
     ) -> R {
-        match &mut self.estimate {
-            Some(e) => f(&e.model, &mut e.data, &self.dynamics),
-            None => f(model, data, &self.dynamics),
-        }
+        let (m, d) = EstimateModel::select(&mut self.estimate, model, data);
+        f(m, d, &self.dynamics)
     }
 
     /// The measured state at (q, q̇): forward kinematics on (`model`, `data`), J0 of the task
-    /// frame and ϑ = J0 q̇. O(n), no dynamics.
+    /// frame and ϑ = J0 q̇ (O(n), no dynamics); and the posture's q̈0 at (q, q̇), if a posture
+    /// is configured.
     ///
     /// Errors: [`OscError::WorkspaceMismatch`], [`OscError::DimensionMismatch`],
     /// [`OscError::NonFinite`].
@@ -464,6 +488,11 @@ impl DynamicDecoupling {
         check_vector("qd", qd, self.n)?;
         self.state = measure_state(model, data, q, qd, self.task.frame, &mut self.jacobian0)?;
         self.state_ready = true;
+        self.posture_ready = false;
+        if let Some(p) = &mut self.posture {
+            p.acceleration(q, qd)?;
+            self.posture_ready = true;
+        }
         Ok(&self.state)
     }
 
@@ -487,54 +516,35 @@ impl DynamicDecoupling {
         &self.mass_matrix
     }
 
-    /// F* of the last [`Self::torque`] (m).
+    /// F* of the last torque (m).
     pub fn acceleration_command(&self) -> &[f64] {
         &self.f_star[..self.dim()]
     }
 
-    /// F of the last [`Self::torque`] (m).
+    /// F of the last torque (m).
     pub fn force(&self) -> &[f64] {
         &self.force[..self.dim()]
     }
 
-    /// Γ = JᵀF + NᵀΓ0 with F = Λ̂F* + μ̂ + p̂ (eq. 4.21, 4.18, 5.11), from the estimates of
-    /// the last [`Self::update_model`] and the Jacobian of the last [`Self::update_state`].
-    /// `f_star` has m entries; Γ is written to `out` (n).
+    /// Γ0 of the last torque (n; zero when there was no null-space input).
+    pub fn null_space_torque(&self) -> &[f64] {
+        self.gamma0.as_slice()
+    }
+
+    /// Γ = JᵀF + NᵀΓ0 with F = Λ̂F* + μ̂ + p̂ (+ `additional_force`) (eq. 4.21, 4.18, 5.11),
+    /// from the estimates of the last [`Self::update_model`] and the Jacobian of the last
+    /// [`Self::update_state`]. `f_star` and `additional_force` have m entries; Γ is written to
+    /// `out` (n).
     ///
     /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`],
     /// [`OscError::InvalidArgument`] before the first update.
-    pub fn torque(&mut self, f_star: &[f64], out: &mut [f64]) -> Result<()> {
-        self.apply(f_star, None, None, out)
-    }
-
-    /// As [`Self::torque`] with an operational force added to F:
-    /// F = Λ̂F* + μ̂ + p̂ + `additional_force` (m), e.g. the sensed contact force of eq. 4.52.
-    ///
-    /// Errors: as [`Self::torque`].
-    pub fn torque_with_force(
+    pub fn decoupled_torque(
         &mut self,
         f_star: &[f64],
-        additional_force: &[f64],
+        additional_force: Option<&[f64]>,
         out: &mut [f64],
     ) -> Result<()> {
-        self.apply(f_star, Some(additional_force), None, out)
-    }
-
-    /// [`Self::update`] at (q, q̇) then [`Self::torque`] for F* = `f_star` (m).
-    ///
-    /// Errors: as those two.
-    pub fn compute(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
-        f_star: &[f64],
-        out: &mut [f64],
-    ) -> Result<()> {
-        check_cycle(model, data, self.n, q, qd, out)?;
-        self.update(model, data, q, qd)?;
-        self.torque(f_star, out)
+        self.apply(f_star, additional_force, None, out)
     }
 
     /// F = Λ̂F* + μ + p̂ + extra and Γ = JᵀF + NᵀΓ0, with μ = μ̂ of the task dynamics or the
@@ -584,21 +594,29 @@ impl DynamicDecoupling {
             &self.force[..m],
             out,
         );
-        match self.null_space {
-            NullSpaceInput::None => {}
+        let source = match self.null_space {
+            NullSpaceInput::None if self.posture_ready => NullSpaceInput::Acceleration,
+            other => other,
+        };
+        match source {
+            NullSpaceInput::None => {
+                self.gamma0.fill(0.0);
+                return Ok(());
+            }
             NullSpaceInput::Torque => {
                 self.gamma0.copy_from(&self.null_space_input);
             }
             NullSpaceInput::Acceleration => {
-                self.gamma0
-                    .gemv(1.0, &self.mass_matrix, &self.null_space_input, 0.0);
+                let qdd0 = match (self.null_space, &self.posture) {
+                    (NullSpaceInput::None, Some(p)) => p.last_acceleration(),
+                    _ => self.null_space_input.as_slice(),
+                };
+                let qdd0 = nalgebra::DVectorView::from_slice(qdd0, self.n);
+                self.gamma0.gemv(1.0, &self.mass_matrix, &qdd0, 0.0);
             }
         }
-        if self.null_space != NullSpaceInput::None {
-            self.dynamics
-                .add_null_space_torque(self.gamma0.as_slice(), out)?;
-        }
-        Ok(())
+        self.dynamics
+            .add_null_space_torque(self.gamma0.as_slice(), out)
     }
 
     fn check_model(&self, model: &Model) -> Result<()> {
@@ -609,5 +627,30 @@ impl DynamicDecoupling {
             });
         }
         Ok(())
+    }
+}
+
+/// F* and the added force of the [`TaskCommand`] (first m entries each).
+impl Controller for DynamicDecoupling {
+    type System = Model;
+    type Reference = TaskCommand;
+
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        input: &ControlInput<'_>,
+        reference: &TaskCommand,
+        out: &mut [f64],
+    ) -> Result<()> {
+        check_cycle(model, data, self.n, input, out)?;
+        self.update(model, data, input.q, input.qd)?;
+        let m = self.dim();
+        self.apply(
+            &reference.acceleration.as_slice()[..m],
+            Some(&reference.force.as_slice()[..m]),
+            None,
+            out,
+        )
     }
 }

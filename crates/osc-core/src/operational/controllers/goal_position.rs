@@ -5,7 +5,8 @@ use nalgebra::{Vector3, Vector6};
 
 use super::decoupling::{DynamicDecoupling, check_cycle, select};
 use super::{OrientationErrorKind, ServoGains, check_gain};
-use crate::operational::reference::{PoseReference, goal_angular_velocity, goal_velocity};
+use crate::controller::{ControlInput, Controller};
+use crate::operational::reference::{PoseSetPoint, goal_angular_velocity, goal_velocity};
 use crate::{Data, Model, Result};
 
 /// Goal-position control with dynamic decoupling and a speed limit (§4.3.3):
@@ -22,9 +23,10 @@ use crate::{Data, Model, Result};
 /// rotates about the fixed axis of δΦ at most at Ω_max. Without a limit (V_max ≥ (k_p/k_v)|x_g − x|)
 /// it is eq. 4.28.
 ///
-/// Only the pose of the reference is used (a goal, [`PoseReference::stationary`]). A block with
-/// k_v = 0 gives F* = 0 (it is not servoed). F* is applied along the task directions
-/// (S F*₆) by the [`DynamicDecoupling`] the controller owns. No allocation per cycle.
+/// The reference is a [`PoseSetPoint`] (the goal). A block with k_v = 0 gives F* = 0 (it is
+/// not servoed). F* is applied along the task directions (S F*₆) by the [`DynamicDecoupling`]
+/// the controller owns (its estimates, μ̂/p̂ switches and null-space posture apply). No
+/// allocation per cycle.
 #[derive(Debug, Clone)]
 pub struct GoalPositionController {
     decoupling: DynamicDecoupling,
@@ -92,31 +94,35 @@ impl GoalPositionController {
         &mut self.decoupling
     }
 
-    /// ν ẋ_d of the last [`Self::compute`].
+    /// ν ẋ_d of the last torque.
     pub fn commanded_velocity(&self) -> &Vector3<f64> {
         &self.commanded_velocity
     }
 
-    /// ν_r ω_d of the last [`Self::compute`].
+    /// ν_r ω_d of the last torque.
     pub fn commanded_angular_velocity(&self) -> &Vector3<f64> {
         &self.commanded_angular_velocity
     }
+}
 
-    /// Γ for the state (q, q̇) and the goal pose `goal`, written to `out` (n).
+impl Controller for GoalPositionController {
+    type System = Model;
+    type Reference = PoseSetPoint;
+
+    /// Γ for the state of `input` and the goal pose, written to `out` (n).
     ///
     /// Errors: as [`DynamicDecoupling::update`]; [`crate::OscError::InvalidArgument`] for a goal
     /// orientation that is not a rotation.
-    pub fn compute(
+    fn torque(
         &mut self,
         model: &Model,
         data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
-        goal: &PoseReference,
+        input: &ControlInput<'_>,
+        goal: &PoseSetPoint,
         out: &mut [f64],
     ) -> Result<()> {
-        check_cycle(model, data, self.decoupling.dof(), q, qd, out)?;
-        self.decoupling.update(model, data, q, qd)?;
+        check_cycle(model, data, self.decoupling.dof(), input, out)?;
+        self.decoupling.update(model, data, input.q, input.qd)?;
         let s = *self.decoupling.state();
         let mut f6 = Vector6::zeros();
         let (kp, kv) = (self.translation.kp(), self.translation.kv());
@@ -142,6 +148,6 @@ impl GoalPositionController {
         }
         let f_star = select(&self.decoupling.task().selection, &f6);
         let m = self.decoupling.dim();
-        self.decoupling.torque(&f_star[..m], out)
+        self.decoupling.decoupled_torque(&f_star[..m], None, out)
     }
 }

@@ -17,16 +17,24 @@
 //!
 //! ## Conventions shared by all controllers
 //!
+//! * Every controller implements [`crate::Controller`]: per tick,
+//!   `controller.torque(&model, &mut data, &input, &reference, &mut out)` with the robot
+//!   [`Model`](crate::Model) (kinematics, and the dynamic estimates unless the controller holds
+//!   an estimate model, see [`DynamicDecoupling::with_estimate_model`]), its
+//!   [`Data`](crate::Data) workspace, the measured [`ControlInput`](crate::ControlInput) (q, q̇
+//!   and, for force control, the sensed wrench) and the reference of its kind
+//!   ([`PoseSetPoint`](super::reference::PoseSetPoint),
+//!   [`PoseReference`](super::reference::PoseReference), [`TaskCommand`],
+//!   [`MotionForceReference`]); the joint torques Γ are written into `out` (n). No `torque`
+//!   allocates.
 //! * Operational vectors are 6-vectors (linear part first) in the base frame R0: positions and
 //!   linear velocities of the origin of the task frame, δΦ and ω, forces 𝓕 and moments 𝓜
 //!   (eq. 4.43, 4.46). A [`Task`](super::Task) selects m of these directions through its
 //!   [`TaskSelection`](super::TaskSelection) S: the task input is S F*₆ and the task Jacobian is
 //!   J = S J0.
-//! * Per cycle the caller passes the robot [`Model`](crate::Model) (kinematics, and the dynamic
-//!   estimates unless the controller holds an estimate model, see
-//!   [`DynamicDecoupling::with_estimate_model`]), its [`Data`](crate::Data) workspace, the
-//!   measured (q, q̇) and a reference; the joint torques Γ are written into `out` (n). No
-//!   `compute` allocates.
+//! * The redundancy of the arm is used by a null-space posture task
+//!   ([`crate::redundancy::PostureTask`], [`DynamicDecoupling::with_posture`]) or an explicit
+//!   null-space torque, projected by the dynamically consistent Nᵀ (eq. 5.11).
 //! * Gains are scalars per block (translation, rotation) of the decoupled unit-mass system:
 //!   k_p in s⁻², k_v in s⁻¹ ([`ServoGains`]). Negative or non-finite gains and speed limits are
 //!   rejected with [`OscError::InvalidArgument`] / [`OscError::NonFinite`].
@@ -41,7 +49,7 @@ mod trajectory_tracking;
 mod two_rate;
 mod unified_force;
 
-pub use decoupling::{DynamicDecoupling, OperationalState};
+pub use decoupling::{DynamicDecoupling, OperationalState, TaskCommand};
 pub use goal_position::GoalPositionController;
 pub use passive::PassiveController;
 pub use trajectory_tracking::{TrackingCommand, TrajectoryTracking, tracking_acceleration};

@@ -4,13 +4,13 @@
 use nalgebra::{Matrix6xX, Vector6};
 
 use super::decoupling::{
-    EstimateModel, OperationalState, check_cycle, measure_state, select,
-    selected_jacobian_transpose_mul,
+    OperationalState, check_cycle, measure_state, select, selected_jacobian_transpose_mul,
 };
 use super::{OrientationErrorKind, ServoGains};
+use crate::controller::{ControlInput, Controller, EstimateModel};
 use crate::dynamics::gravity_torques;
 use crate::operational::Task;
-use crate::operational::reference::PoseReference;
+use crate::operational::reference::PoseSetPoint;
 use crate::{Data, Model, OscError, Result};
 
 /// The passive controller of §4.3.1:
@@ -34,8 +34,8 @@ use crate::{Data, Model, OscError, Result};
 /// ([`Self::with_gravity_compensation`]): the arm then sags until k_p(x − x_goal) balances
 /// gravity and does not reach the goal.
 ///
-/// Only the position and orientation of the reference are used (a goal; its velocities are
-/// ignored). Per cycle: forward kinematics, J0 and g(q), O(n); no allocation.
+/// The reference is a [`PoseSetPoint`] (the goal). Per cycle: forward kinematics, J0 and
+/// g(q), O(n); no allocation.
 #[derive(Debug, Clone)]
 pub struct PassiveController {
     task: Task,
@@ -109,32 +109,37 @@ impl PassiveController {
         &self.task
     }
 
-    /// The state measured by the last [`Self::compute`].
+    /// The state measured by the last torque.
     pub fn state(&self) -> &OperationalState {
         &self.state
     }
 
-    /// F_task = S F₆ of the last [`Self::compute`] (m).
+    /// F_task = S F₆ of the last torque (m).
     pub fn force(&self) -> &[f64] {
         &self.force[..self.task.dim()]
     }
+}
 
-    /// Γ = JᵀF + ĝ for the state (q, q̇) and the goal pose `goal`, written to `out` (n).
-    /// `data` receives forward kinematics (and g(q) when ĝ comes from `model`).
+impl Controller for PassiveController {
+    type System = Model;
+    type Reference = PoseSetPoint;
+
+    /// Γ = JᵀF + ĝ for the state of `input` and the goal pose, written to `out` (n). `data`
+    /// receives forward kinematics (and g(q) when ĝ comes from `model`).
     ///
     /// Errors: [`OscError::WorkspaceMismatch`], [`OscError::DimensionMismatch`],
     /// [`OscError::NonFinite`], [`OscError::InvalidArgument`] for a goal orientation that is
     /// not a rotation.
-    pub fn compute(
+    fn torque(
         &mut self,
         model: &Model,
         data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
-        goal: &PoseReference,
+        input: &ControlInput<'_>,
+        goal: &PoseSetPoint,
         out: &mut [f64],
     ) -> Result<()> {
-        check_cycle(model, data, self.n, q, qd, out)?;
+        check_cycle(model, data, self.n, input, out)?;
+        let (q, qd) = (input.q, input.qd);
         self.state = measure_state(model, data, q, qd, self.task.frame, &mut self.jacobian0)?;
         let s = &self.state;
         let delta_phi = self
@@ -155,10 +160,8 @@ impl PassiveController {
             out,
         );
         if self.gravity_compensation {
-            let g = match &mut self.estimate {
-                Some(e) => gravity_torques(&e.model, &mut e.data, q)?,
-                None => gravity_torques(model, data, q)?,
-            };
+            let (gm, gd) = EstimateModel::select(&mut self.estimate, model, data);
+            let g = gravity_torques(gm, gd, q)?;
             for (o, gi) in out.iter_mut().zip(g.iter()) {
                 *o += gi;
             }

@@ -5,6 +5,7 @@ use nalgebra::{Vector3, Vector6};
 
 use super::decoupling::{DynamicDecoupling, OperationalState, check_cycle, select};
 use super::{OrientationErrorKind, ServoGains};
+use crate::controller::{ControlInput, Controller};
 use crate::operational::reference::PoseReference;
 use crate::{Data, Model, Result};
 
@@ -18,6 +19,14 @@ pub struct TrackingCommand {
     pub position_error: Vector3<f64>,
     /// δΦ (R = exp(δΦ̂) R_d).
     pub orientation_error: Vector3<f64>,
+}
+
+impl TrackingCommand {
+    /// (x_p − x_pd; δΦ) as 6 numbers, the task error a loop records.
+    pub(super) fn errors(&self) -> [f64; 6] {
+        let (e, p) = (&self.position_error, &self.orientation_error);
+        [e.x, e.y, e.z, p.x, p.y, p.z]
+    }
 }
 
 /// The trajectory-tracking input of the decoupled end effector (§4.4.5):
@@ -73,6 +82,7 @@ pub struct TrajectoryTracking {
     rotation: ServoGains,
     orientation_error: OrientationErrorKind,
     last: TrackingCommand,
+    errors: [f64; 6],
 }
 
 impl TrajectoryTracking {
@@ -89,6 +99,7 @@ impl TrajectoryTracking {
             rotation,
             orientation_error: OrientationErrorKind::default(),
             last: TrackingCommand::default(),
+            errors: [0.0; 6],
         }
     }
 
@@ -108,25 +119,29 @@ impl TrajectoryTracking {
         &mut self.decoupling
     }
 
-    /// F*₆ and the errors of the last [`Self::compute`].
+    /// F*₆ and the errors of the last torque.
     pub fn last_command(&self) -> &TrackingCommand {
         &self.last
     }
+}
 
-    /// Γ for the state (q, q̇) and the reference, written to `out` (n).
+impl Controller for TrajectoryTracking {
+    type System = Model;
+    type Reference = PoseReference;
+
+    /// Γ for the state of `input` and the reference, written to `out` (n).
     ///
     /// Errors: as [`DynamicDecoupling::update`] and [`tracking_acceleration`].
-    pub fn compute(
+    fn torque(
         &mut self,
         model: &Model,
         data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
+        input: &ControlInput<'_>,
         reference: &PoseReference,
         out: &mut [f64],
     ) -> Result<()> {
-        check_cycle(model, data, self.decoupling.dof(), q, qd, out)?;
-        self.decoupling.update(model, data, q, qd)?;
+        check_cycle(model, data, self.decoupling.dof(), input, out)?;
+        self.decoupling.update(model, data, input.q, input.qd)?;
         self.last = tracking_acceleration(
             self.decoupling.state(),
             reference,
@@ -134,8 +149,14 @@ impl TrajectoryTracking {
             &self.rotation,
             self.orientation_error,
         )?;
+        self.errors = self.last.errors();
         let f_star = select(&self.decoupling.task().selection, &self.last.acceleration);
         let m = self.decoupling.dim();
-        self.decoupling.torque(&f_star[..m], out)
+        self.decoupling.decoupled_torque(&f_star[..m], None, out)
+    }
+
+    /// (x_p − x_pd; δΦ) of the last torque (δΦ by the configured formula).
+    fn task_error(&self) -> &[f64] {
+        &self.errors
     }
 }

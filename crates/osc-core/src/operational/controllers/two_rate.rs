@@ -6,7 +6,8 @@ use nalgebra::{DMatrix, DVector};
 use super::decoupling::{DynamicDecoupling, check_cycle, select};
 use super::trajectory_tracking::{TrackingCommand, tracking_acceleration};
 use super::{OrientationErrorKind, ServoGains};
-use crate::error::check_vector;
+use crate::controller::{ControlInput, Controller};
+use crate::error::{check_finite, check_vector};
 use crate::operational::TaskConditioning;
 use crate::operational::christoffel_bias::{
     ChristoffelBiasWorkspace, task_coriolis_coefficients, task_coriolis_from_coefficients,
@@ -26,7 +27,7 @@ use crate::{Data, Model, OscError, Result};
 /// ([`task_coriolis_coefficients`]: Christoffel symbols B of eq. 4.13, Jacobian Hessian H of
 /// eq. 4.16). O(n⁴) for M_μ.
 ///
-/// **High rate**, [`Self::command`] at (q, q̇), exactly:
+/// **High rate**, [`Controller::torque`] at (q, q̇), exactly:
 /// 1. forward kinematics at q and the basic Jacobian J0(q) of the task frame (O(n)), giving
 ///    x_p, R and ϑ = J0 q̇ — the measured task state;
 /// 2. F* from the trajectory-tracking law ([`tracking_acceleration`]) and its task components;
@@ -42,7 +43,11 @@ use crate::{Data, Model, OscError, Result};
 ///
 /// The owned [`DynamicDecoupling`] provides the estimates (its estimate model, μ̂ and p̂
 /// switches and null-space torque apply; its `update_*` methods are called by this type). No
-/// allocation in [`Self::command`].
+/// allocation in [`Controller::torque`].
+///
+/// As a [`Controller`], [`Controller::refresh`] is the low-rate layer at the measured q and
+/// [`Controller::refresh_period`] the period given by [`Self::with_refresh_period`] (if any); a
+/// loop with its own refresh schedule may use another.
 #[derive(Debug, Clone)]
 pub struct TwoRateController {
     decoupling: DynamicDecoupling,
@@ -54,7 +59,9 @@ pub struct TwoRateController {
     products: Vec<f64>,
     coriolis: DVector<f64>,
     refreshed: bool,
+    refresh_period: Option<f64>,
     last: TrackingCommand,
+    errors: [f64; 6],
 }
 
 impl TwoRateController {
@@ -89,7 +96,9 @@ impl TwoRateController {
             products: vec![0.0; pairs],
             coriolis: DVector::zeros(m),
             refreshed: false,
+            refresh_period: None,
             last: TrackingCommand::default(),
+            errors: [0.0; 6],
         })
     }
 
@@ -97,6 +106,22 @@ impl TwoRateController {
     pub fn with_orientation_error(mut self, kind: OrientationErrorKind) -> Self {
         self.orientation_error = kind;
         self
+    }
+
+    /// The period (s, > 0) at which a loop should call the low-rate layer
+    /// ([`Controller::refresh_period`]).
+    ///
+    /// Errors: [`OscError::NonFinite`], [`OscError::InvalidArgument`] for a period ≤ 0.
+    pub fn with_refresh_period(mut self, period: f64) -> Result<Self> {
+        check_finite("refresh_period", &[period])?;
+        if period <= 0.0 {
+            return Err(OscError::InvalidArgument {
+                argument: "refresh_period",
+                reason: format!("must be positive, got {period}"),
+            });
+        }
+        self.refresh_period = Some(period);
+        Ok(self)
     }
 
     /// The decoupling layer (estimates and cached coefficients).
@@ -114,7 +139,7 @@ impl TwoRateController {
         &self.coefficients
     }
 
-    /// F*₆ and the errors of the last [`Self::command`].
+    /// F*₆ and the errors of the last torque.
     pub fn last_command(&self) -> &TrackingCommand {
         &self.last
     }
@@ -142,33 +167,6 @@ impl TwoRateController {
         Ok(conditioning)
     }
 
-    /// The high-rate layer: Γ for the state (q, q̇) and the tracking reference from the cached
-    /// coefficients, written to `out` (n). `data` receives forward kinematics only.
-    ///
-    /// Errors: [`OscError::InvalidArgument`] before the first [`Self::refresh_coefficients`];
-    /// otherwise as [`Self::command_with_acceleration`] and [`tracking_acceleration`].
-    pub fn command(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
-        reference: &PoseReference,
-        out: &mut [f64],
-    ) -> Result<()> {
-        self.measure(model, data, q, qd, out)?;
-        self.last = tracking_acceleration(
-            self.decoupling.state(),
-            reference,
-            &self.translation,
-            &self.rotation,
-            self.orientation_error,
-        )?;
-        let f_star = select(&self.decoupling.task().selection, &self.last.acceleration);
-        let m = self.decoupling.dim();
-        self.apply(qd, &f_star[..m], out)
-    }
-
     /// The high-rate layer for a given task input F* (m) instead of the tracking law:
     /// Γ = Jᵀ(Λ̂F* + M_μ[q̇q̇] + p̂) + NᵀΓ0 from the cached coefficients.
     ///
@@ -179,13 +177,12 @@ impl TwoRateController {
         &mut self,
         model: &Model,
         data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
+        input: &ControlInput<'_>,
         f_star: &[f64],
         out: &mut [f64],
     ) -> Result<()> {
-        self.measure(model, data, q, qd, out)?;
-        self.apply(qd, f_star, out)
+        self.measure(model, data, input, out)?;
+        self.apply(input.qd, f_star, out)
     }
 
     /// Step 1 of the high-rate path, after the checks.
@@ -193,15 +190,15 @@ impl TwoRateController {
         &mut self,
         model: &Model,
         data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
+        input: &ControlInput<'_>,
         out: &[f64],
     ) -> Result<()> {
-        check_cycle(model, data, self.decoupling.dof(), q, qd, out)?;
+        check_cycle(model, data, self.decoupling.dof(), input, out)?;
+        let (q, qd) = (input.q, input.qd);
         if !self.refreshed {
             return Err(OscError::InvalidArgument {
                 argument: "self",
-                reason: "refresh_coefficients must be called before command".into(),
+                reason: "refresh_coefficients must be called before the first torque".into(),
             });
         }
         self.decoupling.update_state(model, data, q, qd)?;
@@ -222,5 +219,51 @@ impl TwoRateController {
         }
         self.decoupling
             .apply(f_star, None, Some(self.coriolis.as_slice()), out)
+    }
+}
+
+impl Controller for TwoRateController {
+    type System = Model;
+    type Reference = PoseReference;
+
+    /// The high-rate layer: Γ for the state of `input` and the tracking reference from the
+    /// cached coefficients, written to `out` (n). `data` receives forward kinematics only.
+    ///
+    /// Errors: [`OscError::InvalidArgument`] before the first refresh; otherwise as
+    /// [`Self::command_with_acceleration`] and [`tracking_acceleration`].
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        input: &ControlInput<'_>,
+        reference: &PoseReference,
+        out: &mut [f64],
+    ) -> Result<()> {
+        self.measure(model, data, input, out)?;
+        self.last = tracking_acceleration(
+            self.decoupling.state(),
+            reference,
+            &self.translation,
+            &self.rotation,
+            self.orientation_error,
+        )?;
+        self.errors = self.last.errors();
+        let f_star = select(&self.decoupling.task().selection, &self.last.acceleration);
+        let m = self.decoupling.dim();
+        self.apply(input.qd, &f_star[..m], out)
+    }
+
+    /// The low-rate layer at the measured q ([`Self::refresh_coefficients`]).
+    fn refresh(&mut self, model: &Model, data: &mut Data, input: &ControlInput<'_>) -> Result<()> {
+        self.refresh_coefficients(model, data, input.q).map(|_| ())
+    }
+
+    fn refresh_period(&self) -> Option<f64> {
+        self.refresh_period
+    }
+
+    /// (x_p − x_pd; δΦ) of the last torque.
+    fn task_error(&self) -> &[f64] {
+        &self.errors
     }
 }

@@ -5,6 +5,7 @@ use nalgebra::Vector6;
 use super::decoupling::{DynamicDecoupling, check_cycle};
 use super::trajectory_tracking::{TrackingCommand, tracking_acceleration};
 use super::{OrientationErrorKind, ServoGains, check_gain};
+use crate::controller::{ControlInput, Controller};
 use crate::error::check_finite;
 use crate::operational::TaskSelection;
 use crate::operational::reference::PoseReference;
@@ -54,10 +55,11 @@ impl ForceGains {
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ForceDamping {
     /// The mass–spring law of eq. 4.48 generalised: F*_force = −k_f(F_s − F_d) − k_vf Ḟ_s.
-    /// Ḟ_s is [`MotionForceReference::sensed_force_rate`] when given, otherwise the backward
-    /// difference (F_s(k) − F_s(k−1)) / `sample_period` of the sensed forces of successive calls
-    /// (zero at the first call and after [`UnifiedMotionForce::reset`]). The difference
-    /// amplifies sensor noise by 1/`sample_period`; filter the sensor or supply a rate.
+    /// Ḟ_s is the sensor's rate ([`crate::controller::SensedWrench::wrench_rate`]) when it
+    /// provides one, otherwise the backward difference (F_s(k) − F_s(k−1)) / `sample_period` of
+    /// the sensed forces of successive calls (zero at the first call and after
+    /// [`UnifiedMotionForce::reset`]). The difference amplifies sensor noise by
+    /// 1/`sample_period`; filter the sensor or supply a rate.
     ForceRate {
         /// The sampling period (s) of the controller, for the difference estimate.
         sample_period: f64,
@@ -69,7 +71,8 @@ pub enum ForceDamping {
     Velocity,
 }
 
-/// The reference of the unified controller at one instant, in R0.
+/// The reference of the unified controller at one instant, in R0. The sensed contact force
+/// F_sensor is not part of it: it is measured ([`ControlInput::wrenches`]).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct MotionForceReference {
     /// The motion reference; only its components in the motion directions (Ω) matter.
@@ -77,11 +80,6 @@ pub struct MotionForceReference {
     /// F_d = (𝓕_d; 𝓜_d), the force and moment the end effector is to apply to the
     /// environment; only the force-controlled components (Ω̄) matter.
     pub desired_force: Vector6<f64>,
-    /// F_sensor = (𝓕_s; 𝓜_s), the sensed contact force and moment that the end effector
-    /// applies to the environment (F_contact of eq. 4.49), at the operational point, in R0.
-    pub sensed_force: Vector6<f64>,
-    /// Ḟ_s, if the caller measures or estimates it (used by [`ForceDamping::ForceRate`]).
-    pub sensed_force_rate: Option<Vector6<f64>>,
 }
 
 /// Unified motion and force control of the end-effector frame (§4.4.4), on the full 6-dof task
@@ -104,6 +102,13 @@ pub struct MotionForceReference {
 /// With perfect estimates and sensing (F_sensor = F_contact) the closed loop splits into
 /// Ω ϑ̇ = Ω F*_motion and Ω̄ ϑ̇ = Ω̄ F*_force (eq. 4.54–4.55).
 ///
+/// **Sensing.** F_sensor is the first wrench of the [`ControlInput`] (the wrist sensor; zero
+/// when the input has none): the force and moment of the end effector on the environment about
+/// the sensor origin p_s, transported to the operational point p, 𝓕 = f, 𝓜 = m_s + (p_s − p) × f
+/// (both points from the forward kinematics at the measured q). Its rate, when the sensor
+/// reports one, is transported the same way (neglecting the rotation of the sensor axes over a
+/// tick and the velocity of p_s − p, which is fixed in the last body).
+///
 /// The [`DynamicDecoupling`] it owns must have the [`TaskSelection::Pose`] task. No allocation
 /// per cycle.
 #[derive(Debug, Clone)]
@@ -121,6 +126,7 @@ pub struct UnifiedMotionForce {
     motion: TrackingCommand,
     force_command: Vector6<f64>,
     force_rate: Vector6<f64>,
+    sensed_force: Vector6<f64>,
 }
 
 impl UnifiedMotionForce {
@@ -170,6 +176,7 @@ impl UnifiedMotionForce {
             motion: TrackingCommand::default(),
             force_command: Vector6::zeros(),
             force_rate: Vector6::zeros(),
+            sensed_force: Vector6::zeros(),
         })
     }
 
@@ -194,46 +201,84 @@ impl UnifiedMotionForce {
         self.previous_sensed_force = None;
     }
 
-    /// (Ω, Ω̄) of the last [`Self::compute`].
+    /// (Ω, Ω̄) of the last torque.
     pub fn selection_matrices(&self) -> &SelectionMatrices {
         &self.matrices
     }
 
-    /// F*_motion and the motion errors of the last [`Self::compute`].
+    /// F*_motion and the motion errors of the last torque.
     pub fn motion_command(&self) -> &TrackingCommand {
         &self.motion
     }
 
-    /// F*_force of the last [`Self::compute`] (before Ω̄).
+    /// F*_force of the last torque (before Ω̄).
     pub fn force_command(&self) -> &Vector6<f64> {
         &self.force_command
     }
 
-    /// Ḟ_s used by the last [`Self::compute`] ([`ForceDamping::ForceRate`]; zero otherwise).
+    /// Ḟ_s used by the last torque ([`ForceDamping::ForceRate`]; zero otherwise).
     pub fn force_rate(&self) -> &Vector6<f64> {
         &self.force_rate
     }
 
-    /// Γ of eq. 4.53 for the state (q, q̇) and the reference, written to `out` (n).
+    /// F_sensor = (𝓕_s; 𝓜_s) at the operational point, in R0, of the last torque.
+    pub fn sensed_force(&self) -> &Vector6<f64> {
+        &self.sensed_force
+    }
+}
+
+/// F_sensor and its rate (if the sensor reports one) at the operational point, in R0, from the
+/// first wrench of `input` and the frame poses in `data` (module docs of the type).
+fn sensed_at_operational_point(
+    model: &Model,
+    data: &Data,
+    input: &ControlInput<'_>,
+    operational_frame: crate::FrameId,
+) -> Result<(Vector6<f64>, Option<Vector6<f64>>)> {
+    let Some(w) = input.wrench() else {
+        return Ok((Vector6::zeros(), None));
+    };
+    model.frame(w.frame)?;
+    let sensor = &data.frame_poses[w.frame.0];
+    let point = data.frame_poses[operational_frame.0].translation;
+    let (force, moment) = w.at_point(&sensor.translation, &point);
+    let mut sensed = Vector6::zeros();
+    sensed.fixed_rows_mut::<3>(0).copy_from(&force);
+    sensed.fixed_rows_mut::<3>(3).copy_from(&moment);
+    let rate = w.wrench_rate.map(|r| {
+        let (f_rate, m_rate) = (sensor.rotation * r.linear, sensor.rotation * r.angular);
+        let mut v = Vector6::zeros();
+        v.fixed_rows_mut::<3>(0).copy_from(&f_rate);
+        v.fixed_rows_mut::<3>(3)
+            .copy_from(&(m_rate + (sensor.translation - point).cross(&f_rate)));
+        v
+    });
+    Ok((sensed, rate))
+}
+
+impl Controller for UnifiedMotionForce {
+    type System = Model;
+    type Reference = MotionForceReference;
+
+    /// Γ of eq. 4.53 for the state and sensed wrench of `input` and the reference, written to
+    /// `out` (n).
     ///
     /// Errors: as [`DynamicDecoupling::update`]; [`OscError::NonFinite`] for non-finite forces;
-    /// [`OscError::InvalidArgument`] for a reference orientation that is not a rotation.
-    pub fn compute(
+    /// [`OscError::InvalidArgument`] for a reference orientation that is not a rotation;
+    /// [`OscError::IndexOutOfRange`] for a sensor frame the model does not have.
+    fn torque(
         &mut self,
         model: &Model,
         data: &mut Data,
-        q: &[f64],
-        qd: &[f64],
+        input: &ControlInput<'_>,
         reference: &MotionForceReference,
         out: &mut [f64],
     ) -> Result<()> {
-        check_cycle(model, data, self.decoupling.dof(), q, qd, out)?;
+        check_cycle(model, data, self.decoupling.dof(), input, out)?;
         check_finite("desired_force", reference.desired_force.as_slice())?;
-        check_finite("sensed_force", reference.sensed_force.as_slice())?;
-        if let Some(rate) = &reference.sensed_force_rate {
-            check_finite("sensed_force_rate", rate.as_slice())?;
-        }
-        self.decoupling.update(model, data, q, qd)?;
+        self.decoupling.update(model, data, input.q, input.qd)?;
+        let (sensed, sensed_rate) =
+            sensed_at_operational_point(model, data, input, self.decoupling.task().frame)?;
         let state = *self.decoupling.state();
         let motion = tracking_acceleration(
             &state,
@@ -243,10 +288,9 @@ impl UnifiedMotionForce {
             self.orientation_error,
         )?;
         let matrices = self.selection.matrices(&state.rotation)?;
-        let sensed = reference.sensed_force;
         let (damped, rate) = match self.damping {
             ForceDamping::ForceRate { sample_period } => {
-                let rate = reference.sensed_force_rate.unwrap_or_else(|| {
+                let rate = sensed_rate.unwrap_or_else(|| {
                     self.previous_sensed_force
                         .map_or(Vector6::zeros(), |p| (sensed - p) / sample_period)
                 });
@@ -266,12 +310,13 @@ impl UnifiedMotionForce {
         }
         let f_star = matrices.omega * motion.acceleration + matrices.omega_bar * force_command;
         self.decoupling
-            .torque_with_force(f_star.as_slice(), sensed.as_slice(), out)?;
+            .decoupled_torque(f_star.as_slice(), Some(sensed.as_slice()), out)?;
         self.previous_sensed_force = Some(sensed);
         self.matrices = matrices;
         self.motion = motion;
         self.force_command = force_command;
         self.force_rate = rate;
+        self.sensed_force = sensed;
         Ok(())
     }
 }

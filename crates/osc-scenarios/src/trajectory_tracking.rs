@@ -2,7 +2,7 @@
 //! orientation, a posture task in the null space.
 //!
 //! The tool centre point `hand_tcp` of the 7-dof Panda tracks a horizontal circle of radius r
-//! at a constant angular rate (after a smooth start from rest, [`super::smooth_start_phase`])
+//! at a constant angular rate (after a smooth start from rest, [`crate::smooth_start_phase`])
 //! with its orientation held at the initial one, by dynamic decoupling (eq. 4.21) with the
 //! tracking input (eq. 4.34 and its rotational analogue of §4.4.5)
 //!
@@ -20,27 +20,21 @@
 //! The metrics of each run are the RMS and maximum of |x − x_d| and of |δΦ| (the exact rotation
 //! vector) over the run.
 
-use std::path::PathBuf;
-
 use nalgebra::Vector3;
-use osc_core::Model;
+use osc_core::controller::Controller;
 use osc_core::operational::controllers::{
     DynamicDecoupling, ServoGains, TrajectoryTracking, TwoRateController,
 };
 use osc_core::operational::reference::PoseReference;
 use osc_core::operational::{Task, TaskSelection};
+use osc_core::redundancy::PostureTask;
+use osc_core::{FrameId, Model};
+use osc_sim::{ControlLoop, Recorder, Result};
 
-use super::{
-    POSE_ERROR_COLUMNS, PoseServo, PostureTask, ScenarioReport, ScenarioRun, default_models_dir,
-    load_model, pose_at, recorded_pose_errors, rms, smooth_start_phase,
+use crate::{
+    POSE_ERROR_COLUMNS, PlantActuation, PoseErrorProbe, ScenarioReport, ScenarioRun,
+    ScenarioSetup, pose_at, recorded_pose_errors, rms, smooth_start_phase,
 };
-use crate::actuation::Actuation;
-use crate::error::Result;
-use crate::integrator::Integrator;
-use crate::progress::ProgressMode;
-use crate::recording::Recorder;
-use crate::servo::Servo;
-use crate::simulator::{Simulator, SimulatorConfig};
 
 /// The Panda's "default" pose of the ERD SRDF, (0, −π/4, 0, −3π/4, 0, π/2, π/4) (the SRDF
 /// rounds it to (0, −0.785398, 0, −2.35619, 0, 1.5707, 0.785398)).
@@ -57,24 +51,14 @@ pub const PANDA_READY: [f64; 7] = [
 /// Parameters of the trajectory-tracking scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct TrajectoryTrackingConfig {
-    /// Directory of the model.
-    pub models_dir: PathBuf,
-    /// The URDF file. Default `panda.urdf` (with the hand).
-    pub model_file: String,
-    /// The controlled frame. Default `hand_tcp`.
-    pub frame: String,
-    /// Simulated time (s). Default 4 s (two turns at the default period).
-    pub duration: f64,
-    /// Plant step h (s). Default 1 ms.
-    pub step: f64,
-    /// Servo period (s). Default 1 ms.
-    pub servo_period: f64,
+    /// Robot, frame and run. Default: the Panda with its hand (`panda`), the tool point
+    /// `hand_tcp`, 4 s (two turns at the default period) at 1 ms steps and servo, RK4, the
+    /// model's actuation.
+    pub setup: ScenarioSetup,
     /// The second run: the two-rate implementation (§4.4.5) with the dynamic coefficients
     /// refreshed at this period (a multiple of the servo period); `None`: no second run.
     /// Default 10 ms.
     pub refresh_period: Option<f64>,
-    /// Integrator. Default RK4.
-    pub integrator: Integrator,
     /// Initial configuration (at rest), also the null-space posture. Default [`PANDA_READY`].
     pub initial_q: [f64; 7],
     /// Radius of the circle (m). Default 0.1 m.
@@ -94,14 +78,11 @@ pub struct TrajectoryTrackingConfig {
 impl Default for TrajectoryTrackingConfig {
     fn default() -> Self {
         Self {
-            models_dir: default_models_dir(),
-            model_file: "panda.urdf".into(),
-            frame: "hand_tcp".into(),
-            duration: 4.0,
-            step: 1.0e-3,
-            servo_period: 1.0e-3,
+            setup: ScenarioSetup {
+                actuation: PlantActuation::Model,
+                ..ScenarioSetup::new("panda", "hand_tcp", 4.0)
+            },
             refresh_period: Some(1.0e-2),
-            integrator: Integrator::Rk4,
             initial_q: PANDA_READY,
             radius: 0.1,
             period: 2.0,
@@ -131,11 +112,11 @@ pub struct TrackingErrors {
 }
 
 impl TrackingErrors {
-    /// The errors of a [`PoseServo`] run: RMS and maximum of the recorded |x − x_d| and |δΦ|
+    /// The errors of a [`PoseErrorProbe`] run: RMS and maximum of the recorded |x − x_d| and |δΦ|
     /// over all rows, and the joint excursion from `initial_q`.
     ///
     /// Errors: a recorder without the pose-error columns.
-    pub(crate) fn from_recorder(recorder: &Recorder, initial_q: &[f64]) -> Result<Self> {
+    pub fn from_recorder(recorder: &Recorder, initial_q: &[f64]) -> Result<Self> {
         let (position_errors, orientation_errors) = recorded_pose_errors(recorder)?;
         let mut max_joint_excursion: f64 = 0.0;
         for (i, q0) in initial_q.iter().enumerate() {
@@ -155,7 +136,8 @@ impl TrackingErrors {
         })
     }
 
-    pub(crate) fn describe(&self) -> String {
+    /// The errors in one line.
+    pub fn describe(&self) -> String {
         format!(
             "RMS position error {:.3e} m (max {:.3e}), RMS orientation error {:.3e} rad (max \
              {:.3e})",
@@ -240,7 +222,7 @@ impl CircleReference {
 ///
 /// Errors: a model that cannot be loaded, invalid parameters, a diverging simulation.
 pub fn run(config: &TrajectoryTrackingConfig) -> Result<TrajectoryTrackingReport> {
-    let model = load_model(&config.models_dir, &config.model_file)?;
+    let (model, _) = config.setup.load()?;
     let (single_rate, single_run) = simulate(&model, config, None)?;
     let mut runs = vec![single_run];
     let two_rate = match config.refresh_period {
@@ -258,13 +240,16 @@ pub fn run(config: &TrajectoryTrackingConfig) -> Result<TrajectoryTrackingReport
     })
 }
 
-/// One run, single-rate (`refresh_period` = `None`) or two-rate.
+/// One run, single-rate (`refresh_period` = `None`) or two-rate with the controller's own
+/// refresh period.
 fn simulate(
     model: &Model,
     config: &TrajectoryTrackingConfig,
     refresh_period: Option<f64>,
 ) -> Result<(TrackingErrors, ScenarioRun)> {
-    let frame = model.frame_id(&config.frame)?;
+    let setup = &config.setup;
+    let frame = model.frame_id(&setup.frame)?;
+    setup.check_joints(model, "initial_q", &config.initial_q)?;
     let (x0, r0) = pose_at(model, frame, &config.initial_q)?;
     let circle = CircleReference {
         centre: x0 - Vector3::x() * config.radius,
@@ -275,48 +260,30 @@ fn simulate(
         start_time_constant: config.start_time_constant,
         orientation: r0,
     };
-    let reference = move |t: f64| circle.at(t);
-    let posture = Some(PostureTask {
-        posture: config.initial_q.to_vec(),
-        kp: config.posture_gains.kp(),
-        kv: config.posture_gains.kv(),
-    });
-    let task = Task::new(model, &config.frame, TaskSelection::Pose)?;
-    let decoupling = DynamicDecoupling::new(model, task)?;
-    let mut servo: Box<dyn Servo> = match refresh_period {
-        Some(_) => Box::new(PoseServo::new(
+    let posture = PostureTask::uniform(
+        &config.initial_q,
+        config.posture_gains.kp(),
+        config.posture_gains.kv(),
+    )?;
+    let task = Task::new(model, &setup.frame, TaskSelection::Pose)?;
+    let decoupling = DynamicDecoupling::new(model, task)?.with_posture(posture)?;
+    let recorder = match refresh_period {
+        Some(p) => track(
+            config,
             model,
             frame,
-            TwoRateController::new(model, decoupling, config.gains, config.rotation_gains)?,
-            reference,
-            posture,
-        )),
-        None => Box::new(PoseServo::new(
+            TwoRateController::new(model, decoupling, config.gains, config.rotation_gains)?
+                .with_refresh_period(p)?,
+            circle,
+        )?,
+        None => track(
+            config,
             model,
             frame,
             TrajectoryTracking::new(decoupling, config.gains, config.rotation_gains),
-            reference,
-            posture,
-        )),
+            circle,
+        )?,
     };
-
-    let mut sim = Simulator::new(
-        model.clone(),
-        SimulatorConfig {
-            step: config.step,
-            integrator: config.integrator,
-            servo_period: Some(config.servo_period),
-            refresh_period,
-            progress: ProgressMode::Auto,
-        },
-    )?;
-    sim.set_actuation(Actuation::from_model(model))?;
-    sim.set_state(0.0, &config.initial_q, &vec![0.0; model.dof()])?;
-    let mut recorder = Recorder::new(model.dof())
-        .with_frame(frame)?
-        .with_task_errors(&POSE_ERROR_COLUMNS)?;
-    sim.run(config.duration, servo.as_mut(), Some(&mut recorder))?;
-
     let errors = TrackingErrors::from_recorder(&recorder, &config.initial_q)?;
     let label = if refresh_period.is_some() {
         "two_rate"
@@ -330,4 +297,36 @@ fn simulate(
             recorder,
         },
     ))
+}
+
+/// Simulates `controller` following the circle and records the pose errors of `frame`.
+fn track<C>(
+    config: &TrajectoryTrackingConfig,
+    model: &Model,
+    frame: FrameId,
+    controller: C,
+    circle: CircleReference,
+) -> Result<Recorder>
+where
+    C: Controller<System = Model, Reference = PoseReference>,
+{
+    let setup = &config.setup;
+    let reference = circle.at(0.0)?;
+    let source = move |t: f64, r: &mut PoseReference| -> Result<()> {
+        *r = circle.at(t)?;
+        Ok(())
+    };
+    let mut control = ControlLoop::new(
+        PoseErrorProbe::new(controller, frame),
+        model.clone(),
+        reference,
+        source,
+    );
+    let mut sim = setup.simulator(model, &config.initial_q, None)?;
+    let mut recorder = Recorder::new(model.dof())
+        .with_frame(frame)?
+        .with_task_errors(&POSE_ERROR_COLUMNS)?
+        .with_decimation(setup.record_every)?;
+    sim.run(setup.duration, &mut control, Some(&mut recorder))?;
+    Ok(recorder)
 }

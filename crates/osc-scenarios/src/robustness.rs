@@ -1,7 +1,7 @@
 //! Scenario 6, robustness of dynamic decoupling to model errors (§4.3.2, eq. 4.22–4.26).
 //!
 //! The flange of the PUMA 560 tracks a fast vertical circle with a fixed orientation
-//! (the reference of [`super::trajectory_tracking::CircleReference`]) under
+//! (the reference of [`crate::trajectory_tracking::CircleReference`]) under
 //! F = Λ̂F* + μ̂ + p̂ (eq. 4.21) with the tracking input of eq. 4.34. The plant is the nominal
 //! model; the estimates Λ̂, μ̂, p̂ come either from the nominal model (exact decoupling) or from a
 //! perturbed model whose link masses are scaled by ±10 % ([`osc_core::Model::map_inertias`]:
@@ -12,44 +12,24 @@
 //! recommend over a poor μ̂ (end of §4.3.2). The metrics are the RMS and maximum position and
 //! orientation errors of the four runs.
 
-use std::path::PathBuf;
-
 use nalgebra::Vector3;
 use osc_core::Model;
 use osc_core::operational::controllers::{DynamicDecoupling, ServoGains, TrajectoryTracking};
+use osc_core::operational::reference::PoseReference;
 use osc_core::operational::{Task, TaskSelection};
 use osc_core::spatial::SpatialInertia;
+use osc_sim::{ControlLoop, Recorder, Result, SimError};
 
-use super::goal_position::PUMA_QN;
-use super::trajectory_tracking::{CircleReference, TrackingErrors};
-use super::{
-    POSE_ERROR_COLUMNS, PoseServo, ScenarioReport, ScenarioRun, default_models_dir, load_model,
-    pose_at,
-};
-use crate::actuation::Actuation;
-use crate::error::{Result, SimError};
-use crate::integrator::Integrator;
-use crate::progress::ProgressMode;
-use crate::recording::Recorder;
-use crate::simulator::{Simulator, SimulatorConfig};
+use crate::goal_position::PUMA_QN;
+use crate::trajectory_tracking::{CircleReference, TrackingErrors};
+use crate::{POSE_ERROR_COLUMNS, PoseErrorProbe, ScenarioReport, ScenarioRun, ScenarioSetup, pose_at};
 
 /// Parameters of the robustness scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct RobustnessConfig {
-    /// Directory of the model.
-    pub models_dir: PathBuf,
-    /// The URDF file. Default `puma560_corke.urdf`.
-    pub model_file: String,
-    /// The controlled frame. Default `flange`.
-    pub frame: String,
-    /// Simulated time of each run (s). Default 3 s.
-    pub duration: f64,
-    /// Plant step h (s). Default 1 ms.
-    pub step: f64,
-    /// Servo period (s). Default 1 ms.
-    pub servo_period: f64,
-    /// Integrator. Default RK4.
-    pub integrator: Integrator,
+    /// Robot, frame and run. Default: Corke's PUMA (`puma560_corke`), the `flange`, 3 s per run
+    /// at 1 ms steps and servo, RK4, the model's actuation without friction.
+    pub setup: ScenarioSetup,
     /// Initial configuration, at rest. Default [`PUMA_QN`].
     pub initial_q: [f64; 6],
     /// The in-plane axes (u, w) of the circle, orthonormal: it starts at x₀ = c + r u and turns
@@ -69,20 +49,12 @@ pub struct RobustnessConfig {
     /// The factor applied to the inertia of each link in the estimate model, in body order.
     /// Default alternating +10 % and −10 %: (1.1, 0.9, 1.1, 0.9, 1.1, 0.9).
     pub mass_scale: Vec<f64>,
-    /// Whether the plant has the model's joint friction. Default off.
-    pub friction: bool,
 }
 
 impl Default for RobustnessConfig {
     fn default() -> Self {
         Self {
-            models_dir: default_models_dir(),
-            model_file: "puma560_corke.urdf".into(),
-            frame: "flange".into(),
-            duration: 3.0,
-            step: 1.0e-3,
-            servo_period: 1.0e-3,
-            integrator: Integrator::Rk4,
+            setup: ScenarioSetup::new("puma560_corke", "flange", 3.0),
             initial_q: PUMA_QN,
             circle_axes: (Vector3::y(), Vector3::z()),
             radius: 0.15,
@@ -91,7 +63,6 @@ impl Default for RobustnessConfig {
             gains: ServoGains::new(100.0, 20.0).expect("finite positive gains"),
             rotation_gains: ServoGains::new(100.0, 20.0).expect("finite positive gains"),
             mass_scale: vec![1.1, 0.9, 1.1, 0.9, 1.1, 0.9],
-            friction: false,
         }
     }
 }
@@ -199,7 +170,7 @@ pub fn scaled_inertias(model: &Model, scale: &[f64]) -> Result<Model> {
 ///
 /// Errors: a model that cannot be loaded, invalid parameters, a diverging simulation.
 pub fn run(config: &RobustnessConfig) -> Result<RobustnessReport> {
-    let model = load_model(&config.models_dir, &config.model_file)?;
+    let (model, _) = config.setup.load()?;
     let perturbed = scaled_inertias(&model, &config.mass_scale)?;
     let mut errors = Vec::with_capacity(4);
     let mut runs = Vec::with_capacity(4);
@@ -224,7 +195,9 @@ fn simulate(
     config: &RobustnessConfig,
     estimates: Estimates,
 ) -> Result<(TrackingErrors, ScenarioRun)> {
-    let frame = model.frame_id(&config.frame)?;
+    let setup = &config.setup;
+    let frame = model.frame_id(&setup.frame)?;
+    setup.check_joints(model, "initial_q", &config.initial_q)?;
     let (x0, r0) = pose_at(model, frame, &config.initial_q)?;
     let circle = CircleReference {
         centre: x0 - config.circle_axes.0 * config.radius,
@@ -235,36 +208,29 @@ fn simulate(
         start_time_constant: config.start_time_constant,
         orientation: r0,
     };
-    let task = Task::new(model, &config.frame, TaskSelection::Pose)?;
+    let task = Task::new(model, &setup.frame, TaskSelection::Pose)?;
     let mut decoupling =
         DynamicDecoupling::new(model, task)?.with_coriolis_compensation(estimates.coriolis());
     if estimates.perturbed() {
         decoupling = decoupling.with_estimate_model(model, perturbed.clone())?;
     }
     let law = TrajectoryTracking::new(decoupling, config.gains, config.rotation_gains);
-    let mut servo = PoseServo::new(model, frame, law, move |t| circle.at(t), None);
-
-    let mut sim = Simulator::new(
+    let source = move |t: f64, r: &mut PoseReference| -> Result<()> {
+        *r = circle.at(t)?;
+        Ok(())
+    };
+    let mut control = ControlLoop::new(
+        PoseErrorProbe::new(law, frame),
         model.clone(),
-        SimulatorConfig {
-            step: config.step,
-            integrator: config.integrator,
-            servo_period: Some(config.servo_period),
-            refresh_period: None,
-            progress: ProgressMode::Auto,
-        },
-    )?;
-    let actuation = Actuation::from_model(model);
-    sim.set_actuation(if config.friction {
-        actuation
-    } else {
-        actuation.without_friction()
-    })?;
-    sim.set_state(0.0, &config.initial_q, &vec![0.0; model.dof()])?;
+        circle.at(0.0)?,
+        source,
+    );
+    let mut sim = setup.simulator(model, &config.initial_q, None)?;
     let mut recorder = Recorder::new(model.dof())
         .with_frame(frame)?
-        .with_task_errors(&POSE_ERROR_COLUMNS)?;
-    sim.run(config.duration, &mut servo, Some(&mut recorder))?;
+        .with_task_errors(&POSE_ERROR_COLUMNS)?
+        .with_decimation(setup.record_every)?;
+    sim.run(setup.duration, &mut control, Some(&mut recorder))?;
     let errors = TrackingErrors::from_recorder(&recorder, &config.initial_q)?;
     Ok((
         errors,

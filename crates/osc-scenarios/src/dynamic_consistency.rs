@@ -18,9 +18,8 @@
 //! zero-order-held torque (the projector is evaluated at the tick, the arm moves during the
 //! step), hence the small default step.
 
-use std::path::PathBuf;
-
 use nalgebra::{DMatrix, Vector3, Vector6};
+use osc_core::controller::{ControlInput, Controller};
 use osc_core::kinematics::generalized_inverse::{
     GeneralizedInverseWorkspace, right_pseudo_inverse,
 };
@@ -28,16 +27,9 @@ use osc_core::operational::controllers::{DynamicDecoupling, ServoGains};
 use osc_core::operational::{Task, TaskSelection};
 use osc_core::redundancy::{PosturePotential, null_space_torque};
 use osc_core::{Data, Model};
+use osc_sim::{ControlLoop, Recorder, Result};
 
-use super::{ScenarioReport, ScenarioRun, default_models_dir, load_model, recorded_positions};
-use crate::actuation::Actuation;
-use crate::error::Result;
-use crate::integrator::Integrator;
-use crate::progress::ProgressMode;
-use crate::recording::Recorder;
-use crate::sensors::SensorReadings;
-use crate::servo::Servo;
-use crate::simulator::{Simulator, SimulatorConfig};
+use crate::{PlantActuation, ScenarioReport, ScenarioRun, ScenarioSetup, recorded_positions};
 
 /// The generalized inverse that builds the null-space projector of Γ0.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -61,18 +53,12 @@ impl Projection {
 /// Parameters of the dynamic-consistency scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DynamicConsistencyConfig {
-    /// Directory of `planar_3r.urdf`.
-    pub models_dir: PathBuf,
-    /// Simulated time of each run (s). Default 3 s (about 2.5 periods of the null-space
-    /// oscillation).
-    pub duration: f64,
-    /// Plant step h (s). Default 0.1 ms (the J̄ drift is the O(h) error of the zero-order
-    /// hold: 0.2 ms doubles it).
-    pub step: f64,
-    /// Servo period (s), a multiple of the step. Default: the step.
-    pub servo_period: f64,
-    /// Integrator. Default RK4.
-    pub integrator: Integrator,
+    /// Robot, frame and run. Default: the notes' planar 3R arm (`planar_3r`), its tip `ee`,
+    /// 3 s per run (about 2.5 periods of the null-space oscillation) at a 0.1 ms step and servo
+    /// (the J̄ drift is the O(h) error of the zero-order hold: 0.2 ms doubles it), RK4, the
+    /// idealised arm (no friction, saturation or stops: the ±π placeholder limits of the file
+    /// are not the point here), every 10th step recorded (1 ms).
+    pub setup: ScenarioSetup,
     /// Initial configuration (at rest); the end effector is held at its position there.
     /// Default (0.2, 1.2, −1.0) rad (far from the singularities q2, q3 ∈ {0, π}).
     pub initial_q: [f64; 3],
@@ -84,24 +70,23 @@ pub struct DynamicConsistencyConfig {
     /// (k_p, k_v) of the end-effector position servo (s⁻², s⁻¹). Default critically damped
     /// at 30 rad/s: (900, 60).
     pub gains: ServoGains,
-    /// Record every this many plant steps. Default 10 (every 1 ms).
-    pub record_every: usize,
 }
 
 impl Default for DynamicConsistencyConfig {
     fn default() -> Self {
         let q0 = [0.2, 1.2, -1.0];
         Self {
-            models_dir: default_models_dir(),
-            duration: 3.0,
-            step: 1.0e-4,
-            servo_period: 1.0e-4,
-            integrator: Integrator::Rk4,
+            setup: ScenarioSetup {
+                step: 1.0e-4,
+                servo_period: 1.0e-4,
+                actuation: PlantActuation::Ideal,
+                record_every: 10,
+                ..ScenarioSetup::new("planar_3r", "ee", 3.0)
+            },
             initial_q: q0,
             posture: [q0[0] + 0.3, q0[1] - 0.3, q0[2] + 0.3],
             posture_stiffness: 10.0,
             gains: ServoGains::new(900.0, 60.0).expect("finite positive gains"),
-            record_every: 10,
         }
     }
 }
@@ -141,7 +126,7 @@ impl ScenarioReport for DynamicConsistencyReport {
 ///
 /// Errors: a model that cannot be loaded, invalid parameters, a diverging simulation.
 pub fn run(config: &DynamicConsistencyConfig) -> Result<DynamicConsistencyReport> {
-    let model = load_model(&config.models_dir, "planar_3r.urdf")?;
+    let (model, _) = config.setup.load()?;
     let mut runs = Vec::with_capacity(2);
     let mut drifts = [0.0; 2];
     let mut amplitude = 0.0;
@@ -177,37 +162,26 @@ fn simulate(
     config: &DynamicConsistencyConfig,
     projection: Projection,
 ) -> Result<Recorder> {
-    let sim_config = SimulatorConfig {
-        step: config.step,
-        integrator: config.integrator,
-        servo_period: Some(config.servo_period),
-        refresh_period: None,
-        progress: ProgressMode::Auto,
-    };
-    let mut sim = Simulator::new(model.clone(), sim_config)?;
-    // The notes' idealised arm: no friction, no saturation, no stops (the ±π placeholder
-    // limits of the file are not the point here).
-    sim.set_actuation(Actuation::ideal(model))?;
-    sim.set_state(0.0, &config.initial_q, &[0.0; 3])?;
-    let ee = model.frame_id("ee")?;
+    let setup = &config.setup;
+    let mut sim = setup.simulator(model, &config.initial_q, None)?;
+    let ee = model.frame_id(&setup.frame)?;
     let x0 = sim.frame_position(ee)?;
-    let mut servo = HoldWithNullSpaceMotion::new(model, config, projection, x0)?;
-    let mut recorder = Recorder::new(3)
+    let controller = HoldWithNullSpaceMotion::new(model, config, projection)?;
+    let mut control = ControlLoop::fixed(controller, model.clone(), x0);
+    let mut recorder = Recorder::new(model.dof())
         .with_frame(ee)?
         .with_task_errors(&["ex", "ey"])?
-        .with_decimation(config.record_every)?;
-    sim.run(config.duration, &mut servo, Some(&mut recorder))?;
+        .with_decimation(setup.record_every)?;
+    sim.run(setup.duration, &mut control, Some(&mut recorder))?;
     Ok(recorder)
 }
 
-/// The servo of the scenario: position hold by dynamic decoupling plus the projected Γ0.
+/// The controller of the scenario: position hold by dynamic decoupling plus the projected Γ0;
+/// its reference is the position x₀ to hold.
 struct HoldWithNullSpaceMotion {
-    model: Model,
-    data: Data,
     decoupling: DynamicDecoupling,
     projection: Projection,
     potential: PosturePotential,
-    goal: Vector3<f64>,
     gains: ServoGains,
     gamma0: Vec<f64>,
     pseudo_inverse: DMatrix<f64>,
@@ -220,37 +194,44 @@ impl HoldWithNullSpaceMotion {
         model: &Model,
         config: &DynamicConsistencyConfig,
         projection: Projection,
-        goal: Vector3<f64>,
     ) -> Result<Self> {
         // The task: the x and y coordinates of the tip (the arm moves in the x–y plane).
         let selection = TaskSelection::directions(&[
             Vector6::new(1.0, 0.0, 0.0, 0.0, 0.0, 0.0),
             Vector6::new(0.0, 1.0, 0.0, 0.0, 0.0, 0.0),
         ])?;
-        let task = Task::new(model, "ee", selection)?;
+        let task = Task::new(model, &config.setup.frame, selection)?;
+        let n = model.dof();
         Ok(Self {
-            model: model.clone(),
-            data: model.create_data(),
             decoupling: DynamicDecoupling::new(model, task)?,
             projection,
             potential: PosturePotential::uniform(&config.posture, config.posture_stiffness)?,
-            goal,
             gains: config.gains,
-            gamma0: vec![0.0; 3],
-            pseudo_inverse: DMatrix::zeros(3, 2),
-            workspace: GeneralizedInverseWorkspace::new(2, 3),
+            gamma0: vec![0.0; n],
+            pseudo_inverse: DMatrix::zeros(n, 2),
+            workspace: GeneralizedInverseWorkspace::new(2, n),
             error: [0.0; 2],
         })
     }
 }
 
-impl Servo for HoldWithNullSpaceMotion {
-    fn torque(&mut self, readings: &SensorReadings, torque: &mut [f64]) -> Result<()> {
-        let (q, qd) = (readings.q.as_slice(), readings.qd.as_slice());
+impl Controller for HoldWithNullSpaceMotion {
+    type System = Model;
+    type Reference = Vector3<f64>;
+
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        input: &ControlInput<'_>,
+        goal: &Vector3<f64>,
+        torque: &mut [f64],
+    ) -> osc_core::Result<()> {
+        let (q, qd) = (input.q, input.qd);
         // Λ, μ, p, J̄ at (q, q̇); `data` then holds A(q) for Γ0.
-        self.decoupling.update(&self.model, &mut self.data, q, qd)?;
+        self.decoupling.update(model, data, q, qd)?;
         let s = *self.decoupling.state();
-        let e = s.position - self.goal;
+        let e = s.position - goal;
         self.error = [e.x, e.y];
         let (kp, kv) = (self.gains.kp(), self.gains.kv());
         let f_star = [
@@ -258,29 +239,22 @@ impl Servo for HoldWithNullSpaceMotion {
             -kp * e.y - kv * s.linear_velocity.y,
         ];
         // Γ0 = −A ∇V0, no dissipation (k_vq = 0), §5.1.4.
-        null_space_torque(
-            &self.model,
-            &self.data,
-            &self.potential,
-            0.0,
-            q,
-            qd,
-            &mut self.gamma0,
-        )?;
+        null_space_torque(model, data, &self.potential, 0.0, q, qd, &mut self.gamma0)?;
         match self.projection {
             Projection::DynamicallyConsistent => {
                 self.decoupling.set_null_space_torque(&self.gamma0)?;
-                self.decoupling.torque(&f_star, torque)?;
+                self.decoupling.decoupled_torque(&f_star, None, torque)?;
             }
             Projection::PseudoInverse => {
                 self.decoupling.clear_null_space();
-                self.decoupling.torque(&f_star, torque)?;
+                self.decoupling.decoupled_torque(&f_star, None, torque)?;
                 // Γ += (I − Jᵀ J⁺ᵀ) Γ0 = Γ0 − Jᵀ (J⁺ᵀ Γ0).
                 let j = self.decoupling.task_dynamics().jacobian();
                 right_pseudo_inverse(j, &mut self.pseudo_inverse, &mut self.workspace)?;
+                let n = self.gamma0.len();
                 let mut projected = [0.0; 2];
                 for (r, p) in projected.iter_mut().enumerate() {
-                    *p = (0..3)
+                    *p = (0..n)
                         .map(|k| self.pseudo_inverse[(k, r)] * self.gamma0[k])
                         .sum();
                 }

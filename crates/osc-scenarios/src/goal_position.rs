@@ -12,23 +12,16 @@
 //! distance of the flange from the segment [x₀, x_g] and the peak speed max_t |ẋ|, to be
 //! compared with V_max.
 
-use std::path::PathBuf;
-
 use nalgebra::Vector3;
 use osc_core::operational::controllers::{DynamicDecoupling, GoalPositionController, ServoGains};
-use osc_core::operational::reference::PoseReference;
+use osc_core::operational::reference::PoseSetPoint;
 use osc_core::operational::{Task, TaskSelection};
+use osc_sim::{ControlLoop, Recorder, Result};
 
-use super::{
-    POSE_ERROR_COLUMNS, PoseServo, ScenarioReport, ScenarioRun, default_models_dir,
-    distance_from_segment, load_model, pose_at, recorded_linear_velocities, recorded_positions,
+use crate::{
+    POSE_ERROR_COLUMNS, PoseErrorProbe, ScenarioReport, ScenarioRun, ScenarioSetup,
+    distance_from_segment, pose_at, recorded_linear_velocities, recorded_positions,
 };
-use crate::actuation::Actuation;
-use crate::error::Result;
-use crate::integrator::Integrator;
-use crate::progress::ProgressMode;
-use crate::recording::Recorder;
-use crate::simulator::{Simulator, SimulatorConfig};
 
 /// The PUMA 560 configuration q_n of Corke's toolbox with q3 = −π (inside the joint limits):
 /// (0, π/4, −π, 0, π/4, 0), non-singular.
@@ -44,21 +37,11 @@ pub const PUMA_QN: [f64; 6] = [
 /// Parameters of the goal-position scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct GoalPositionConfig {
-    /// Directory of the model.
-    pub models_dir: PathBuf,
-    /// The URDF file. Default `puma560_corke.urdf` (Corke's PUMA, rotor inertia and friction
-    /// data included).
-    pub model_file: String,
-    /// The controlled frame. Default `flange`.
-    pub frame: String,
-    /// Simulated time (s). Default 2 s.
-    pub duration: f64,
-    /// Plant step h (s). Default 1 ms.
-    pub step: f64,
-    /// Servo period (s). Default 1 ms.
-    pub servo_period: f64,
-    /// Integrator. Default RK4.
-    pub integrator: Integrator,
+    /// Robot, frame and run. Default: Corke's PUMA (`puma560_corke`, rotor inertia and friction
+    /// data included), the `flange`, 2 s at 1 ms steps and servo, RK4, the model's actuation
+    /// without its joint friction (the notes' ideal decoupling; with
+    /// [`crate::PlantActuation::Model`] the friction is not compensated by the controller).
+    pub setup: ScenarioSetup,
     /// Initial configuration, at rest. Default [`PUMA_QN`].
     pub initial_q: [f64; 6],
     /// x_g − x₀ (m). Default (−0.2, 0.3, −0.2) (0.41 m).
@@ -72,28 +55,18 @@ pub struct GoalPositionConfig {
     pub rotation_gains: ServoGains,
     /// Ω_max (rad/s). Default 1 rad/s.
     pub omega_max: f64,
-    /// Whether the plant has the model's joint friction (viscous and Coulomb), not compensated
-    /// by the controller. Default off (the notes' ideal decoupling).
-    pub friction: bool,
 }
 
 impl Default for GoalPositionConfig {
     fn default() -> Self {
         Self {
-            models_dir: default_models_dir(),
-            model_file: "puma560_corke.urdf".into(),
-            frame: "flange".into(),
-            duration: 2.0,
-            step: 1.0e-3,
-            servo_period: 1.0e-3,
-            integrator: Integrator::Rk4,
+            setup: ScenarioSetup::new("puma560_corke", "flange", 2.0),
             initial_q: PUMA_QN,
             displacement: Vector3::new(-0.2, 0.3, -0.2),
             gains: ServoGains::new(100.0, 20.0).expect("finite positive gains"),
             v_max: 0.5,
             rotation_gains: ServoGains::new(100.0, 20.0).expect("finite positive gains"),
             omega_max: 1.0,
-            friction: false,
         }
     }
 }
@@ -141,13 +114,14 @@ impl ScenarioReport for GoalPositionReport {
 ///
 /// Errors: a model that cannot be loaded, invalid parameters, a diverging simulation.
 pub fn run(config: &GoalPositionConfig) -> Result<GoalPositionReport> {
-    let model = load_model(&config.models_dir, &config.model_file)?;
-    let frame = model.frame_id(&config.frame)?;
+    let setup = &config.setup;
+    let (model, frame) = setup.load()?;
+    setup.check_joints(&model, "initial_q", &config.initial_q)?;
     let (x0, r0) = pose_at(&model, frame, &config.initial_q)?;
     let goal_position = x0 + config.displacement;
-    let goal = PoseReference::stationary(goal_position, r0)?;
+    let goal = PoseSetPoint::new(goal_position, r0)?;
 
-    let task = Task::new(&model, &config.frame, TaskSelection::Pose)?;
+    let task = Task::new(&model, &setup.frame, TaskSelection::Pose)?;
     let controller = GoalPositionController::new(
         DynamicDecoupling::new(&model, task)?,
         config.gains,
@@ -155,29 +129,14 @@ pub fn run(config: &GoalPositionConfig) -> Result<GoalPositionReport> {
         config.rotation_gains,
         config.omega_max,
     )?;
-    let mut servo = PoseServo::new(&model, frame, controller, move |_| Ok(goal), None);
-
-    let mut sim = Simulator::new(
-        model.clone(),
-        SimulatorConfig {
-            step: config.step,
-            integrator: config.integrator,
-            servo_period: Some(config.servo_period),
-            refresh_period: None,
-            progress: ProgressMode::Auto,
-        },
-    )?;
-    let actuation = Actuation::from_model(&model);
-    sim.set_actuation(if config.friction {
-        actuation
-    } else {
-        actuation.without_friction()
-    })?;
-    sim.set_state(0.0, &config.initial_q, &[0.0; 6])?;
-    let mut recorder = Recorder::new(6)
+    let mut control =
+        ControlLoop::fixed(PoseErrorProbe::new(controller, frame), model.clone(), goal);
+    let mut sim = setup.simulator(&model, &config.initial_q, None)?;
+    let mut recorder = Recorder::new(model.dof())
         .with_frame(frame)?
-        .with_task_errors(&POSE_ERROR_COLUMNS)?;
-    sim.run(config.duration, &mut servo, Some(&mut recorder))?;
+        .with_task_errors(&POSE_ERROR_COLUMNS)?
+        .with_decimation(setup.record_every)?;
+    sim.run(setup.duration, &mut control, Some(&mut recorder))?;
 
     let x = recorded_positions(&recorder)?;
     let v = recorded_linear_velocities(&model, &recorder, frame)?;

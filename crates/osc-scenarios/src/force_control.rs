@@ -1,9 +1,9 @@
 //! Scenario 4, unified motion and force control (§4.4.3–4.4.4, eq. 4.48–4.53) on the Panda:
 //! the tool presses on a plane with a desired normal force while sliding along a line.
 //!
-//! The plant has the compliant plane contact of [`crate::contact`] (normal spring–damper,
+//! The plant has the compliant plane contact of [`osc_sim::contact`] (normal spring–damper,
 //! Coulomb friction) at the tool point `hand_tcp`, a horizontal plane a few millimetres below
-//! the tool's start position, and the wrist force/torque sensor of [`crate::sensors`] at the
+//! the tool's start position, and the wrist force/torque sensor of [`osc_sim::sensors`] at the
 //! `flange` (§4.4.3: a stiff element between the last link and the tool, read with a lag).
 //!
 //! The controller is [`UnifiedMotionForce`] on the full pose of `hand_tcp`: the task frame
@@ -14,15 +14,15 @@
 //!
 //! with F*_motion the tracking law of eq. 4.34 (a minimum-jerk slide along the line) and the
 //! force loop F*_force = −k_f (F_s − F_d) − k_vf ϑ (velocity damping, [`ForceDamping::Velocity`]).
-//! The sensed wrench, read at the flange, is transported to the operational point before it is
-//! fed back. Along the normal, with the contact stiffness k_n, the closed loop is
+//! The sensed wrench, read at the flange, is transported to the operational point by the
+//! controller before it is fed back. Along the normal, with the contact stiffness k_n, the closed loop is
 //! δ̈ + (k_vf + k_f d_n) δ̇ + k_f k_n δ = k_f f_d in the penetration δ; the default gains
 //! (k_f = ω_f²/k_n, k_vf = 2ω_f, ω_f = 20 rad/s) make it critically damped. Before contact the
 //! same law moves the tool towards the plane at k_f f_d / k_vf.
 //!
 //! **Plants.** [`ContactBackend::Compliant`] (default) is the ABA simulator with the compliant
 //! contact above. [`ContactBackend::Rapier`] runs the same controller on the rapier multibody
-//! ([`crate::rapier_backend`]): a ball of radius r centred at the tool point touches a
+//! ([`osc_sim::rapier_backend`]): a ball of radius r centred at the tool point touches a
 //! half-space 2 mm + r below it, rapier's solver produces the (stiff, soft-constraint) contact
 //! and the Coulomb friction (coefficient μ on both colliders), and the force/torque sensor and
 //! the metrics read the contact force back from rapier's impulses. The gains are the same; the
@@ -34,9 +34,8 @@
 //! and the tangential tracking error |P_t (x − x_d)| of the true tool position, P_t the
 //! projector onto the plane.
 
-use std::path::PathBuf;
-
 use nalgebra::{Matrix3, Vector3, Vector6};
+use osc_core::controller::{ControlInput, Controller};
 use osc_core::kinematics::frame_pose;
 use osc_core::operational::controllers::{
     DynamicDecoupling, ForceDamping, ForceGains, MotionForceReference, ServoGains,
@@ -45,30 +44,27 @@ use osc_core::operational::controllers::{
 use osc_core::operational::reference::PoseReference;
 use osc_core::operational::selection::{TaskFrameAttachment, TaskFrameSelection};
 use osc_core::operational::{Task, TaskSelection};
-use osc_core::{Data, FrameId, Model};
-
-use super::trajectory_tracking::PANDA_READY;
-use super::{
-    PostureTask, ScenarioReport, ScenarioRun, default_models_dir, load_model, minimum_jerk,
-    pose_at, recorded_positions, rms,
-};
-use crate::actuation::Actuation;
-use crate::contact::{ContactParameters, Plane, PlaneContact};
-use crate::error::{Result, SimError};
-use crate::integrator::Integrator;
-use crate::plant::Plant;
-use crate::progress::ProgressMode;
-use crate::rapier_backend::{RapierOptions, RapierPlant};
-use crate::recording::Recorder;
-use crate::sensors::{ForceTorqueParameters, ForceTorqueSensor, SensorReadings};
-use crate::servo::{Servo, ServoSchedule};
-use crate::simulator::{Simulator, SimulatorConfig};
+use osc_core::redundancy::PostureTask;
 use osc_core::spatial::Transform;
+use osc_core::{Data, FrameId, Model};
+use osc_sim::contact::{ContactParameters, Plane, PlaneContact};
+use osc_sim::plant::Plant;
+use osc_sim::progress::ProgressMode;
+use osc_sim::rapier_backend::{RapierOptions, RapierPlant};
+use osc_sim::sensors::{ForceTorqueParameters, ForceTorqueSensor};
+use osc_sim::servo::ServoSchedule;
+use osc_sim::{ControlLoop, Recorder, Result, SimError, Simulator};
+
+use crate::trajectory_tracking::PANDA_READY;
+use crate::{
+    PlantActuation, ScenarioReport, ScenarioRun, ScenarioSetup, minimum_jerk, pose_at,
+    recorded_positions, rms,
+};
 
 /// The plant of the force-control scenario (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ContactBackend {
-    /// The ABA simulator with the compliant plane contact of [`crate::contact`].
+    /// The ABA simulator with the compliant plane contact of [`osc_sim::contact`].
     Compliant,
     /// The rapier multibody with a tool ball on a half-space; contact forces read back from
     /// rapier's impulses.
@@ -83,22 +79,12 @@ pub enum ContactBackend {
 /// Parameters of the force-control scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForceControlConfig {
-    /// Directory of the model.
-    pub models_dir: PathBuf,
-    /// The URDF file. Default `panda.urdf`.
-    pub model_file: String,
-    /// The tool point (contact point and operational point). Default `hand_tcp`.
-    pub tool_frame: String,
+    /// Robot, tool point (the contact point and operational point) and run. Default: the
+    /// Panda with its hand (`panda`), `hand_tcp`, 3 s at 1 ms steps and servo, RK4 (for the
+    /// compliant backend), the model's actuation.
+    pub setup: ScenarioSetup,
     /// The frame of the wrist force/torque sensor. Default `flange`.
     pub sensor_frame: String,
-    /// Simulated time (s). Default 3 s.
-    pub duration: f64,
-    /// Plant step h (s). Default 1 ms.
-    pub step: f64,
-    /// Servo period (s). Default 1 ms.
-    pub servo_period: f64,
-    /// Integrator of the compliant backend. Default RK4.
-    pub integrator: Integrator,
     /// The plant. Default [`ContactBackend::Compliant`].
     pub backend: ContactBackend,
     /// Initial configuration (at rest), also the null-space posture. Default
@@ -140,14 +126,11 @@ impl Default for ForceControlConfig {
         let contact = ContactParameters::default();
         let omega_f: f64 = 20.0;
         Self {
-            models_dir: default_models_dir(),
-            model_file: "panda.urdf".into(),
-            tool_frame: "hand_tcp".into(),
+            setup: ScenarioSetup {
+                actuation: PlantActuation::Model,
+                ..ScenarioSetup::new("panda", "hand_tcp", 3.0)
+            },
             sensor_frame: "flange".into(),
-            duration: 3.0,
-            step: 1.0e-3,
-            servo_period: 1.0e-3,
-            integrator: Integrator::Rk4,
             backend: ContactBackend::Compliant,
             initial_q: PANDA_READY,
             gap: 2.0e-3,
@@ -235,21 +218,15 @@ impl SlideReference {
 ///
 /// Errors: a model that cannot be loaded, invalid parameters, a diverging simulation.
 pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
-    let model = load_model(&config.models_dir, &config.model_file)?;
-    let tool = model.frame_id(&config.tool_frame)?;
-    let sensor_frame = model.frame_id(&config.sensor_frame)?;
+    let setup = &config.setup;
+    let (model, tool) = setup.load()?;
     let n = model.dof();
-    if config.initial_q.len() != n {
-        return Err(SimError::InvalidParameter {
-            name: "initial_q",
-            reason: format!("{} joints for a model of {n}", config.initial_q.len()),
-        });
-    }
+    setup.check_joints(&model, "initial_q", &config.initial_q)?;
     let (x0, r0) = pose_at(&model, tool, &config.initial_q)?;
     let normal = Vector3::z();
     let plane = Plane::horizontal(x0.z - config.gap)?;
     let tangent_projector = Matrix3::identity() - normal * normal.transpose();
-    let reference = SlideReference {
+    let slide = SlideReference {
         start: Vector3::new(x0.x, x0.y, x0.z - config.gap),
         slide: tangent_projector * config.slide,
         t0: config.slide_start,
@@ -257,29 +234,18 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
         orientation: r0,
     };
 
-    let schedule = ServoSchedule::new(config.step, config.servo_period, None)?;
+    let schedule = ServoSchedule::new(setup.step, setup.servo_period, None)?;
     let sensor = ForceTorqueSensor::new(&model, &config.sensor_frame, config.sensor)?;
     let mut plant: Box<dyn Plant> = match config.backend {
         ContactBackend::Compliant => {
-            let mut sim = Simulator::new(
-                model.clone(),
-                SimulatorConfig {
-                    step: config.step,
-                    integrator: config.integrator,
-                    servo_period: Some(config.servo_period),
-                    refresh_period: None,
-                    progress: ProgressMode::Auto,
-                },
-            )?;
-            sim.set_actuation(Actuation::from_model(&model))?;
+            let mut sim: Simulator = setup.simulator(&model, &config.initial_q, None)?;
             sim.set_contact(Some(PlaneContact::new(
                 &model,
-                &config.tool_frame,
+                &setup.frame,
                 plane,
                 config.contact,
             )?))?;
             sim.set_force_torque_sensor(Some(sensor))?;
-            sim.set_state(0.0, &config.initial_q, &vec![0.0; n])?;
             Box::new(sim)
         }
         ContactBackend::Rapier {
@@ -287,8 +253,8 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
             ball_radius,
         } => {
             let mut rapier =
-                RapierPlant::with_options(&model, RapierOptions::new(config.step, substeps))?;
-            rapier.set_actuation(Actuation::from_model(&model))?;
+                RapierPlant::with_options(&model, RapierOptions::new(setup.step, substeps))?;
+            rapier.set_actuation(setup.plant_actuation(&model))?;
             let mu = config.contact.friction_coefficient;
             let floor = Transform::from_translation(Vector3::new(
                 0.0,
@@ -298,8 +264,8 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
             rapier.add_ground_plane(&floor, mu)?;
             let tool_frame = model.frame(tool)?;
             let body = tool_frame.body.ok_or_else(|| SimError::InvalidParameter {
-                name: "tool_frame",
-                reason: format!("`{}` is fixed to the base", config.tool_frame),
+                name: "frame",
+                reason: format!("`{}` is fixed to the base", setup.frame),
             })?;
             rapier.add_tool_ball(body, &tool_frame.placement.translation, ball_radius, mu)?;
             rapier.set_state(&config.initial_q, &vec![0.0; n])?;
@@ -315,9 +281,14 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
         [true, true, false],
         [true, true, true],
     )?;
-    let task = Task::new(&model, &config.tool_frame, TaskSelection::Pose)?;
+    let task = Task::new(&model, &setup.frame, TaskSelection::Pose)?;
+    let posture = PostureTask::uniform(
+        &config.initial_q,
+        config.posture_gains.kp(),
+        config.posture_gains.kv(),
+    )?;
     let controller = UnifiedMotionForce::new(
-        DynamicDecoupling::new(&model, task)?,
+        DynamicDecoupling::new(&model, task)?.with_posture(posture)?,
         selection,
         config.gains,
         config.rotation_gains,
@@ -330,32 +301,31 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
     desired
         .fixed_rows_mut::<3>(0)
         .copy_from(&(-normal * config.desired_force));
-    let mut servo = ForceServo {
-        model: model.clone(),
-        data: model.create_data(),
+    let reference = MotionForceReference {
+        motion: slide.at(0.0)?,
+        desired_force: desired,
+    };
+    let source = move |t: f64, r: &mut MotionForceReference| -> Result<()> {
+        r.motion = slide.at(t)?;
+        Ok(())
+    };
+    let probe = ForceProbe {
         controller,
         tool,
-        sensor: sensor_frame,
-        reference,
-        desired_force: desired,
-        posture: PostureTask {
-            posture: config.initial_q.to_vec(),
-            kp: config.posture_gains.kp(),
-            kv: config.posture_gains.kv(),
-        },
-        qdd0: vec![0.0; n],
         error: [0.0; 4],
     };
+    let mut control = ControlLoop::new(probe, model.clone(), reference, source);
     let mut recorder = Recorder::new(n)
         .with_frame(tool)?
         .with_task_errors(&["ex", "ey", "ez", "force_error"])?
-        .with_contact_force()?;
-    crate::servo::run(
+        .with_contact_force()?
+        .with_decimation(setup.record_every)?;
+    osc_sim::servo::run(
         plant.as_mut(),
         &schedule,
         ProgressMode::Auto,
-        config.duration,
-        &mut servo,
+        setup.duration,
+        &mut control,
         Some(&mut recorder),
     )?;
 
@@ -379,7 +349,7 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
         }
         if t[i] >= config.settle_time {
             force_errors.push(f_n - config.desired_force);
-            let x_d = reference.at(t[i])?.position;
+            let x_d = slide.at(t[i])?.position;
             tangential_errors.push((tangent_projector * (x[i] - x_d)).norm());
         }
     }
@@ -398,55 +368,33 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
     })
 }
 
-/// The servo adapter: the sensed wrench transported from the sensor to the operational point,
-/// the slide reference, the null-space posture and [`UnifiedMotionForce`].
-struct ForceServo {
-    model: Model,
-    data: Data,
+/// The controller of the scenario with its probe: [`UnifiedMotionForce`] (which transports the
+/// wrist wrench to the operational point itself), and as task errors the tool's position error
+/// x − x_d (from the probe's forward kinematics) and the sensed normal force minus f_d.
+struct ForceProbe {
     controller: UnifiedMotionForce,
     tool: FrameId,
-    sensor: FrameId,
-    reference: SlideReference,
-    desired_force: Vector6<f64>,
-    posture: PostureTask,
-    qdd0: Vec<f64>,
     error: [f64; 4],
 }
 
-impl Servo for ForceServo {
-    fn torque(&mut self, readings: &SensorReadings, torque: &mut [f64]) -> Result<()> {
-        let (q, qd) = (readings.q.as_slice(), readings.qd.as_slice());
-        let p_sensor = frame_pose(&self.model, &mut self.data, q, self.sensor)?.translation;
-        let p_tool = frame_pose(&self.model, &mut self.data, q, self.tool)?.translation;
-        // F_sensor at the operational point, in R0: the force unchanged, the moment about the
-        // tool point M_t = M_s + (p_s − p_t) × f.
-        let mut sensed = Vector6::zeros();
-        if let Some(ft) = &readings.force_torque {
-            let w = &ft.wrench_base;
-            sensed.fixed_rows_mut::<3>(0).copy_from(&w.linear);
-            sensed
-                .fixed_rows_mut::<3>(3)
-                .copy_from(&(w.angular + (p_sensor - p_tool).cross(&w.linear)));
-        }
-        let motion = self.reference.at(readings.time)?;
-        let p = &self.posture;
-        for i in 0..self.qdd0.len() {
-            self.qdd0[i] = -p.kp * (q[i] - p.posture[i]) - p.kv * qd[i];
-        }
-        self.controller
-            .decoupling_mut()
-            .set_null_space_acceleration(&self.qdd0)?;
-        let reference = MotionForceReference {
-            motion,
-            desired_force: self.desired_force,
-            sensed_force: sensed,
-            sensed_force_rate: None,
-        };
-        self.controller
-            .compute(&self.model, &mut self.data, q, qd, &reference, torque)?;
-        let e = p_tool - motion.position;
+impl Controller for ForceProbe {
+    type System = Model;
+    type Reference = MotionForceReference;
+
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        input: &ControlInput<'_>,
+        reference: &MotionForceReference,
+        out: &mut [f64],
+    ) -> osc_core::Result<()> {
+        self.controller.torque(model, data, input, reference, out)?;
+        let p_tool = frame_pose(model, data, input.q, self.tool)?.translation;
+        let e = p_tool - reference.motion.position;
         // Sensed normal force minus f_d (both along −z0 in F_sensor and F_d).
-        self.error = [e.x, e.y, e.z, self.desired_force.z - sensed.z];
+        let sensed = self.controller.sensed_force();
+        self.error = [e.x, e.y, e.z, reference.desired_force.z - sensed.z];
         Ok(())
     }
 

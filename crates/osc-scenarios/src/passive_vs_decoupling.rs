@@ -20,46 +20,29 @@
 //! recorded state, are the settling time (the time after which |x − x_g| stays below the
 //! tolerance) and the maximum distance from the segment [x₀, x_g].
 
-use std::path::PathBuf;
-
 use nalgebra::{Matrix3, Vector3};
+use osc_core::controller::Controller;
 use osc_core::dynamics::update_joint_space_model;
 use osc_core::operational::controllers::{
     DynamicDecoupling, GoalPositionController, PassiveController, ServoGains,
 };
-use osc_core::operational::reference::PoseReference;
+use osc_core::operational::reference::PoseSetPoint;
 use osc_core::operational::{Task, TaskDynamics, TaskSelection};
 use osc_core::{FrameId, Model};
+use osc_sim::{ControlLoop, Recorder, Result};
 
-use super::goal_position::PUMA_QN;
-use super::{
-    POSE_ERROR_COLUMNS, PoseLaw, PoseServo, ScenarioReport, ScenarioRun, default_models_dir,
-    distance_from_segment, load_model, pose_at, recorded_positions, settling_time,
+use crate::goal_position::PUMA_QN;
+use crate::{
+    POSE_ERROR_COLUMNS, PoseErrorProbe, ScenarioReport, ScenarioRun, ScenarioSetup,
+    distance_from_segment, pose_at, recorded_positions, settling_time,
 };
-use crate::actuation::Actuation;
-use crate::error::Result;
-use crate::integrator::Integrator;
-use crate::progress::ProgressMode;
-use crate::recording::Recorder;
-use crate::simulator::{Simulator, SimulatorConfig};
 
 /// Parameters of the passive-versus-decoupling scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PassiveVsDecouplingConfig {
-    /// Directory of the model.
-    pub models_dir: PathBuf,
-    /// The URDF file. Default `puma560_corke.urdf`.
-    pub model_file: String,
-    /// The controlled frame. Default `flange`.
-    pub frame: String,
-    /// Simulated time of each run (s). Default 3 s.
-    pub duration: f64,
-    /// Plant step h (s). Default 1 ms.
-    pub step: f64,
-    /// Servo period (s). Default 1 ms.
-    pub servo_period: f64,
-    /// Integrator. Default RK4.
-    pub integrator: Integrator,
+    /// Robot, frame and run. Default: Corke's PUMA (`puma560_corke`), the `flange`, 3 s per run
+    /// at 1 ms steps and servo, RK4, the model's actuation without friction.
+    pub setup: ScenarioSetup,
     /// Initial configuration, at rest. Default [`PUMA_QN`].
     pub initial_q: [f64; 6],
     /// x_g − x₀ (m). Default (−0.2, 0.3, −0.2), as in the goal-position scenario.
@@ -68,25 +51,16 @@ pub struct PassiveVsDecouplingConfig {
     pub natural_frequency: f64,
     /// The settling tolerance on |x − x_g| (m). Default 1 mm.
     pub settling_tolerance: f64,
-    /// Whether the plant has the model's joint friction. Default off.
-    pub friction: bool,
 }
 
 impl Default for PassiveVsDecouplingConfig {
     fn default() -> Self {
         Self {
-            models_dir: default_models_dir(),
-            model_file: "puma560_corke.urdf".into(),
-            frame: "flange".into(),
-            duration: 3.0,
-            step: 1.0e-3,
-            servo_period: 1.0e-3,
-            integrator: Integrator::Rk4,
+            setup: ScenarioSetup::new("puma560_corke", "flange", 3.0),
             initial_q: PUMA_QN,
             displacement: Vector3::new(-0.2, 0.3, -0.2),
             natural_frequency: 10.0,
             settling_tolerance: 1.0e-3,
-            friction: false,
         }
     }
 }
@@ -165,17 +139,18 @@ fn largest_block_inertias(model: &Model, frame: &str, q: &[f64]) -> Result<(f64,
 ///
 /// Errors: a model that cannot be loaded, invalid parameters, a diverging simulation.
 pub fn run(config: &PassiveVsDecouplingConfig) -> Result<PassiveVsDecouplingReport> {
-    let model = load_model(&config.models_dir, &config.model_file)?;
-    let frame = model.frame_id(&config.frame)?;
+    let setup = &config.setup;
+    let (model, frame) = setup.load()?;
+    setup.check_joints(&model, "initial_q", &config.initial_q)?;
     let (x0, r0) = pose_at(&model, frame, &config.initial_q)?;
-    let goal = PoseReference::stationary(x0 + config.displacement, r0)?;
+    let goal = PoseSetPoint::new(x0 + config.displacement, r0)?;
     let w = config.natural_frequency;
     let unit = ServoGains::critically_damped(w)?;
-    let (mass, inertia) = largest_block_inertias(&model, &config.frame, &config.initial_q)?;
+    let (mass, inertia) = largest_block_inertias(&model, &setup.frame, &config.initial_q)?;
     let passive_translation = ServoGains::new(mass * w * w, 2.0 * mass * w)?;
     let passive_rotation = ServoGains::new(inertia * w * w, 2.0 * inertia * w)?;
 
-    let task = Task::new(&model, &config.frame, TaskSelection::Pose)?;
+    let task = Task::new(&model, &setup.frame, TaskSelection::Pose)?;
     let passive = PassiveController::new(&model, task, passive_translation, passive_rotation)?;
     let (passive_metrics, passive_run) =
         simulate(&model, config, frame, passive, &goal, x0, "passive")?;
@@ -198,39 +173,29 @@ pub fn run(config: &PassiveVsDecouplingConfig) -> Result<PassiveVsDecouplingRepo
     })
 }
 
-/// One run of `law` to `goal` from x₀.
-fn simulate<L: PoseLaw>(
+/// One run of `controller` to `goal` from x₀.
+fn simulate<C>(
     model: &Model,
     config: &PassiveVsDecouplingConfig,
     frame: FrameId,
-    law: L,
-    goal: &PoseReference,
+    controller: C,
+    goal: &PoseSetPoint,
     x0: Vector3<f64>,
     label: &str,
-) -> Result<(GoalMotionMetrics, ScenarioRun)> {
+) -> Result<(GoalMotionMetrics, ScenarioRun)>
+where
+    C: Controller<System = Model, Reference = PoseSetPoint>,
+{
+    let setup = &config.setup;
     let goal = *goal;
-    let mut servo = PoseServo::new(model, frame, law, move |_| Ok(goal), None);
-    let mut sim = Simulator::new(
-        model.clone(),
-        SimulatorConfig {
-            step: config.step,
-            integrator: config.integrator,
-            servo_period: Some(config.servo_period),
-            refresh_period: None,
-            progress: ProgressMode::Auto,
-        },
-    )?;
-    let actuation = Actuation::from_model(model);
-    sim.set_actuation(if config.friction {
-        actuation
-    } else {
-        actuation.without_friction()
-    })?;
-    sim.set_state(0.0, &config.initial_q, &[0.0; 6])?;
-    let mut recorder = Recorder::new(6)
+    let mut control =
+        ControlLoop::fixed(PoseErrorProbe::new(controller, frame), model.clone(), goal);
+    let mut sim = setup.simulator(model, &config.initial_q, None)?;
+    let mut recorder = Recorder::new(model.dof())
         .with_frame(frame)?
-        .with_task_errors(&POSE_ERROR_COLUMNS)?;
-    sim.run(config.duration, &mut servo, Some(&mut recorder))?;
+        .with_task_errors(&POSE_ERROR_COLUMNS)?
+        .with_decimation(setup.record_every)?;
+    sim.run(setup.duration, &mut control, Some(&mut recorder))?;
 
     let t = recorder.column("t").unwrap_or_default();
     let x = recorded_positions(&recorder)?;

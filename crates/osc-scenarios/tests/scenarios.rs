@@ -1,20 +1,21 @@
-//! The metrics of the notes' scenarios (`osc_sim::scenarios`), with thresholds that a wrong
+//! The metrics of the notes' scenarios (`osc_scenarios`), with thresholds that a wrong
 //! controller, projection or plant would miss. The numbers quoted in the comments are the
 //! values measured with the default configurations (dev profile and release agree: the
 //! simulation is deterministic and does not depend on the optimisation level).
 
 use osc_core::Model;
-use osc_sim::Recorder;
-use osc_sim::scenarios::dynamic_consistency::{self, DynamicConsistencyConfig};
-use osc_sim::scenarios::force_control::{self, ContactBackend, ForceControlConfig};
-use osc_sim::scenarios::goal_position::{self, GoalPositionConfig};
-use osc_sim::scenarios::passive_vs_decoupling::{self, PassiveVsDecouplingConfig};
-use osc_sim::scenarios::robustness::{self, RobustnessConfig};
-use osc_sim::scenarios::trajectory_tracking::{self, TrajectoryTrackingConfig};
-use osc_sim::scenarios::{ScenarioReport, default_models_dir, runs_to_csv};
+use osc_scenarios::dynamic_consistency::{self, DynamicConsistencyConfig};
+use osc_scenarios::force_control::{self, ContactBackend, ForceControlConfig};
+use osc_scenarios::goal_position::{self, GoalPositionConfig};
+use osc_scenarios::passive_vs_decoupling::{self, PassiveVsDecouplingConfig};
+use osc_scenarios::robustness::{self, RobustnessConfig};
+use osc_scenarios::trajectory_tracking::{self, TrajectoryTrackingConfig};
+use osc_scenarios::{ModelSource, ScenarioReport, ScenarioSetup, runs_to_csv};
+use osc_sim::{Recorder, SimError};
 
-fn model(file: &str) -> Model {
-    Model::from_urdf_file(default_models_dir().join(file)).unwrap()
+/// A bundled model (the one each scenario uses by default).
+fn model(name: &'static str) -> Model {
+    ModelSource::Bundled(name).load().unwrap()
 }
 
 /// Every recorded q inside the joint limits: the joint stops never acted, so they do not
@@ -53,7 +54,7 @@ fn dynamically_consistent_projection_leaves_the_end_effector_still() {
         "the pseudo-inverse drift must be large: {pinv}"
     );
     assert!(pinv > 100.0 * jbar, "J+ {pinv} vs J̄ {jbar}");
-    let arm = model("planar_3r.urdf");
+    let arm = model("planar_3r");
     for run in &report.runs {
         assert_within_limits(&arm, &run.recorder, &run.label);
     }
@@ -62,9 +63,12 @@ fn dynamically_consistent_projection_leaves_the_end_effector_still() {
     // doubles it (measured 1.190e-6 / 5.942e-7 = 2.00), while the pseudo-inverse coupling is a
     // property of the continuous dynamics and does not change (1.100e-2 m).
     let coarse = dynamic_consistency::run(&DynamicConsistencyConfig {
-        step: 2.0 * config.step,
-        servo_period: 2.0 * config.servo_period,
-        record_every: config.record_every / 2,
+        setup: ScenarioSetup {
+            step: 2.0 * config.setup.step,
+            servo_period: 2.0 * config.setup.servo_period,
+            record_every: config.setup.record_every / 2,
+            ..config.setup.clone()
+        },
         ..config.clone()
     })
     .unwrap();
@@ -96,7 +100,7 @@ fn goal_position_moves_on_the_line_at_the_speed_limit() {
     assert!(report.cruise_time > 0.4, "cruise {}", report.cruise_time);
     assert!(report.final_error < 1e-3, "final {}", report.final_error);
     assert_within_limits(
-        &model("puma560_corke.urdf"),
+        &model("puma560_corke"),
         &report.runs[0].recorder,
         "goal",
     );
@@ -116,7 +120,7 @@ fn circle_tracking_on_the_panda_single_and_two_rate() {
     assert!(two.rms_orientation < 5e-3, "{two:?}");
     // The coefficients held over 10 ms cost accuracy.
     assert!(two.rms_position > 2.0 * single.rms_position);
-    let panda = model("panda.urdf");
+    let panda = model("panda");
     for run in &report.runs {
         assert_within_limits(&panda, &run.recorder, &run.label);
     }
@@ -126,10 +130,14 @@ fn circle_tracking_on_the_panda_single_and_two_rate() {
 fn two_rate_refreshed_every_tick_is_the_single_rate_controller() {
     // Two independent evaluations of μ̂ (M_μ[q̇q̇] from Christoffel symbols vs J̄ᵀb − ΛJ̇q̇):
     // the trajectories agree to rounding (measured max |Δq| ≈ 1e-13 rad).
+    let defaults = TrajectoryTrackingConfig::default();
     let config = TrajectoryTrackingConfig {
-        duration: 1.0,
+        setup: ScenarioSetup {
+            duration: 1.0,
+            ..defaults.setup.clone()
+        },
         refresh_period: Some(1.0e-3),
-        ..TrajectoryTrackingConfig::default()
+        ..defaults
     };
     let report = trajectory_tracking::run(&config).unwrap();
     let (a, b) = (&report.runs[0].recorder, &report.runs[1].recorder);
@@ -195,7 +203,7 @@ fn unified_force_control_presses_and_slides_on_the_rapier_plant() {
         fy[mid]
     );
     assert!((fy[mid] - expected).abs() < 0.05, "friction {}", fy[mid]);
-    assert_within_limits(&model("panda.urdf"), rec, "force (rapier)");
+    assert_within_limits(&model("panda"), rec, "force (rapier)");
 }
 
 #[test]
@@ -225,7 +233,7 @@ fn unified_force_control_presses_and_slides() {
     let mid = t.iter().position(|t| *t >= 1.55).unwrap();
     let expected = config.contact.friction_coefficient * config.desired_force;
     assert!((fy[mid] - expected).abs() < 0.1, "friction {}", fy[mid]);
-    assert_within_limits(&model("panda.urdf"), rec, "force");
+    assert_within_limits(&model("panda"), rec, "force");
 }
 
 #[test]
@@ -256,7 +264,7 @@ fn decoupling_settles_faster_and_straighter_than_passive_control() {
         if err(mid) > 0.0 { lo = mid } else { hi = mid }
     }
     assert!((td - lo).abs() < 3e-3, "settling {td} vs closed form {lo}");
-    let puma = model("puma560_corke.urdf");
+    let puma = model("puma560_corke");
     for run in &report.runs {
         assert_within_limits(&puma, &run.recorder, &run.label);
     }
@@ -286,7 +294,7 @@ fn perturbed_estimates_and_missing_coriolis_compensation_degrade_tracking() {
     assert!(en.rms_position > 10.0 * e.rms_position, "{en:?} vs {e:?}");
     assert!(pn.rms_position > 5.0 * p.rms_position, "{pn:?} vs {p:?}");
     assert!(pn.rms_orientation > 5.0 * p.rms_orientation);
-    let puma = model("puma560_corke.urdf");
+    let puma = model("puma560_corke");
     for run in &report.runs {
         assert_within_limits(&puma, &run.recorder, &run.label);
     }
@@ -313,9 +321,13 @@ fn parse_csv(text: &str) -> (Vec<String>, Vec<Vec<f64>>) {
 
 #[test]
 fn scenario_csv_is_written_and_parses() {
+    let defaults = GoalPositionConfig::default();
     let config = GoalPositionConfig {
-        duration: 0.2,
-        ..GoalPositionConfig::default()
+        setup: ScenarioSetup {
+            duration: 0.2,
+            ..defaults.setup.clone()
+        },
+        ..defaults
     };
     let report = goal_position::run(&config).unwrap();
     let dir = std::env::temp_dir().join(format!("osc_sim_scenarios_{}", std::process::id()));
@@ -346,4 +358,36 @@ fn scenario_csv_is_written_and_parses() {
     assert_eq!(header[1], "goal_position.q0");
     assert_eq!(header[rec.columns().len()], "again.q0");
     assert_eq!(rows.len(), rec.len());
+}
+
+#[test]
+fn the_robot_can_come_from_a_file_or_a_model_and_bad_setups_are_errors() {
+    // The same scenario with the robot given as a URDF file and as a model built by the caller
+    // gives the bundled model's result bit for bit.
+    let short = |model: ModelSource| {
+        let defaults = GoalPositionConfig::default();
+        goal_position::run(&GoalPositionConfig {
+            setup: ScenarioSetup {
+                model,
+                duration: 0.1,
+                ..defaults.setup.clone()
+            },
+            ..defaults
+        })
+    };
+    let bundled = short(ModelSource::Bundled("puma560_corke")).unwrap();
+    let file = format!("{}/../../models/puma560_corke.urdf", env!("CARGO_MANIFEST_DIR"));
+    let from_file = short(ModelSource::File(file.into())).unwrap();
+    let built = short(ModelSource::Model(Box::new(model("puma560_corke")))).unwrap();
+    for other in [&from_file, &built] {
+        assert_eq!(other.runs[0].recorder, bundled.runs[0].recorder);
+    }
+    assert!(short(ModelSource::Bundled("no_such_robot")).is_err());
+    assert!(short(ModelSource::File("/no/such/file.urdf".into())).is_err());
+    // A model with another number of joints than the scenario's configuration.
+    let wrong = short(ModelSource::Bundled("panda"));
+    assert!(
+        matches!(wrong, Err(SimError::InvalidParameter { name: "initial_q", .. })),
+        "{wrong:?}"
+    );
 }
