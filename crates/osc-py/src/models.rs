@@ -1,61 +1,34 @@
-//! The robot models bundled with the package: the URDF files of the repository's `models/`
-//! directory, embedded in the extension at compile time (so the wheel needs no data files).
-//! Exposed as `osc.models.<name>()` by `python/osc/models.py`.
+//! The robot models bundled with the package: the URDF texts embedded by the `osc-models`
+//! crate at compile time (so the wheel needs no data files). Exposed as `osc.models.<name>()`
+//! by `python/osc/models.py`.
 
 use osc_core::Model;
+use osc_models::BundledModel;
 use pyo3::prelude::*;
 
 use crate::errors::{IntoPyResult, osc_error};
 use crate::model::{PyModel, with_optional_gravity};
 
-/// (name, URDF text, description) of every bundled model.
-const BUNDLED: [(&str, &str, &str); 8] = [
-    (
-        "puma560",
-        include_str!("../../../models/puma560_akb.urdf"),
-        "PUMA 560, Armstrong-Khatib-Burdick 1986 parameters (modified DH, link-side rotor \
-         inertias); joints j1..j6, frames base_link, link1..link6, flange",
-    ),
-    (
-        "puma560_corke",
-        include_str!("../../../models/puma560_corke.urdf"),
-        "PUMA 560 of Corke's Robotics Toolbox (standard DH, G^2 Jm rotor inertias, friction); \
-         reproduces the toolbox's published M, g and Lambda at qn with frame flange",
-    ),
-    (
-        "panda",
-        include_str!("../../../models/panda.urdf"),
-        "Franka Emika Panda, 7 dof, with hand and fingers (fixed bodies); frames \
-         panda_link0..7, flange, panda_hand, hand_tcp, ...",
-    ),
-    (
-        "panda_nohand",
-        include_str!("../../../models/panda_nohand.urdf"),
-        "Franka Emika Panda, 7 dof, arm only; frames panda_link0..7, flange, hand_tcp",
-    ),
-    (
-        "planar_3r",
-        include_str!("../../../models/planar_3r.urdf"),
-        "planar 3R arm of the notes (l = 1, 1, 1; uniform 1 kg rods; planes normal to gravity); \
-         frames base_link, link1..link3, ee",
-    ),
-    (
-        "ur5",
-        include_str!("../../../models/ur5.urdf"),
-        "Universal Robots UR5 (CB); frames base_link ... wrist_3_link, flange, tool0",
-    ),
-    (
-        "rp_manipulator",
-        include_str!("../../../models/rp_manipulator.urdf"),
-        "RP manipulator of the notes (§3.2 Example 1): revolute j1 about z, prismatic j2 along \
-         x; the notes' gravity is along -y (pass gravity=(0, -9.81, 0))",
-    ),
-    (
-        "macro_mini",
-        include_str!("../../../models/macro_mini.urdf"),
-        "macro/mini manipulator of the notes (§7.2): j1 revolute, j2 and j3 prismatic",
-    ),
+/// The bundled models of `osc_models` offered to Python: every robot (the loader's branching
+/// test tree stays a Rust test model).
+const PYTHON_MODELS: [&str; 8] = [
+    "puma560",
+    "puma560_corke",
+    "panda",
+    "panda_nohand",
+    "planar_3r",
+    "ur5",
+    "rp_manipulator",
+    "macro_mini",
 ];
+
+/// The bundled model `name` if Python offers it.
+fn find(name: &str) -> Option<&'static BundledModel> {
+    PYTHON_MODELS
+        .contains(&name)
+        .then(|| osc_models::find(name))
+        .flatten()
+}
 
 /// Loads the bundled model `name` (see `bundled_model_names()`), with an optional gravity
 /// vector (default (0, 0, -9.81)).
@@ -66,30 +39,32 @@ pub(crate) fn bundled_model(
     gravity: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyModel> {
     let name = crate::args::text(name, "name")?;
-    let Some((_, xml, _)) = BUNDLED.iter().find(|(n, _, _)| *n == name) else {
+    let Some(bundled) = find(&name) else {
         return Err(osc_error(format!(
             "no bundled model {name:?}; available: {}",
-            BUNDLED.map(|b| b.0).join(", ")
+            PYTHON_MODELS.join(", ")
         )));
     };
-    let model = Model::from_urdf_str(xml).py()?;
+    let model = Model::from_urdf_str(bundled.urdf).py()?;
     Ok(PyModel::new(with_optional_gravity(model, gravity)?))
 }
 
 /// The names of the bundled models with a one-line description each.
 #[pyfunction]
 pub(crate) fn bundled_model_names() -> Vec<(&'static str, &'static str)> {
-    BUNDLED.iter().map(|(n, _, d)| (*n, *d)).collect()
+    PYTHON_MODELS
+        .iter()
+        .filter_map(|n| find(n))
+        .map(|m| (m.name, m.description))
+        .collect()
 }
 
 /// The URDF text of the bundled model `name`.
 #[pyfunction]
 pub(crate) fn bundled_urdf(name: &Bound<'_, PyAny>) -> PyResult<&'static str> {
     let name = crate::args::text(name, "name")?;
-    BUNDLED
-        .iter()
-        .find(|(n, _, _)| *n == name)
-        .map(|b| b.1)
+    find(&name)
+        .map(|m| m.urdf)
         .ok_or_else(|| osc_error(format!("no bundled model {name:?}")))
 }
 

@@ -16,15 +16,16 @@
 //!   low-rate refresh hook of §4.4.5, and [`servo::run`] for any [`Plant`] ([`plant`]).
 //! * [`Recorder`] ([`recording`]): time series written as CSV; [`progress`]: a progress
 //!   indicator on stderr for long runs.
-//! * [`rapier_backend`]: the same `Model` as a rapier3d-f64 multibody.
+//! * [`rapier_backend`] (cargo feature `rapier`, on by default): the same `Model` as a
+//!   rapier3d-f64 multibody.
+//! * [`models`]: the robot models bundled in [`osc_models`], loaded as `Model`s.
 //! * [`scenarios`]: the scenarios of the notes (dynamic consistency, goal position, trajectory
 //!   tracking, force control, passive vs decoupling, robustness), each a `run(&config)` that
 //!   returns its metrics and time series.
 //!
 //! ```
 //! use osc_sim::{Simulator, SimulatorConfig, actuation::Actuation, servo::ZeroTorque};
-//! let model = osc_core::Model::from_urdf_file(
-//!     concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planar_3r.urdf")).unwrap();
+//! let model = osc_sim::models::planar_3r().unwrap();
 //! let mut sim = Simulator::new(model.clone(), SimulatorConfig::default()).unwrap();
 //! sim.set_actuation(Actuation::ideal(&model)).unwrap();
 //! sim.set_state(0.0, &[0.3, -0.2, 0.1], &[0.0; 3]).unwrap();
@@ -37,6 +38,7 @@ pub mod actuation;
 pub mod contact;
 pub mod error;
 pub mod integrator;
+pub mod models;
 pub mod plant;
 pub mod progress;
 pub mod recording;
@@ -54,4 +56,5 @@ pub use recording::Recorder;
 pub use servo::{Servo, ServoSchedule};
 pub use simulator::{Simulator, SimulatorConfig};
 pub use state::State;
+#[cfg(feature = "rapier")]
 pub mod rapier_backend;

@@ -6,7 +6,7 @@
 use osc_core::Model;
 use osc_sim::Recorder;
 use osc_sim::scenarios::dynamic_consistency::{self, DynamicConsistencyConfig};
-use osc_sim::scenarios::force_control::{self, ContactBackend, ForceControlConfig};
+use osc_sim::scenarios::force_control::{self, ForceControlConfig};
 use osc_sim::scenarios::goal_position::{self, GoalPositionConfig};
 use osc_sim::scenarios::passive_vs_decoupling::{self, PassiveVsDecouplingConfig};
 use osc_sim::scenarios::robustness::{self, RobustnessConfig};
@@ -146,13 +146,14 @@ fn two_rate_refreshed_every_tick_is_the_single_rate_controller() {
     assert!(worst < 1e-9, "max |Δq| {worst}");
 }
 
+#[cfg(feature = "rapier")]
 #[test]
 fn unified_force_control_presses_and_slides_on_the_rapier_plant() {
     // The same controller and gains on rapier's multibody with a tool ball on a half-space:
     // rapier's solver makes the contact and the friction, the F/T sensor and the metrics read
     // the force back from its impulses.
     let config = ForceControlConfig {
-        backend: ContactBackend::Rapier {
+        backend: force_control::ContactBackend::Rapier {
             substeps: 4,
             ball_radius: 5e-3,
         },

@@ -58,11 +58,13 @@ use crate::error::{Result, SimError};
 use crate::integrator::Integrator;
 use crate::plant::Plant;
 use crate::progress::ProgressMode;
+#[cfg(feature = "rapier")]
 use crate::rapier_backend::{RapierOptions, RapierPlant};
 use crate::recording::Recorder;
 use crate::sensors::{ForceTorqueParameters, ForceTorqueSensor, SensorReadings};
 use crate::servo::{Servo, ServoSchedule};
 use crate::simulator::{Simulator, SimulatorConfig};
+#[cfg(feature = "rapier")]
 use osc_core::spatial::Transform;
 
 /// The plant of the force-control scenario (module docs).
@@ -72,6 +74,7 @@ pub enum ContactBackend {
     Compliant,
     /// The rapier multibody with a tool ball on a half-space; contact forces read back from
     /// rapier's impulses.
+    #[cfg(feature = "rapier")]
     Rapier {
         /// rapier substeps per plant step (≥ 1).
         substeps: usize,
@@ -282,6 +285,7 @@ pub fn run(config: &ForceControlConfig) -> Result<ForceControlReport> {
             sim.set_state(0.0, &config.initial_q, &vec![0.0; n])?;
             Box::new(sim)
         }
+        #[cfg(feature = "rapier")]
         ContactBackend::Rapier {
             substeps,
             ball_radius,

@@ -1,0 +1,72 @@
+//! The robot models bundled in [`osc_models`] (embedded URDF text, no file read at run time),
+//! parsed into [`Model`]s with the default gravity (0, 0, −9.81) m/s² of the base frame.
+//!
+//! ```
+//! let panda = osc_sim::models::panda().unwrap();
+//! assert_eq!(panda.dof(), 7);
+//! assert!(osc_sim::models::load("no such robot").is_err());
+//! ```
+
+use osc_core::Model;
+
+use crate::error::{Result, SimError};
+
+/// The bundled model called `name` (one of [`osc_models::NAMES`]).
+///
+/// `Err(InvalidParameter)` for an unknown name.
+pub fn load(name: &str) -> Result<Model> {
+    let bundled = osc_models::find(name).ok_or_else(|| SimError::InvalidParameter {
+        name: "name",
+        reason: format!(
+            "no bundled model {name:?}; available: {}",
+            osc_models::NAMES.join(", ")
+        ),
+    })?;
+    Ok(Model::from_urdf_str(bundled.urdf)?)
+}
+
+/// PUMA 560, Armstrong–Khatib–Burdick parameters ([`osc_models::PUMA560_AKB`]).
+pub fn puma560() -> Result<Model> {
+    load("puma560")
+}
+
+/// PUMA 560 of Corke's Robotics Toolbox ([`osc_models::PUMA560_CORKE`]).
+pub fn puma560_corke() -> Result<Model> {
+    load("puma560_corke")
+}
+
+/// Franka Emika Panda with its hand ([`osc_models::PANDA`]).
+pub fn panda() -> Result<Model> {
+    load("panda")
+}
+
+/// Franka Emika Panda, arm only ([`osc_models::PANDA_NOHAND`]).
+pub fn panda_nohand() -> Result<Model> {
+    load("panda_nohand")
+}
+
+/// Universal Robots UR5 ([`osc_models::UR5`]).
+pub fn ur5() -> Result<Model> {
+    load("ur5")
+}
+
+/// The planar 3R arm of the notes ([`osc_models::PLANAR_3R`]).
+pub fn planar_3r() -> Result<Model> {
+    load("planar_3r")
+}
+
+/// The RP manipulator of the notes ([`osc_models::RP_MANIPULATOR`]); the notes' gravity is
+/// along −y (`Model::with_gravity`).
+pub fn rp_manipulator() -> Result<Model> {
+    load("rp_manipulator")
+}
+
+/// The macro/mini manipulator of the notes ([`osc_models::MACRO_MINI`]).
+pub fn macro_mini() -> Result<Model> {
+    load("macro_mini")
+}
+
+/// The branching test tree of the URDF loader ([`osc_models::BRANCHING_TEST`]).
+pub fn branching_test() -> Result<Model> {
+    load("branching_test")
+}

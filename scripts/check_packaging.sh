@@ -1,0 +1,86 @@
+#!/usr/bin/env bash
+# The crates work outside this repository (`cargo add osc`):
+#   1. the library code of the published crates reads or includes no path outside its own crate
+#      directory (include_str!/include_bytes! of `../`, CARGO_MANIFEST_DIR);
+#   2. `cargo package` of osc-models, osc-core, osc-sim and osc succeeds, verify build included
+#      (cargo packages them together and verifies each against the others' local packages, so
+#      no crate needs to be on crates.io first), and the models crate ships no Python scripts;
+#   3. `cargo publish --dry-run` of the same crates (in dependency order, the same way);
+#   4. the builds without default features: osc-sim without rapier, the facade `osc` as
+#      osc-core alone (checked in its dependency tree), and osc-sim's tests without rapier.
+# Run from anywhere in the repository; prints one line per check and exits non-zero on the
+# first failure.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+CRATES=(osc-models osc-core osc-sim osc)
+# Directories whose `src/` is the library code of each published crate.
+DIRS=(models crates/osc-core crates/osc-sim .)
+# Library files that still read the repository at run time or in a doc test. Each entry is
+# to be removed when the file is switched to osc-models; a listed file that no longer matches
+# fails the check, so that the list only shrinks.
+KNOWN=(
+    crates/osc-sim/src/scenarios/mod.rs
+    crates/osc-core/src/redundancy/hierarchy.rs
+)
+PACKAGES=()
+for c in "${CRATES[@]}"; do PACKAGES+=(-p "$c"); done
+
+step() { printf '\n== %s\n' "$*"; }
+
+step "1. library code reads no path outside its crate"
+bad=0
+for d in "${DIRS[@]}"; do
+    while IFS= read -r hit; do
+        file=${hit%%:*}
+        file=${file#./}
+        if printf '%s\n' "${KNOWN[@]}" | grep -qxF "$file"; then
+            echo "known, to be switched to osc-models: $hit"
+        elif [[ $file == src/lib.rs && $hit == *'include_str!("../README.md")'* ]]; then
+            : # the facade's crate docs are its own README.md, packaged with it
+        else
+            echo "reads outside the crate: $hit"
+            bad=1
+        fi
+    done < <(grep -rnE 'CARGO_MANIFEST_DIR|include_(str|bytes)!\([^)]*\.\./' "$d/src" || true)
+done
+for known in "${KNOWN[@]}"; do
+    if ! grep -qE 'CARGO_MANIFEST_DIR|include_(str|bytes)!\([^)]*\.\./' "$known" 2>/dev/null; then
+        echo "$known no longer reads outside its crate: remove it from KNOWN in $0"
+        bad=1
+    fi
+done
+[[ $bad == 0 ]] || exit 1
+
+step "2. cargo package ${CRATES[*]} (with the verify build)"
+cargo package --allow-dirty "${PACKAGES[@]}"
+listing=$(cargo package --allow-dirty --list -p osc-models)
+if grep -E '\.py$' <<<"$listing"; then
+    echo "osc-models packages Python scripts"
+    exit 1
+fi
+for urdf in models/*.urdf; do
+    grep -qxF "${urdf#models/}" <<<"$listing" || { echo "osc-models misses ${urdf#models/}"; exit 1; }
+done
+
+step "3. cargo publish --dry-run ${CRATES[*]}"
+cargo publish --dry-run --allow-dirty "${PACKAGES[@]}"
+
+step "4. builds without default features"
+cargo build -p osc-sim --no-default-features
+cargo build -p osc --no-default-features
+tree=$(cargo tree -p osc --no-default-features -e normal --prefix none)
+if grep -E '^(osc-sim|rapier3d|rapier3d-f64|parry3d|parry3d-f64) ' <<<"$tree"; then
+    echo "osc --no-default-features still depends on the simulator or rapier"
+    exit 1
+fi
+grep -q '^osc-core ' <<<"$tree" || { echo "osc --no-default-features lacks osc-core"; exit 1; }
+tree=$(cargo tree -p osc-sim --no-default-features -e normal --prefix none)
+if grep -E '^(rapier3d|rapier3d-f64|parry3d|parry3d-f64) ' <<<"$tree"; then
+    echo "osc-sim --no-default-features still depends on rapier"
+    exit 1
+fi
+cargo test -p osc-sim --no-default-features --no-run
+
+echo
+echo "packaging checks passed"
