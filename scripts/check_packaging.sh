@@ -29,28 +29,43 @@ for c in "${CRATES[@]}"; do PACKAGES+=(-p "$c"); done
 step() { printf '\n== %s\n' "$*"; }
 
 step "1. library code reads no path outside its crate"
-bad=0
-for d in "${DIRS[@]}"; do
-    while IFS= read -r hit; do
-        file=${hit%%:*}
-        file=${file#./}
-        if printf '%s\n' "${KNOWN[@]}" | grep -qxF "$file"; then
-            echo "known, to be switched to osc-models: $hit"
-        elif [[ $file == src/lib.rs && $hit == *'include_str!("../README.md")'* ]]; then
-            : # the facade's crate docs are its own README.md, packaged with it
-        else
-            echo "reads outside the crate: $hit"
-            bad=1
-        fi
-    done < <(grep -rnE 'CARGO_MANIFEST_DIR|include_(str|bytes)!\([^)]*\.\./' "$d/src" || true)
-done
-for known in "${KNOWN[@]}"; do
-    if ! grep -qE 'CARGO_MANIFEST_DIR|include_(str|bytes)!\([^)]*\.\./' "$known" 2>/dev/null; then
-        echo "$known no longer reads outside its crate: remove it from KNOWN in $0"
-        bad=1
-    fi
-done
-[[ $bad == 0 ]] || exit 1
+python3 - "${KNOWN[@]}" -- "${DIRS[@]}" <<'PY'
+# include_str!/include_bytes! must resolve inside the crate's directory (they are resolved
+# relative to the including file); CARGO_MANIFEST_DIR in library code is the build machine's
+# source directory, which an installed crate does not have.
+import re, sys
+from pathlib import Path
+args = sys.argv[1:]
+split = args.index("--")
+known, dirs = set(args[:split]), args[split + 1:]
+include = re.compile(r'include_(?:str|bytes)!\(\s*"([^"]+)"')
+bad, matched = [], set()
+for d in dirs:
+    crate = Path(d).resolve()
+    for f in sorted((crate / "src").rglob("*.rs")):
+        rel = f.relative_to(Path.cwd().resolve()).as_posix() if Path.cwd().resolve() in f.parents else f.as_posix()
+        for n, line in enumerate(f.read_text(encoding="utf-8").splitlines(), 1):
+            where = f"{rel}:{n}: {line.strip()}"
+            hits = []
+            if "CARGO_MANIFEST_DIR" in line:
+                hits.append("CARGO_MANIFEST_DIR")
+            for target in include.findall(line):
+                resolved = (f.parent / target).resolve()
+                if crate not in resolved.parents:
+                    hits.append(f"includes {resolved}")
+            if not hits:
+                continue
+            if rel in known:
+                matched.add(rel)
+                print(f"known, to be switched to osc-models: {where}")
+            else:
+                bad.append(f"{where} ({', '.join(hits)})")
+for line in bad:
+    print(f"reads outside the crate: {line}")
+for rel in sorted(known - matched):
+    print(f"{rel} no longer reads outside its crate: remove it from KNOWN in check_packaging.sh")
+sys.exit(1 if bad or known - matched else 0)
+PY
 
 step "2. cargo package ${CRATES[*]} (with the verify build)"
 cargo package --allow-dirty "${PACKAGES[@]}"
