@@ -17,15 +17,16 @@
 //!   [`servo::run`] for any [`Plant`] ([`plant`]).
 //! * [`Recorder`] ([`recording`]): time series written as CSV; [`progress`]: a progress
 //!   indicator on stderr for long runs.
-//! * [`rapier_backend`]: the same `Model` as a rapier3d-f64 multibody.
+//! * [`rapier_backend`] (cargo feature `rapier`, on by default): the same `Model` as a
+//!   rapier3d-f64 multibody.
+//! * [`models`]: the robot models bundled in [`osc_models`], loaded as `Model`s.
 //!
 //! The scenarios of the notes, run on this simulator, are the crate `osc-scenarios`.
 //!
 //! ```
 //! use osc_core::controller::ZeroTorque;
 //! use osc_sim::{ControlLoop, Simulator, SimulatorConfig, actuation::Actuation};
-//! let model = osc_core::Model::from_urdf_file(
-//!     concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/planar_3r.urdf")).unwrap();
+//! let model = osc_sim::models::planar_3r().unwrap();
 //! let mut sim = Simulator::new(model.clone(), SimulatorConfig::default()).unwrap();
 //! sim.set_actuation(Actuation::ideal(&model)).unwrap();
 //! sim.set_state(0.0, &[0.3, -0.2, 0.1], &[0.0; 3]).unwrap();
@@ -39,6 +40,7 @@ pub mod actuation;
 pub mod contact;
 pub mod error;
 pub mod integrator;
+pub mod models;
 pub mod plant;
 pub mod progress;
 pub mod recording;
@@ -55,4 +57,5 @@ pub use recording::Recorder;
 pub use servo::{ControlLoop, FixedReference, ReferenceSource, ServoSchedule};
 pub use simulator::{Simulator, SimulatorConfig};
 pub use state::State;
+#[cfg(feature = "rapier")]
 pub mod rapier_backend;
