@@ -18,7 +18,7 @@ def main() -> None:
     print("flange pose T_06(q):\n", puma.frame_pose(q, "flange"))
     a = puma.mass_matrix(q)
     print("A(q):\n", a)
-    print("b(q, q̇):", puma.coriolis(q, qd))
+    print("b(q, q̇):", puma.coriolis_centrifugal(q, qd))
     print("g(q):  ", puma.gravity(q))
     j0 = puma.jacobian(q, "flange")
     print("J0(q) of the flange, rows [v; ω]:\n", j0)

@@ -133,3 +133,63 @@ pub(crate) fn inversion_policy(threshold: Option<f64>) -> PyResult<InversionPoli
         ))),
     }
 }
+
+/// The `singularity_threshold` of an inversion policy (None: the exact inverse).
+pub(crate) fn policy_threshold(policy: InversionPolicy) -> Option<f64> {
+    match policy {
+        InversionPolicy::Damped { threshold } => Some(threshold),
+        InversionPolicy::Exact => None,
+    }
+}
+
+/// A per-call `singularity_threshold=` argument: omitted (or `...`) means the model's setting
+/// (`Model.singularity_threshold`), `None` the exact inverse, a number in (0, 1) the damped
+/// inverse with that threshold.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) enum SingularityThreshold {
+    /// The setting of the model the call is made on.
+    ModelSetting,
+    /// `None` (exact) or a threshold, validated by [`SingularityThreshold::policy`].
+    Given(Option<f64>),
+}
+
+impl SingularityThreshold {
+    /// Parses the argument (`None`, `...` or a real number; not a bool).
+    pub(crate) fn from_arg(obj: &Bound<'_, PyAny>) -> PyResult<Self> {
+        if obj.is_none() {
+            return Ok(Self::Given(None));
+        }
+        if obj.as_ptr() == pyo3::types::PyEllipsis::get(obj.py()).as_ptr() {
+            return Ok(Self::ModelSetting);
+        }
+        if !obj.is_instance_of::<pyo3::types::PyBool>()
+            && let Ok(t) = obj.extract::<f64>()
+        {
+            return Ok(Self::Given(Some(t)));
+        }
+        Err(osc_error(format!(
+            "`singularity_threshold` must be a number in (0, 1), None (exact inverse) or \
+             omitted (the model's setting), got {}",
+            obj.get_type()
+                .name()
+                .map(|n| n.to_string())
+                .unwrap_or_default()
+        )))
+    }
+
+    /// The inversion policy of a call on a model whose setting is `model_policy`.
+    pub(crate) fn policy(self, model_policy: InversionPolicy) -> PyResult<InversionPolicy> {
+        match self {
+            Self::ModelSetting => Ok(model_policy),
+            Self::Given(t) => inversion_policy(t),
+        }
+    }
+}
+
+impl<'a, 'py> FromPyObject<'a, 'py> for SingularityThreshold {
+    type Error = PyErr;
+
+    fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
+        Self::from_arg(&obj)
+    }
+}

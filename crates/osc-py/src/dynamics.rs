@@ -1,5 +1,8 @@
 //! Dynamics methods of `osc.Model` (chapter 3 of the notes): A(q) q̈ + b(q, q̇) + g(q) = Γ
 //! (eq. 3.13) by CRBA, RNEA and ABA, the Christoffel forms of b (eq. 3.15-3.20), energies.
+//!
+//! The O(n) and O(n²) calls hold the GIL (releasing it would cost more than they take); the
+//! Christoffel forms (O(n⁴)) always release it, A⁻¹ (O(n³)) for large models.
 
 use nalgebra::DMatrix;
 use osc_core::dynamics::christoffel::{coriolis_pair_count, velocity_product_count};
@@ -13,17 +16,7 @@ use pyo3::prelude::*;
 
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
-use crate::model::PyModel;
-
-impl PyModel {
-    /// The Christoffel workspace, created on first use.
-    fn christoffel_workspace(&mut self) -> &mut ChristoffelWorkspace {
-        if self.ws.christoffel.is_none() {
-            self.ws.christoffel = Some(ChristoffelWorkspace::new(&self.model));
-        }
-        self.ws.christoffel.as_mut().expect("set above")
-    }
-}
+use crate::model::{PyModel, Workspace, detach_if};
 
 /// A finite scalar result.
 fn finite_scalar(name: &str, value: f64) -> PyResult<f64> {
@@ -43,73 +36,87 @@ impl PyModel {
     /// definite.
     #[pyo3(signature = (q, *, out = None))]
     fn mass_matrix<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q(q)?;
-        let a = mass_matrix(&self.model, &mut self.data, &self.ws.q).py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q(q)?;
+        let a = mass_matrix(&self.model, &mut ws.data, &ws.q).py()?;
         arrays::output_dmatrix(py, "mass_matrix", a, out)
     }
 
     /// A(q)⁻¹ (n × n), from the sparse LᵀDL factorisation of A (no general inverse).
     #[pyo3(signature = (q, *, out = None))]
     fn mass_matrix_inverse<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q(q)?;
-        mass_matrix(&self.model, &mut self.data, &self.ws.q).py()?;
-        ltdl_factor(&self.model, &mut self.data).py()?;
-        let n = self.model.dof();
+        let mut ws = self.workspace();
+        let Workspace { data, q: q_buf, .. } = &mut *ws;
+        arrays::read_vector(q, "q", q_buf)?;
+        let model = &self.model;
+        let n = model.dof();
         let mut inverse = DMatrix::identity(n, n);
-        ltdl_solve_columns(&self.model, &self.data, &mut inverse).py()?;
+        detach_if(py, self.is_large(), || {
+            mass_matrix(model, data, q_buf)?;
+            ltdl_factor(model, data)?;
+            ltdl_solve_columns(model, data, &mut inverse)
+        })
+        .py()?;
         arrays::output_dmatrix(py, "mass_matrix_inverse", &inverse, out)
     }
 
     /// The gravity torques g(q) (n, eq. 3.22): the joint torques that hold the arm still
-    /// against gravity (`gravity_vector`).
+    /// against the gravity acceleration `gravity_acceleration` (g0).
     #[pyo3(signature = (q, *, out = None))]
     fn gravity<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q(q)?;
-        let g = gravity_torques(&self.model, &mut self.data, &self.ws.q).py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q(q)?;
+        let g = gravity_torques(&self.model, &mut ws.data, &ws.q).py()?;
         arrays::output_vector(py, "gravity", g.as_slice(), out)
     }
 
     /// The centrifugal and Coriolis torques b(q, q̇) (n, eq. 3.14), without gravity (RNEA at
     /// q̈ = 0, g0 = 0).
     #[pyo3(signature = (q, qd, *, out = None))]
-    fn coriolis<'py>(
-        &mut self,
+    fn coriolis_centrifugal<'py>(
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q_qd(q, qd)?;
-        let b = coriolis_centrifugal(&self.model, &mut self.data, &self.ws.q, &self.ws.qd).py()?;
-        arrays::output_vector(py, "coriolis", b.as_slice(), out)
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q_qd(q, qd)?;
+        let b = coriolis_centrifugal(&self.model, &mut ws.data, &ws.q, &ws.qd).py()?;
+        arrays::output_vector(py, "coriolis_centrifugal", b.as_slice(), out)
     }
 
     /// b(q, q̇) + g(q) (n): the joint torques at q̈ = 0 (recursive Newton–Euler).
     #[pyo3(signature = (q, qd, *, out = None))]
     fn nonlinear_effects<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q_qd(q, qd)?;
-        let h = nonlinear_effects(&self.model, &mut self.data, &self.ws.q, &self.ws.qd).py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q_qd(q, qd)?;
+        let h = nonlinear_effects(&self.model, &mut ws.data, &ws.q, &ws.qd).py()?;
         arrays::output_vector(py, "nonlinear_effects", h.as_slice(), out)
     }
 
@@ -117,23 +124,18 @@ impl PyModel {
     /// Newton–Euler algorithm.
     #[pyo3(signature = (q, qd, qdd, *, out = None))]
     fn inverse_dynamics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         qdd: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q_qd(q, qd)?;
-        arrays::read_vector(qdd, "qdd", &mut self.ws.third)?;
-        let tau = inverse_dynamics(
-            &self.model,
-            &mut self.data,
-            &self.ws.q,
-            &self.ws.qd,
-            &self.ws.third,
-        )
-        .py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q_qd(q, qd)?;
+        arrays::read_vector(qdd, "qdd", &mut ws.third)?;
+        let tau = inverse_dynamics(&self.model, &mut ws.data, &ws.q, &ws.qd, &ws.third).py()?;
         arrays::output_vector(py, "inverse_dynamics", tau.as_slice(), out)
     }
 
@@ -141,23 +143,18 @@ impl PyModel {
     /// never formed).
     #[pyo3(signature = (q, qd, tau, *, out = None))]
     fn forward_dynamics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         tau: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q_qd(q, qd)?;
-        arrays::read_vector(tau, "tau", &mut self.ws.third)?;
-        let qdd = forward_dynamics(
-            &self.model,
-            &mut self.data,
-            &self.ws.q,
-            &self.ws.qd,
-            &self.ws.third,
-        )
-        .py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q_qd(q, qd)?;
+        arrays::read_vector(tau, "tau", &mut ws.third)?;
+        let qdd = forward_dynamics(&self.model, &mut ws.data, &ws.q, &ws.qd, &ws.third).py()?;
         arrays::output_vector(py, "forward_dynamics", qdd.as_slice(), out)
     }
 
@@ -169,18 +166,17 @@ impl PyModel {
     /// Returns:
     ///     (B, C).
     fn christoffel_b_c<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        self.read_q(q)?;
-        let n = self.model.dof();
+        let mut ws = self.workspace();
+        ws.read_q(q)?;
+        let model = &self.model;
+        let n = model.dof();
         let mut b = DMatrix::zeros(n, coriolis_pair_count(n));
         let mut c = DMatrix::zeros(n, n);
-        self.christoffel_workspace();
-        let Self { model, data, ws } = self;
-        let ch = ws.christoffel.as_mut().expect("created above");
-        let q = &ws.q;
+        let (data, ch, q) = ws.christoffel_parts(model);
         py.detach(|| {
             coriolis_matrix_b(model, data, ch, q, &mut b)?;
             centrifugal_matrix_c(model, data, ch, q, &mut c)
@@ -195,17 +191,16 @@ impl PyModel {
     /// The n × n(n+1)/2 matrix B(q) of eq. 4.13 with b = B(q)[q̇q̇] for the products
     /// (q̇_j q̇_k, j ≤ k) in the order 11, 12, …, 1n, 22, …, nn (eq. 4.14). Releases the GIL.
     fn coriolis_matrix_full<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q(q)?;
-        let n = self.model.dof();
+        let mut ws = self.workspace();
+        ws.read_q(q)?;
+        let model = &self.model;
+        let n = model.dof();
         let mut b = DMatrix::zeros(n, velocity_product_count(n));
-        self.christoffel_workspace();
-        let Self { model, data, ws } = self;
-        let ch = ws.christoffel.as_mut().expect("created above");
-        let q = &ws.q;
+        let (data, ch, q) = ws.christoffel_parts(model);
         py.detach(|| coriolis_matrix_full(model, data, ch, q, &mut b))
             .py()?;
         arrays::output_dmatrix(py, "coriolis_matrix_full", &b, None)
@@ -215,16 +210,15 @@ impl PyModel {
     /// an (n, n, n) array indexed [i, j, k] (0-based), so that b_i = Σ_jk b_i,jk q̇_j q̇_k.
     /// Releases the GIL.
     fn christoffel_symbols<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q(q)?;
-        let n = self.model.dof();
-        self.christoffel_workspace();
-        let Self { model, data, ws } = self;
-        let ch = ws.christoffel.as_mut().expect("created above");
-        let q = &ws.q;
+        let mut ws = self.workspace();
+        ws.read_q(q)?;
+        let model = &self.model;
+        let n = model.dof();
+        let (data, ch, q) = ws.christoffel_parts(model);
         py.detach(|| christoffel_symbols(model, data, ch, q)).py()?;
         let symbols = ch.symbols();
         arrays::output(py, "christoffel_symbols", &[n, n, n], None, |s| {
@@ -234,27 +228,29 @@ impl PyModel {
 
     /// ∂A/∂q_k for every k as an (n, n, n) array indexed [k, i, j]. Releases the GIL.
     fn mass_matrix_derivatives<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q(q)?;
-        let n = self.model.dof();
-        self.christoffel_workspace();
-        let Self { model, data, ws } = self;
-        let ch = ws.christoffel.as_mut().expect("created above");
-        let q = &ws.q;
-        py.detach(|| christoffel_symbols(model, data, ch, q)).py()?;
-        let ch = &*ch;
+        let mut ws = self.workspace();
+        ws.read_q(q)?;
+        let model = &self.model;
+        let n = model.dof();
+        let (data, ch, q) = ws.christoffel_parts(model);
         let mut values = vec![0.0; n * n * n];
-        for k in 0..n {
-            let d = ch.mass_matrix_derivative(k).py()?;
-            for i in 0..n {
-                for j in 0..n {
-                    values[(k * n + i) * n + j] = d[(i, j)];
+        py.detach(|| -> osc_core::Result<()> {
+            christoffel_symbols(model, data, ch, q)?;
+            for k in 0..n {
+                let d = ch.mass_matrix_derivative(k)?;
+                for i in 0..n {
+                    for j in 0..n {
+                        values[(k * n + i) * n + j] = d[(i, j)];
+                    }
                 }
             }
-        }
+            Ok(())
+        })
+        .py()?;
         arrays::output(py, "mass_matrix_derivatives", &[n, n, n], None, |s| {
             s.copy_from_slice(&values)
         })
@@ -263,34 +259,44 @@ impl PyModel {
     /// The matrix C(q, q̇) (n × n) with C_ij = Σ_k b_i,jk q̇_k, so that b = C(q, q̇) q̇ and
     /// Ȧ − 2C is skew-symmetric. Releases the GIL.
     fn coriolis_matrix<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q_qd(q, qd)?;
-        let n = self.model.dof();
+        let mut ws = self.workspace();
+        ws.read_q_qd(q, qd)?;
+        let model = &self.model;
+        let n = model.dof();
         let mut c = DMatrix::zeros(n, n);
-        self.christoffel_workspace();
-        let Self { model, data, ws } = self;
-        let ch = ws.christoffel.as_mut().expect("created above");
-        let (q, qd) = (&ws.q, &ws.qd);
+        let Workspace {
+            data,
+            christoffel,
+            q,
+            qd,
+            ..
+        } = &mut *ws;
+        let ch = christoffel.get_or_insert_with(|| ChristoffelWorkspace::new(model));
         py.detach(|| coriolis_matrix(model, data, ch, q, qd, &mut c))
             .py()?;
         arrays::output_dmatrix(py, "coriolis_matrix", &c, None)
     }
 
     /// The kinetic energy T = ½ q̇ᵀ A(q) q̇ (eq. 3.5), rotors included.
-    fn kinetic_energy(&mut self, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>) -> PyResult<f64> {
-        self.read_q_qd(q, qd)?;
-        let t = kinetic_energy(&self.model, &mut self.data, &self.ws.q, &self.ws.qd).py()?;
+    fn kinetic_energy(&self, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q_qd(q, qd)?;
+        let t = kinetic_energy(&self.model, &mut ws.data, &ws.q, &ws.qd).py()?;
         finite_scalar("kinetic_energy", t)
     }
 
     /// The potential energy U(q) = −Σ m_i p_Ciᵀ g0 (eq. 3.21), zero at the base origin.
-    fn potential_energy(&mut self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
-        self.read_q(q)?;
-        let u = potential_energy(&self.model, &mut self.data, &self.ws.q).py()?;
+    fn potential_energy(&self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q(q)?;
+        let u = potential_energy(&self.model, &mut ws.data, &ws.q).py()?;
         finite_scalar("potential_energy", u)
     }
 }

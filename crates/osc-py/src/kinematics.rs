@@ -64,15 +64,17 @@ impl PyModel {
     ///     out: optional (4, 4) float64 array to write into.
     #[pyo3(signature = (q, frame, *, out = None))]
     fn frame_pose<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
-        self.read_q(q)?;
-        let pose = frame_pose(&self.model, &mut self.data, &self.ws.q, id).py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
+        ws.read_q(q)?;
+        let pose = frame_pose(&self.model, &mut ws.data, &ws.q, id).py()?;
         let (r, p) = (pose.rotation, pose.translation);
         arrays::output(py, "frame_pose", &[4, 4], out, |s| {
             for i in 0..3 {
@@ -88,15 +90,17 @@ impl PyModel {
     /// The position (3) of the origin of frame `frame` in the base frame.
     #[pyo3(signature = (q, frame, *, out = None))]
     fn frame_position<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
-        self.read_q(q)?;
-        let pose = frame_pose(&self.model, &mut self.data, &self.ws.q, id).py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
+        ws.read_q(q)?;
+        let pose = frame_pose(&self.model, &mut ws.data, &ws.q, id).py()?;
         arrays::output_vector(py, "frame_position", pose.translation.as_slice(), out)
     }
 
@@ -104,15 +108,17 @@ impl PyModel {
     /// `frame`.
     #[pyo3(signature = (q, frame, *, out = None))]
     fn frame_rotation<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
-        self.read_q(q)?;
-        let pose = frame_pose(&self.model, &mut self.data, &self.ws.q, id).py()?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
+        ws.read_q(q)?;
+        let pose = frame_pose(&self.model, &mut ws.data, &ws.q, id).py()?;
         let r = pose.rotation;
         arrays::output_matrix(py, "frame_rotation", 3, 3, out, |i, j| r[(i, j)])
     }
@@ -121,14 +127,16 @@ impl PyModel {
     /// kinematics pass.
     #[pyo3(signature = (q, *, out = None))]
     fn frame_poses<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.read_q(q)?;
-        forward_kinematics(&self.model, &mut self.data, &self.ws.q).py()?;
-        let poses = &self.data.frame_poses;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        ws.read_q(q)?;
+        forward_kinematics(&self.model, &mut ws.data, &ws.q).py()?;
+        let poses = &ws.data.frame_poses;
         arrays::output(py, "frame_poses", &[poses.len(), 4, 4], out, |s| {
             for (k, pose) in poses.iter().enumerate() {
                 let h = pose.to_homogeneous();
@@ -152,17 +160,19 @@ impl PyModel {
     ///     out: optional (m, n) float64 array to write into.
     #[pyo3(signature = (q, frame, *, task = None, out = None))]
     fn jacobian<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
         let selection = args::task_selection(task)?;
-        self.read_q(q)?;
-        let j0 = frame_jacobian(&self.model, &mut self.data, &self.ws.q, id).py()?;
+        ws.read_q(q)?;
+        let j0 = frame_jacobian(&self.model, &mut ws.data, &ws.q, id).py()?;
         let s = selection.matrix();
         let (m, n) = (selection.dim(), j0.ncols());
         arrays::output_matrix(py, "jacobian", m, n, out, |r, c| {
@@ -174,20 +184,22 @@ impl PyModel {
     /// (3) in frame `frame`.
     #[pyo3(signature = (q, frame, point, *, out = None))]
     fn point_jacobian<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         point: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
         let point = arrays::vector3(point, "point")?;
         arrays::check_finite("point", point.as_slice())?;
-        self.read_q(q)?;
+        ws.read_q(q)?;
         let f = self.model.frame(id).py()?;
         let (body, in_body) = (f.body, f.placement.transform_point(&point));
-        let j = point_jacobian(&self.model, &mut self.data, &self.ws.q, body, &in_body).py()?;
+        let j = point_jacobian(&self.model, &mut ws.data, &ws.q, body, &in_body).py()?;
         arrays::output_matrix(py, "point_jacobian", 6, j.ncols(), out, |r, c| j[(r, c)])
     }
 
@@ -195,7 +207,7 @@ impl PyModel {
     /// origin at q̈ = 0 (6, base frame), or its task rows with `task`.
     #[pyo3(signature = (q, qd, frame, *, task = None, out = None))]
     fn jacobian_dot_qdot<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
@@ -203,11 +215,12 @@ impl PyModel {
         task: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
         let selection = args::task_selection(task)?;
-        self.read_q_qd(q, qd)?;
-        let h = frame_jacobian_dot_qdot(&self.model, &mut self.data, &self.ws.q, &self.ws.qd, id)
-            .py()?;
+        ws.read_q_qd(q, qd)?;
+        let h = frame_jacobian_dot_qdot(&self.model, &mut ws.data, &ws.q, &ws.qd, id).py()?;
         let s = selection.matrix();
         let m = selection.dim();
         arrays::output(py, "jacobian_dot_qdot", &[m], out, |o| {
@@ -220,17 +233,19 @@ impl PyModel {
     /// The spatial velocity [v; ω] = J0(q) q̇ (6, base frame) of frame `frame`.
     #[pyo3(signature = (q, qd, frame, *, out = None))]
     fn frame_velocity<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
-        self.read_q_qd(q, qd)?;
-        let j = frame_jacobian(&self.model, &mut self.data, &self.ws.q, id).py()?;
-        let qd = &self.ws.qd;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
+        ws.read_q_qd(q, qd)?;
+        let j = frame_jacobian(&self.model, &mut ws.data, &ws.q, id).py()?;
+        let qd = &ws.qd;
         arrays::check_finite("qd", qd)?;
         arrays::output(py, "frame_velocity", &[6], out, |o| {
             for (r, v) in o.iter_mut().enumerate() {
@@ -245,27 +260,20 @@ impl PyModel {
     /// "euler_angles" ZXZ (3), "euler_parameters" (4, λ0 ≥ 0)).
     #[pyo3(signature = (q, frame, position_rep = None, orientation_rep = None))]
     fn pose_coordinates<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         position_rep: Option<&Bound<'py, PyAny>>,
         orientation_rep: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
         let (pos, rot) = representations(position_rep, orientation_rep)?;
-        self.read_q(q)?;
+        ws.read_q(q)?;
         let mut x = [0.0; MAX_COORDINATES];
-        let m = geometric_model(
-            &self.model,
-            &mut self.data,
-            &self.ws.q,
-            id,
-            pos,
-            rot,
-            &mut x,
-        )
-        .py()?;
+        let m = geometric_model(&self.model, &mut ws.data, &ws.q, id, pos, rot, &mut x).py()?;
         arrays::output_vector(py, "pose_coordinates", &x[..m], None)
     }
 
@@ -273,27 +281,20 @@ impl PyModel {
     /// ((3 + m_r) × n; see `pose_coordinates` for the representations), so that ẋ = J q̇.
     #[pyo3(signature = (q, frame, position_rep = None, orientation_rep = None))]
     fn representation_jacobian<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         position_rep: Option<&Bound<'py, PyAny>>,
         orientation_rep: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
+        let mut ws = self.workspace();
+        let ws = &mut *ws;
+        let id = ws.frame_id(&self.model, frame)?;
         let (pos, rot) = representations(position_rep, orientation_rep)?;
-        self.read_q(q)?;
+        ws.read_q(q)?;
         let mut j = DMatrix::zeros(coordinate_count(pos, rot), self.model.dof());
-        representation_jacobian(
-            &self.model,
-            &mut self.data,
-            &self.ws.q,
-            id,
-            pos,
-            rot,
-            &mut j,
-        )
-        .py()?;
+        representation_jacobian(&self.model, &mut ws.data, &ws.q, id, pos, rot, &mut j).py()?;
         arrays::output_dmatrix(py, "representation_jacobian", &j, None)
     }
 
@@ -301,7 +302,7 @@ impl PyModel {
     /// frame `frame` at the pose `target` (4 × 4), starting from `q0`.
     ///
     /// With `posture` (n) a redundant arm is pulled towards it in the null space (eq. 3.3).
-    /// Joint limits are not enforced.
+    /// Joint limits are not enforced. Releases the GIL while it iterates.
     ///
     /// Returns:
     ///     (q, info): the solution and a dict with `iterations`, `position_error`,
@@ -313,7 +314,7 @@ impl PyModel {
     #[pyo3(signature = (frame, target, q0, *, posture = None, max_iterations = 200, position_tolerance = 1e-10, orientation_tolerance = 1e-10, damping = None))]
     #[allow(clippy::too_many_arguments)]
     fn inverse_kinematics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         frame: &Bound<'py, PyAny>,
         target: &Bound<'py, PyAny>,
@@ -324,7 +325,8 @@ impl PyModel {
         orientation_tolerance: f64,
         damping: Option<f64>,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyDict>)> {
-        let id = self.frame_id(frame)?;
+        let mut ws = self.workspace();
+        let id = ws.frame_id(&self.model, frame)?;
         let target = transform_arg(target, "target")?;
         let n = self.model.dof();
         let mut q = arrays::vector(q0, "q0", Some(n))?;
@@ -340,8 +342,9 @@ impl PyModel {
         if let Some(lambda) = damping {
             options.inverse = RateInverse::Damped { lambda };
         }
-        let mut ws = ResolvedRateWorkspace::new(&self.model);
-        let (model, data) = (&self.model, &mut self.data);
+        let mut rate_ws = ResolvedRateWorkspace::new(&self.model);
+        let (model, data) = (&self.model, &mut ws.data);
+        // iterative: always releases the GIL
         let solution = py
             .detach(|| {
                 inverse_kinematics(
@@ -352,7 +355,7 @@ impl PyModel {
                     &mut q,
                     posture.as_deref(),
                     &options,
-                    &mut ws,
+                    &mut rate_ws,
                 )
             })
             .py()?;

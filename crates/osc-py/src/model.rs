@@ -1,29 +1,47 @@
-//! `osc.Model`: an immutable robot model with a hidden, reused workspace.
+//! `osc.Model`: an immutable robot model with hidden, reused workspaces.
 //!
-//! The Python class owns an [`osc_core::Model`], its [`osc_core::Data`] and scratch buffers for
-//! the inputs, so that every method (`model.mass_matrix(q)`, `model.jacobian(q, "flange")`, …)
-//! runs without allocating anything but its result array. This file holds the constructors and
-//! attributes; the computations are in `kinematics.rs`, `dynamics.rs` and `operational.rs`
-//! (further `#[pymethods]` blocks on the same class).
+//! The Python class owns an [`osc_core::Model`] and a pool of workspaces (an
+//! [`osc_core::Data`] and scratch buffers for the inputs), so that every method
+//! (`model.mass_matrix(q)`, `model.jacobian(q, "flange")`, …) runs without allocating anything
+//! but its result array, and a model shared by several threads gives each running call a
+//! workspace of its own, also while a long call has released the GIL. This file holds the
+//! constructors, attributes and the workspace pool; the computations are in `kinematics.rs`,
+//! `dynamics.rs`, `operational.rs` and `redundancy.rs` (further `#[pymethods]` blocks on the
+//! same class).
+
+use std::ops::{Deref, DerefMut};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use nalgebra::Vector3;
-use osc_core::dynamics::ChristoffelWorkspace;
+use osc_core::dynamics::{ChristoffelWorkspace, update_joint_space_model};
 use osc_core::model::JointKind;
 use osc_core::model::urdf::UrdfOptions;
-use osc_core::operational::{InversionPolicy, Task, TaskDynamics, TaskSelection};
+use osc_core::operational::{
+    InversionPolicy, Task, TaskConditioning, TaskDynamics, TaskSelection,
+};
 use osc_core::spatial::SpatialInertia;
 use osc_core::{Data, FrameId, Model};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
+use crate::args;
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
 
-/// How many (name object → frame id) pairs a model remembers.
+/// How many (name object → frame id) pairs a workspace remembers.
 const FRAME_CACHE_SIZE: usize = 8;
 
-/// Scratch state reused by every call on one model.
+/// Models with at least this many degrees of freedom release the GIL in their O(n²)–O(n³)
+/// calls (Λ, J̄, Nᵀ, A⁻¹, …): from here on the computation (tens of µs) outweighs the cost of
+/// releasing and re-taking the GIL. Christoffel symbols, ∂A/∂q and inverse kinematics always
+/// release it.
+pub(crate) const LARGE_MODEL_DOF: usize = 24;
+
+/// Scratch state of one call on a model: the core [`Data`] and the buffers of the inputs.
+/// A call owns its workspace exclusively (see [`WorkspacePool`]).
 pub(crate) struct Workspace {
+    /// The core workspace of the algorithms.
+    pub(crate) data: Data,
     /// Input buffers (n each): q, q̇ and a third vector (q̈ or τ).
     pub(crate) q: Vec<f64>,
     pub(crate) qd: Vec<f64>,
@@ -40,30 +58,10 @@ pub(crate) struct Workspace {
 }
 
 impl Workspace {
-    /// The task dynamics buffers for (`frame`, `selection`, `policy`) on `model`, reused when
-    /// the last call used the same task.
-    pub(crate) fn task_dynamics(
-        &mut self,
-        model: &Model,
-        frame: FrameId,
-        selection: TaskSelection,
-        policy: InversionPolicy,
-    ) -> PyResult<&mut TaskDynamics> {
-        let reusable = matches!(&self.task, Some((p, td))
-            if td.task().frame == frame && td.task().selection == selection && *p == policy);
-        if !reusable {
-            let task = Task { frame, selection };
-            let td = TaskDynamics::new(model, task)
-                .and_then(|td| td.with_policy(policy))
-                .py()?;
-            self.task = Some((policy, td));
-        }
-        Ok(&mut self.task.as_mut().expect("set above").1)
-    }
-
     fn new(model: &Model) -> Self {
         let n = model.dof();
         Self {
+            data: model.create_data(),
             q: vec![0.0; n],
             qd: vec![0.0; n],
             third: vec![0.0; n],
@@ -74,10 +72,140 @@ impl Workspace {
             christoffel: None,
         }
     }
+
+    /// The frame named by `frame` (a `str`, or an `int` frame index), with a small cache of
+    /// the name objects seen last (compared by identity: string literals are shared objects).
+    pub(crate) fn frame_id(&mut self, model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<FrameId> {
+        if let Ok(name) = frame.cast::<PyString>() {
+            for (cached, id) in &self.frame_cache {
+                if cached.as_ptr() == name.as_ptr() {
+                    return Ok(*id);
+                }
+            }
+            let id = model.frame_id(&name.to_cow()?).py()?;
+            let entry = (name.clone().unbind(), id);
+            if self.frame_cache.len() < FRAME_CACHE_SIZE {
+                self.frame_cache.push(entry);
+            } else {
+                self.frame_cache[self.frame_cache_next] = entry;
+                self.frame_cache_next = (self.frame_cache_next + 1) % FRAME_CACHE_SIZE;
+            }
+            return Ok(id);
+        }
+        resolve_frame(model, frame)
+    }
+
+    /// Reads q into its buffer.
+    #[inline]
+    pub(crate) fn read_q(&mut self, q: &Bound<'_, PyAny>) -> PyResult<()> {
+        arrays::read_vector(q, "q", &mut self.q)
+    }
+
+    /// Reads q and q̇ into their buffers.
+    #[inline]
+    pub(crate) fn read_q_qd(&mut self, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>) -> PyResult<()> {
+        arrays::read_vector(q, "q", &mut self.q)?;
+        arrays::read_vector(qd, "qd", &mut self.qd)
+    }
+
+    /// (Data, the Christoffel workspace (created on first use), q) for the Christoffel forms.
+    pub(crate) fn christoffel_parts(
+        &mut self,
+        model: &Model,
+    ) -> (&mut Data, &mut ChristoffelWorkspace, &[f64]) {
+        let ch = self
+            .christoffel
+            .get_or_insert_with(|| ChristoffelWorkspace::new(model));
+        (&mut self.data, ch, &self.q)
+    }
+
+    /// Updates the joint-space model at (q, v) (v = q̇ with `with_velocity`, else 0) and the task
+    /// dynamics of (`frame`, `selection`, `policy`), whose buffers are reused when the last
+    /// call had the same task. Pure Rust: runs with or without the GIL.
+    pub(crate) fn update_task_dynamics(
+        &mut self,
+        model: &Model,
+        frame: FrameId,
+        selection: TaskSelection,
+        policy: InversionPolicy,
+        with_velocity: bool,
+    ) -> osc_core::Result<TaskConditioning> {
+        let Self { data, q, qd, zeros, task, .. } = self;
+        let velocity = if with_velocity { &*qd } else { &*zeros };
+        update_joint_space_model(model, data, q, velocity)?;
+        let reusable = matches!(&*task, Some((p, td))
+            if td.task().frame == frame && td.task().selection == selection && *p == policy);
+        if !reusable {
+            let td = TaskDynamics::new(model, Task { frame, selection })?.with_policy(policy)?;
+            *task = Some((policy, td));
+        }
+        let (_, td) = task.as_mut().expect("set above");
+        td.update(model, data)
+    }
+
+    /// The task dynamics of the last [`Workspace::update_task_dynamics`].
+    pub(crate) fn task_dynamics(&self) -> &TaskDynamics {
+        &self.task.as_ref().expect("update_task_dynamics ran first").1
+    }
 }
 
-/// A robot model: the kinematic tree, link inertias, rotor inertias, joint limits, named frames
-/// and gravity (§1.2 of the notes), with a hidden workspace reused by every method.
+/// The workspaces of one model. A call takes one out (creating it when every workspace is in
+/// use by another thread, which happens only when a call released the GIL) and puts it back
+/// when done, so two threads never share a workspace, while a single-threaded program reuses
+/// one workspace forever (no allocation but the result arrays).
+pub(crate) struct WorkspacePool {
+    /// Boxed: taking and returning a workspace moves a pointer, not the workspace.
+    #[allow(clippy::vec_box)]
+    free: Mutex<Vec<Box<Workspace>>>,
+}
+
+impl WorkspacePool {
+    fn new(model: &Model) -> Self {
+        let mut free = Vec::with_capacity(4);
+        free.push(Box::new(Workspace::new(model)));
+        Self {
+            free: Mutex::new(free),
+        }
+    }
+
+    /// The free list; a panic while it was locked cannot leave it inconsistent (push and pop
+    /// only), so a poisoned lock is taken as it is.
+    #[allow(clippy::vec_box)]
+    fn free(&self) -> MutexGuard<'_, Vec<Box<Workspace>>> {
+        self.free.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+}
+
+/// A workspace taken from a [`WorkspacePool`], put back on drop (also when the call fails).
+pub(crate) struct PooledWorkspace<'a> {
+    pool: &'a WorkspacePool,
+    ws: Option<Box<Workspace>>,
+}
+
+impl Deref for PooledWorkspace<'_> {
+    type Target = Workspace;
+    fn deref(&self) -> &Workspace {
+        self.ws.as_deref().expect("present until drop")
+    }
+}
+
+impl DerefMut for PooledWorkspace<'_> {
+    fn deref_mut(&mut self) -> &mut Workspace {
+        self.ws.as_deref_mut().expect("present until drop")
+    }
+}
+
+impl Drop for PooledWorkspace<'_> {
+    fn drop(&mut self) {
+        if let Some(ws) = self.ws.take() {
+            self.pool.free().push(ws);
+        }
+    }
+}
+
+/// A robot model: the kinematic tree, link inertias, rotor inertias, joint limits, named
+/// frames, the gravity acceleration g0 (§1.2 of the notes) and the singularity threshold of
+/// its operational-space calls. Immutable: the `with_*` methods return modified copies.
 ///
 /// Build one with `Model.from_urdf(path)`, `Model.from_urdf_string(xml)`, `Model.from_dh(rows)`
 /// or a bundled model (`osc.models.panda()`, …). Methods take numpy arrays (or anything
@@ -88,66 +216,60 @@ impl Workspace {
 /// first) expressed in the base frame; frames are named by `frame_names` (every URDF link).
 /// Errors raise `osc.OscError` (a `ValueError`).
 ///
-/// A model is not thread-safe for concurrent calls (its workspace is shared); use
-/// `model.copy()` per thread.
-#[pyclass(name = "Model", module = "osc")]
+/// Threads: a model may be shared by any number of Python threads. Each call works in a
+/// workspace of its own (reused from call to call), and the long calls (inverse kinematics,
+/// Christoffel symbols and ∂A/∂q, and the operational-space calls of models with 24 or more
+/// dof) release the GIL, so that other threads run meanwhile.
+#[pyclass(name = "Model", module = "osc", frozen)]
 pub struct PyModel {
     pub(crate) model: Model,
-    pub(crate) data: Data,
-    pub(crate) ws: Workspace,
+    /// The inversion policy of Λ when a call does not give `singularity_threshold`.
+    pub(crate) policy: InversionPolicy,
+    workspaces: WorkspacePool,
 }
 
 impl PyModel {
-    /// Wraps a core model with a fresh workspace.
+    /// Wraps a core model, with the default singularity threshold.
     pub(crate) fn new(model: Model) -> Self {
-        let data = model.create_data();
-        let ws = Workspace::new(&model);
-        Self { model, data, ws }
+        Self::with_policy(model, InversionPolicy::default())
     }
 
-    /// The frame named by `frame` (a `str`, or an `int` frame index), with a small cache of
-    /// the name objects seen last (compared by identity: string literals are shared objects).
-    pub(crate) fn frame_id(&mut self, frame: &Bound<'_, PyAny>) -> PyResult<FrameId> {
-        if let Ok(name) = frame.cast::<PyString>() {
-            for (cached, id) in &self.ws.frame_cache {
-                if cached.as_ptr() == name.as_ptr() {
-                    return Ok(*id);
-                }
-            }
-            let id = self.model.frame_id(&name.to_cow()?).py()?;
-            let entry = (name.clone().unbind(), id);
-            if self.ws.frame_cache.len() < FRAME_CACHE_SIZE {
-                self.ws.frame_cache.push(entry);
-            } else {
-                self.ws.frame_cache[self.ws.frame_cache_next] = entry;
-                self.ws.frame_cache_next = (self.ws.frame_cache_next + 1) % FRAME_CACHE_SIZE;
-            }
-            return Ok(id);
+    fn with_policy(model: Model, policy: InversionPolicy) -> Self {
+        let workspaces = WorkspacePool::new(&model);
+        Self {
+            model,
+            policy,
+            workspaces,
         }
-        resolve_frame(&self.model, frame)
     }
 
-    /// Reads q into the scratch buffer.
+    /// A model of `model` with the singularity setting of `self`.
+    fn derived(&self, model: Model) -> Self {
+        Self::with_policy(model, self.policy)
+    }
+
+    /// A workspace for one call, owned by the caller until it is dropped.
     #[inline]
-    pub(crate) fn read_q(&mut self, q: &Bound<'_, PyAny>) -> PyResult<()> {
-        arrays::read_vector(q, "q", &mut self.ws.q)
+    pub(crate) fn workspace(&self) -> PooledWorkspace<'_> {
+        let taken = self.workspaces.free().pop();
+        let ws = taken.unwrap_or_else(|| Box::new(Workspace::new(&self.model)));
+        PooledWorkspace {
+            pool: &self.workspaces,
+            ws: Some(ws),
+        }
     }
 
-    /// Reads q and q̇ into the scratch buffers.
+    /// True when the O(n²)–O(n³) calls of this model release the GIL.
     #[inline]
-    pub(crate) fn read_q_qd(
-        &mut self,
-        q: &Bound<'_, PyAny>,
-        qd: &Bound<'_, PyAny>,
-    ) -> PyResult<()> {
-        arrays::read_vector(q, "q", &mut self.ws.q)?;
-        arrays::read_vector(qd, "qd", &mut self.ws.qd)
+    pub(crate) fn is_large(&self) -> bool {
+        self.model.dof() >= LARGE_MODEL_DOF
     }
+}
 
-    /// Replaces the core model (same structure or not) and resets the workspace.
-    fn replace(&mut self, model: Model) {
-        *self = Self::new(model);
-    }
+/// Runs `f` with the GIL released when `release` is true (long computations), else holding it.
+#[inline]
+pub(crate) fn detach_if<T: Send>(py: Python<'_>, release: bool, f: impl FnOnce() -> T + Send) -> T {
+    if release { py.detach(f) } else { f() }
 }
 
 /// The frame of `model` named by `frame`: a `str` name or an `int` index.
@@ -172,18 +294,18 @@ pub(crate) fn resolve_frame(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult
     )))
 }
 
-/// Reads an optional gravity argument.
-fn gravity_arg(gravity: Option<&Bound<'_, PyAny>>) -> PyResult<Option<Vector3<f64>>> {
-    gravity.map(|g| arrays::vector3(g, "gravity")).transpose()
+/// A gravity acceleration argument g0 (3, base frame).
+fn gravity_acceleration_arg(g0: &Bound<'_, PyAny>) -> PyResult<Vector3<f64>> {
+    arrays::vector3(g0, "gravity_acceleration")
 }
 
-/// Applies an optional gravity to a model.
-pub(crate) fn with_optional_gravity(
+/// Applies an optional gravity acceleration g0 to a model.
+pub(crate) fn with_optional_gravity_acceleration(
     model: Model,
-    gravity: Option<&Bound<'_, PyAny>>,
+    gravity_acceleration: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Model> {
-    match gravity_arg(gravity)? {
-        Some(g) => model.with_gravity(g).py(),
+    match gravity_acceleration {
+        Some(g0) => model.with_gravity(gravity_acceleration_arg(g0)?).py(),
         None => Ok(model),
     }
 }
@@ -223,37 +345,44 @@ impl PyModel {
     ///     path: the file (str or os.PathLike).
     ///     strict: also reject inertia tensors violating the triangle inequality (the published
     ///         PUMA 560 data do).
-    ///     gravity: gravity vector in the base frame (default (0, 0, -9.81)).
+    ///     gravity_acceleration: the gravity acceleration g0 in the base frame (3; default
+    ///         (0, 0, -9.81) m/s²).
     ///
     /// Raises:
     ///     OscError: the file cannot be read, parsed or is not a supported tree.
     #[staticmethod]
-    #[pyo3(signature = (path, *, strict = false, gravity = None))]
+    #[pyo3(signature = (path, *, strict = false, gravity_acceleration = None))]
     fn from_urdf(
         py: Python<'_>,
         path: &Bound<'_, PyAny>,
         strict: bool,
-        gravity: Option<&Bound<'_, PyAny>>,
+        gravity_acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let path = path_arg(path)?;
         let options = urdf_options(strict);
         let model = py
             .detach(|| Model::from_urdf_file_with(&path, &options))
             .py()?;
-        Ok(Self::new(with_optional_gravity(model, gravity)?))
+        Ok(Self::new(with_optional_gravity_acceleration(
+            model,
+            gravity_acceleration,
+        )?))
     }
 
     /// Loads a model from URDF text (see `Model.from_urdf`).
     #[staticmethod]
-    #[pyo3(signature = (xml, *, strict = false, gravity = None))]
+    #[pyo3(signature = (xml, *, strict = false, gravity_acceleration = None))]
     fn from_urdf_string(
         xml: &Bound<'_, PyAny>,
         strict: bool,
-        gravity: Option<&Bound<'_, PyAny>>,
+        gravity_acceleration: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<Self> {
         let xml = crate::args::text(xml, "xml")?;
         let model = Model::from_urdf_str_with(&xml, &urdf_options(strict)).py()?;
-        Ok(Self::new(with_optional_gravity(model, gravity)?))
+        Ok(Self::new(with_optional_gravity_acceleration(
+            model,
+            gravity_acceleration,
+        )?))
     }
 
     /// A serial chain from a Denavit–Hartenberg table.
@@ -275,18 +404,19 @@ impl PyModel {
     /// * limits: `lower`, `upper`, `velocity`, `effort` (default unbounded).
     ///
     /// Frames are `link0` (base) … `link<n>` and `tool` when `tool` (a 4 × 4 homogeneous
-    /// transform from link n) is given; joints are `joint1` … `joint<n>`.
+    /// transform from link n) is given; joints are `joint1` … `joint<n>`. `gravity_acceleration`
+    /// is g0 as for `Model.from_urdf`.
     ///
     /// Raises:
     ///     OscError: unknown keys, non-finite or non-physical parameters.
     #[staticmethod]
-    #[pyo3(signature = (rows, *, convention = None, tool = None, name = None, gravity = None, strict = false))]
+    #[pyo3(signature = (rows, *, convention = None, tool = None, name = None, gravity_acceleration = None, strict = false))]
     fn from_dh(
         rows: &Bound<'_, PyAny>,
         convention: Option<&Bound<'_, PyAny>>,
         tool: Option<&Bound<'_, PyAny>>,
         name: Option<&Bound<'_, PyAny>>,
-        gravity: Option<&Bound<'_, PyAny>>,
+        gravity_acceleration: Option<&Bound<'_, PyAny>>,
         strict: bool,
     ) -> PyResult<Self> {
         let convention = match convention {
@@ -298,12 +428,16 @@ impl PyModel {
             None => "dh_robot".to_owned(),
         };
         let model = crate::dh::model_from_dh(rows, &convention, tool, &name, strict)?;
-        Ok(Self::new(with_optional_gravity(model, gravity)?))
+        Ok(Self::new(with_optional_gravity_acceleration(
+            model,
+            gravity_acceleration,
+        )?))
     }
 
-    /// A copy of the model (with its own workspace).
+    /// A copy of the model. Models are immutable and may be shared by threads, so a copy is
+    /// seldom needed.
     fn copy(&self) -> Self {
-        Self::new(self.model.clone())
+        self.derived(self.model.clone())
     }
 
     fn __copy__(&self) -> Self {
@@ -314,10 +448,25 @@ impl PyModel {
         self.copy()
     }
 
-    /// A copy of the model with another gravity vector (3).
-    fn with_gravity(&self, gravity: &Bound<'_, PyAny>) -> PyResult<Self> {
-        let g = arrays::vector3(gravity, "gravity")?;
-        Ok(Self::new(self.model.clone().with_gravity(g).py()?))
+    /// A copy of the model with another gravity acceleration g0 (3, base frame; e.g.
+    /// `(0, -9.81, 0)` for the notes' RP manipulator, `(0, 0, 0)` without gravity).
+    fn with_gravity_acceleration(&self, gravity_acceleration: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let g0 = gravity_acceleration_arg(gravity_acceleration)?;
+        Ok(self.derived(self.model.clone().with_gravity(g0).py()?))
+    }
+
+    /// A copy of the model whose operational-space calls (`task_inertia`,
+    /// `dynamically_consistent_inverse`, `null_space_projector`, `task_bias`,
+    /// `operational_dynamics`, …) use `singularity_threshold` when they are not given one: a
+    /// number in (0, 1), the threshold on σ_min/σ_max of Λ⁻¹ below which Λ is the damped
+    /// inverse, or None for the exact inverse (a singular Λ⁻¹ raises). The default of a new
+    /// model is 1e-6.
+    fn with_singularity_threshold(&self, singularity_threshold: &Bound<'_, PyAny>) -> PyResult<Self> {
+        let policy = match args::SingularityThreshold::from_arg(singularity_threshold)? {
+            args::SingularityThreshold::ModelSetting => self.policy,
+            given => given.policy(self.policy)?,
+        };
+        Ok(Self::with_policy(self.model.clone(), policy))
     }
 
     /// A copy of the model with every link's mass, first moment and rotational inertia
@@ -342,7 +491,7 @@ impl PyModel {
             first_moment: inertia.first_moment * factors[i],
             inertia_origin: inertia.inertia_origin * factors[i],
         });
-        Ok(Self::new(model))
+        Ok(self.derived(model))
     }
 
     /// The robot name.
@@ -418,11 +567,11 @@ impl PyModel {
     /// The placement (4 × 4) of frame `frame` in the frame of its body (the joint frame of the
     /// body moving it, or the base frame).
     fn frame_placement<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         frame: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let id = self.frame_id(frame)?;
+        let id = resolve_frame(&self.model, frame)?;
         let h = self.model.frame(id).py()?.placement.to_homogeneous();
         arrays::output_matrix(py, "frame_placement", 4, 4, None, |r, c| h[(r, c)])
     }
@@ -482,26 +631,36 @@ impl PyModel {
         arrays::output_vector(py, "link_masses", &masses, None)
     }
 
-    /// The gravity acceleration g0 in the base frame (3; default (0, 0, -9.81)). Setting it
-    /// changes this model only (controllers copy the model when they are built). Not to be
-    /// confused with the method `gravity(q)`, the joint torques g(q).
-    #[getter(gravity_vector)]
-    fn get_gravity_vector<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        arrays::output_vector(py, "gravity_vector", self.model.gravity().as_slice(), None)
+    /// The gravity acceleration g0 in the base frame (3, m/s²; default (0, 0, -9.81)), from
+    /// which the gravity torques `gravity(q)` = g(q) (eq. 3.22) follow. Read-only: use
+    /// `with_gravity_acceleration` for a model with another g0.
+    #[getter]
+    fn gravity_acceleration<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        arrays::output_vector(
+            py,
+            "gravity_acceleration",
+            self.model.gravity().as_slice(),
+            None,
+        )
     }
 
-    #[setter(gravity_vector)]
-    fn set_gravity_vector(&mut self, gravity: &Bound<'_, PyAny>) -> PyResult<()> {
-        let g = arrays::vector3(gravity, "gravity")?;
-        let model = self.model.clone().with_gravity(g).py()?;
-        self.replace(model);
-        Ok(())
+    /// The singularity threshold of the operational-space calls that are not given one: a
+    /// number in (0, 1) (damped inverse of Λ⁻¹ below that σ_min/σ_max) or None (the exact
+    /// inverse). Read-only: use `with_singularity_threshold` for a model with another setting.
+    #[getter]
+    fn singularity_threshold(&self) -> Option<f64> {
+        args::policy_threshold(self.policy)
     }
 
     fn __repr__(&self) -> String {
         let g = self.model.gravity();
+        let threshold = match args::policy_threshold(self.policy) {
+            Some(t) => format!("{t:e}"),
+            None => "None".to_owned(),
+        };
         format!(
-            "osc.Model(name={:?}, dof={}, frames={}, total_mass={:.4}, gravity=[{}, {}, {}])",
+            "osc.Model(name={:?}, dof={}, frames={}, total_mass={:.4}, \
+             gravity_acceleration=[{}, {}, {}], singularity_threshold={threshold})",
             self.model.name(),
             self.model.dof(),
             self.model.frames().len(),

@@ -6,7 +6,7 @@ use osc_core::Model;
 use pyo3::prelude::*;
 
 use crate::errors::{IntoPyResult, osc_error};
-use crate::model::{PyModel, with_optional_gravity};
+use crate::model::{PyModel, with_optional_gravity_acceleration};
 
 /// (name, URDF text, description) of every bundled model.
 const BUNDLED: [(&str, &str, &str); 8] = [
@@ -48,7 +48,7 @@ const BUNDLED: [(&str, &str, &str); 8] = [
         "rp_manipulator",
         include_str!("../../../models/rp_manipulator.urdf"),
         "RP manipulator of the notes (§3.2 Example 1): revolute j1 about z, prismatic j2 along \
-         x; the notes' gravity is along -y (pass gravity=(0, -9.81, 0))",
+         x; the notes' gravity is along -y (pass gravity_acceleration=(0, -9.81, 0))",
     ),
     (
         "macro_mini",
@@ -58,12 +58,12 @@ const BUNDLED: [(&str, &str, &str); 8] = [
 ];
 
 /// Loads the bundled model `name` (see `bundled_model_names()`), with an optional gravity
-/// vector (default (0, 0, -9.81)).
+/// acceleration g0 (3, base frame; default (0, 0, -9.81) m/s²).
 #[pyfunction]
-#[pyo3(signature = (name, *, gravity = None))]
+#[pyo3(signature = (name, *, gravity_acceleration = None))]
 pub(crate) fn bundled_model(
     name: &Bound<'_, PyAny>,
-    gravity: Option<&Bound<'_, PyAny>>,
+    gravity_acceleration: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyModel> {
     let name = crate::args::text(name, "name")?;
     let Some((_, xml, _)) = BUNDLED.iter().find(|(n, _, _)| *n == name) else {
@@ -73,7 +73,10 @@ pub(crate) fn bundled_model(
         )));
     };
     let model = Model::from_urdf_str(xml).py()?;
-    Ok(PyModel::new(with_optional_gravity(model, gravity)?))
+    Ok(PyModel::new(with_optional_gravity_acceleration(
+        model,
+        gravity_acceleration,
+    )?))
 }
 
 /// The names of the bundled models with a one-line description each.

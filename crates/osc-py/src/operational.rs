@@ -3,46 +3,50 @@
 //! and Λ(x) in a representation (eq. 4.45).
 
 use nalgebra::{DMatrix, Matrix6};
-use osc_core::dynamics::update_joint_space_model;
 use osc_core::kinematics::geometric_model::{MAX_COORDINATES, coordinate_count, geometric_model};
 use osc_core::operational::representation_inertia::task_inertia_in_representation;
 use osc_core::operational::{
-    TaskConditioning, TaskDynamics, TaskSelection, recursive_inverse_inertia,
+    InversionPolicy, TaskConditioning, TaskDynamics, TaskSelection, recursive_inverse_inertia,
 };
 use osc_core::spatial::representation::representation_left_inverse;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::args;
+use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::IntoPyResult;
 use crate::kinematics::representations;
-use crate::model::PyModel;
+use crate::model::{PyModel, Workspace, detach_if};
 
 impl PyModel {
-    /// The joint-space model at (q, q̇) (q̇ = 0 when `with_velocity` is false) and the task
-    /// dynamics of (`frame`, `task`) updated from it.
+    /// Reads the inputs of an operational-space call into `ws` and updates there the
+    /// joint-space model at (q, q̇) (q̇ = 0 without `qd`) and the task dynamics of (`frame`,
+    /// `task`) with the inversion policy of `threshold` (the model's setting unless given).
+    /// Releases the GIL for large models.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn update_task(
-        &mut self,
+        &self,
+        py: Python<'_>,
+        ws: &mut Workspace,
         q: &Bound<'_, PyAny>,
         qd: Option<&Bound<'_, PyAny>>,
         frame: &Bound<'_, PyAny>,
         task: Option<&Bound<'_, PyAny>>,
-        singularity_threshold: Option<f64>,
-    ) -> PyResult<(&TaskDynamics, TaskConditioning)> {
-        let id = self.frame_id(frame)?;
+        threshold: SingularityThreshold,
+    ) -> PyResult<TaskConditioning> {
+        let id = ws.frame_id(&self.model, frame)?;
         let selection = args::task_selection(task)?;
-        let policy = args::inversion_policy(singularity_threshold)?;
-        self.read_q(q)?;
+        let policy = threshold.policy(self.policy)?;
+        ws.read_q(q)?;
         if let Some(qd) = qd {
-            arrays::read_vector(qd, "qd", &mut self.ws.qd)?;
+            arrays::read_vector(qd, "qd", &mut ws.qd)?;
         }
-        let Self { model, data, ws } = self;
-        let velocity = if qd.is_some() { &ws.qd } else { &ws.zeros };
-        update_joint_space_model(model, data, &ws.q, velocity).py()?;
-        let td = ws.task_dynamics(model, id, selection, policy)?;
-        let conditioning = td.update(model, data).py()?;
-        Ok((&*td, conditioning))
+        let with_velocity = qd.is_some();
+        let model = &self.model;
+        detach_if(py, self.is_large(), || {
+            ws.update_task_dynamics(model, id, selection, policy, with_velocity)
+        })
+        .py()
     }
 }
 
@@ -87,28 +91,32 @@ impl PyModel {
     /// `frame` (6 × 6 for the full pose, Λ0; m × m for a task selection), computed from the
     /// sparse LᵀDL factor of A without forming A⁻¹.
     ///
-    /// Near a kinematic singularity Λ⁻¹ loses rank; with the default `singularity_threshold`
-    /// (1e-6) Λ is then the damped inverse (bounded, continuous); with
+    /// Near a kinematic singularity Λ⁻¹ loses rank; with a `singularity_threshold` (the
+    /// model's setting `Model.singularity_threshold`, 1e-6 unless changed with
+    /// `with_singularity_threshold`) Λ is then the damped inverse (bounded, continuous); with
     /// `singularity_threshold=None` the exact inverse is required and a singular Λ⁻¹ raises.
+    /// Every operational-space method takes the same `singularity_threshold` keyword.
     ///
     /// Args:
     ///     q: joint positions (n).
     ///     frame: frame name (or index).
     ///     task: "pose" (default), "position", "orientation" or an (m, 6) selection.
-    ///     singularity_threshold: damping threshold on σ_min/σ_max of Λ⁻¹, or None.
+    ///     singularity_threshold: damping threshold in (0, 1) on σ_min/σ_max of Λ⁻¹, None for
+    ///         the exact inverse; omitted (or `...`): the model's setting.
     ///     out: optional (m, m) float64 array to write into.
-    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = Some(1e-6), out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=1e-06, out=None)")]
+    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = SingularityThreshold::ModelSetting, out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=..., out=None)")]
     fn task_inertia<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (td, _) = self.update_task(q, None, frame, task, singularity_threshold)?;
-        inertia_output(py, "task_inertia", td, out)
+        let mut ws = self.workspace();
+        self.update_task(py, &mut ws, q, None, frame, task, singularity_threshold)?;
+        inertia_output(py, "task_inertia", ws.task_dynamics(), out)
     }
 
     /// Λ⁻¹(q) = J A⁻¹ Jᵀ (eq. 5.1), m × m (see `task_inertia`).
@@ -119,7 +127,7 @@ impl PyModel {
     ///         Λ⁻¹ = S Λ0⁻¹ Sᵀ for the task selection S). Both agree to round-off.
     #[pyo3(signature = (q, frame, *, task = None, method = None, out = None))]
     fn task_inertia_inverse<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
@@ -140,12 +148,13 @@ impl PyModel {
                 )));
             }
         };
+        let mut ws = self.workspace();
         if recursive {
-            let id = self.frame_id(frame)?;
+            let id = ws.frame_id(&self.model, frame)?;
             let selection = args::task_selection(task)?;
-            self.read_q(q)?;
-            let Self { model, data, ws } = self;
-            let full = recursive_inverse_inertia(model, data, &ws.q, id).py()?;
+            ws.read_q(q)?;
+            let ws = &mut *ws;
+            let full = recursive_inverse_inertia(&self.model, &mut ws.data, &ws.q, id).py()?;
             let s = selection.matrix();
             let m = selection.dim();
             let reduced = s * full * s.transpose();
@@ -153,8 +162,15 @@ impl PyModel {
                 reduced[(r, c)]
             });
         }
-        let (td, _) = self.update_task(q, None, frame, task, Some(1e-6))?;
-        let l = td.inertia_inverse();
+        // Λ⁻¹ does not depend on how Λ is inverted: any damped policy (never an error at a
+        // singularity), the model's own when it has one (its task buffers are then reused).
+        let policy = match self.policy {
+            InversionPolicy::Exact => InversionPolicy::default(),
+            damped => damped,
+        };
+        let threshold = SingularityThreshold::Given(args::policy_threshold(policy));
+        self.update_task(py, &mut ws, q, None, frame, task, threshold)?;
+        let l = ws.task_dynamics().inertia_inverse();
         arrays::output_matrix(
             py,
             "task_inertia_inverse",
@@ -167,21 +183,24 @@ impl PyModel {
 
     /// The operational-space centrifugal/Coriolis and gravity forces (μ, p) (m each) of frame
     /// `frame` at (q, q̇): μ = J̄ᵀ b − Λ J̇ q̇ (eq. 5.8, 4.9), p = J̄ᵀ g (eq. 5.9, 4.10), so that
-    /// Λ ẍ + μ + p = F for the task.
+    /// Λ ẍ + μ + p = F for the task (`operational_dynamics` keys `coriolis_centrifugal_force`
+    /// and `gravity_force`).
     ///
     /// Returns:
     ///     (mu, p).
-    #[pyo3(signature = (q, qd, frame, *, task = None, singularity_threshold = Some(1e-6)), text_signature = "($self, q, qd, frame, *, task=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (q, qd, frame, *, task = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "($self, q, qd, frame, *, task=None, singularity_threshold=...)")]
     fn task_bias<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-        let (td, _) = self.update_task(q, Some(qd), frame, task, singularity_threshold)?;
+        let mut ws = self.workspace();
+        self.update_task(py, &mut ws, q, Some(qd), frame, task, singularity_threshold)?;
+        let td = ws.task_dynamics();
         Ok((
             arrays::output_vector(py, "task_bias", td.coriolis_centrifugal().as_slice(), None)?,
             arrays::output_vector(py, "task_bias", td.gravity().as_slice(), None)?,
@@ -190,58 +209,71 @@ impl PyModel {
 
     /// The dynamically consistent generalized inverse J̄ = A⁻¹ Jᵀ Λ (eq. 5.6) of the task
     /// Jacobian of frame `frame`: n × m, with J J̄ = I.
-    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = Some(1e-6), out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=1e-06, out=None)")]
-    fn dyn_consistent_inverse<'py>(
-        &mut self,
+    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = SingularityThreshold::ModelSetting, out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=..., out=None)")]
+    fn dynamically_consistent_inverse<'py>(
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (td, _) = self.update_task(q, None, frame, task, singularity_threshold)?;
+        let mut ws = self.workspace();
+        self.update_task(py, &mut ws, q, None, frame, task, singularity_threshold)?;
         arrays::output_dmatrix(
             py,
-            "dyn_consistent_inverse",
-            td.dynamically_consistent_inverse(),
+            "dynamically_consistent_inverse",
+            ws.task_dynamics().dynamically_consistent_inverse(),
             out,
         )
     }
 
     /// The dynamically consistent null-space projector Nᵀ = I − Jᵀ J̄ᵀ (eq. 5.11), n × n:
     /// torques Nᵀ Γ0 produce no acceleration of the task (J A⁻¹ Nᵀ = 0).
-    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = Some(1e-6), out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=1e-06, out=None)")]
+    #[pyo3(signature = (q, frame, *, task = None, singularity_threshold = SingularityThreshold::ModelSetting, out = None), text_signature = "($self, q, frame, *, task=None, singularity_threshold=..., out=None)")]
     fn null_space_projector<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let (td, _) = self.update_task(q, None, frame, task, singularity_threshold)?;
-        projector_output(py, td, out)
+        let mut ws = self.workspace();
+        self.update_task(py, &mut ws, q, None, frame, task, singularity_threshold)?;
+        projector_output(py, ws.task_dynamics(), out)
     }
 
     /// Everything of the operational-space model of frame `frame` at (q, q̇) in one call, as a
-    /// dict: `jacobian` J (m × n), `jacobian_dot_qdot` J̇q̇ (m), `inertia` Λ, `inertia_inverse`
-    /// Λ⁻¹ (m × m), `dyn_consistent_inverse` J̄ (n × m), `coriolis` μ (m), `gravity` p (m),
-    /// `null_space_projector` Nᵀ (n × n) and `conditioning` (a dict: `regularized`,
-    /// `reciprocal_condition_estimate`, `eigenvalue_range`).
-    #[pyo3(signature = (q, qd, frame, *, task = None, singularity_threshold = Some(1e-6)), text_signature = "($self, q, qd, frame, *, task=None, singularity_threshold=1e-06)")]
+    /// dict. Each array's key is the name of the `Model` method that returns the same array
+    /// on its own; the two forces of `task_bias` are named as forces:
+    ///
+    /// * `jacobian`: J (m × n);
+    /// * `jacobian_dot_qdot`: J̇q̇ (m);
+    /// * `task_inertia`: Λ (m × m, eq. 5.1);
+    /// * `task_inertia_inverse`: Λ⁻¹ = J A⁻¹ Jᵀ (m × m);
+    /// * `dynamically_consistent_inverse`: J̄ = A⁻¹ Jᵀ Λ (n × m, eq. 5.6);
+    /// * `coriolis_centrifugal_force`: μ = J̄ᵀ b − Λ J̇q̇ (m, eq. 5.8);
+    /// * `gravity_force`: p = J̄ᵀ g (m, eq. 5.9);
+    /// * `null_space_projector`: Nᵀ = I − Jᵀ J̄ᵀ (n × n, eq. 5.11);
+    /// * `conditioning`: a dict with `regularized` (True where Λ is the damped inverse),
+    ///   `reciprocal_condition_estimate` and `eigenvalue_range`.
+    #[pyo3(signature = (q, qd, frame, *, task = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "($self, q, qd, frame, *, task=None, singularity_threshold=...)")]
     fn operational_dynamics<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         task: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Bound<'py, PyDict>> {
-        let (td, conditioning) =
-            self.update_task(q, Some(qd), frame, task, singularity_threshold)?;
+        let mut ws = self.workspace();
+        let conditioning =
+            self.update_task(py, &mut ws, q, Some(qd), frame, task, singularity_threshold)?;
+        let td = ws.task_dynamics();
         let d = PyDict::new(py);
         d.set_item(
             "jacobian",
@@ -256,13 +288,13 @@ impl PyModel {
                 None,
             )?,
         )?;
-        d.set_item("inertia", inertia_output(py, "inertia", td, None)?)?;
+        d.set_item("task_inertia", inertia_output(py, "task_inertia", td, None)?)?;
         let li = td.inertia_inverse();
         d.set_item(
-            "inertia_inverse",
+            "task_inertia_inverse",
             arrays::output_matrix(
                 py,
-                "inertia_inverse",
+                "task_inertia_inverse",
                 li.nrows(),
                 li.ncols(),
                 None,
@@ -270,21 +302,26 @@ impl PyModel {
             )?,
         )?;
         d.set_item(
-            "dyn_consistent_inverse",
+            "dynamically_consistent_inverse",
             arrays::output_dmatrix(
                 py,
-                "dyn_consistent_inverse",
+                "dynamically_consistent_inverse",
                 td.dynamically_consistent_inverse(),
                 None,
             )?,
         )?;
         d.set_item(
-            "coriolis",
-            arrays::output_vector(py, "coriolis", td.coriolis_centrifugal().as_slice(), None)?,
+            "coriolis_centrifugal_force",
+            arrays::output_vector(
+                py,
+                "coriolis_centrifugal_force",
+                td.coriolis_centrifugal().as_slice(),
+                None,
+            )?,
         )?;
         d.set_item(
-            "gravity",
-            arrays::output_vector(py, "gravity", td.gravity().as_slice(), None)?,
+            "gravity_force",
+            arrays::output_vector(py, "gravity_force", td.gravity().as_slice(), None)?,
         )?;
         d.set_item("null_space_projector", projector_output(py, td, None)?)?;
         d.set_item("conditioning", conditioning_dict(py, &conditioning)?)?;
@@ -295,25 +332,27 @@ impl PyModel {
     /// representation, Λ(x) = E⁻ᵀ Λ0 E⁻¹ (eq. 4.45, with the left inverse E⁺ for the redundant
     /// direction cosines and Euler parameters, whose Λ(x) is singular of rank 6):
     /// (3 + m_r) × (3 + m_r). See `pose_coordinates` for the representation names.
-    #[pyo3(signature = (q, frame, position_rep = None, orientation_rep = None, *, singularity_threshold = Some(1e-6)), text_signature = "($self, q, frame, position_rep=None, orientation_rep=None, *, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (q, frame, position_rep = None, orientation_rep = None, *, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "($self, q, frame, position_rep=None, orientation_rep=None, *, singularity_threshold=...)")]
     fn task_inertia_in_representation<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         position_rep: Option<&Bound<'py, PyAny>>,
         orientation_rep: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Bound<'py, PyAny>> {
         let (pos, rot) = representations(position_rep, orientation_rep)?;
-        let (td, _) = self.update_task(q, None, frame, None, singularity_threshold)?;
+        let mut ws = self.workspace();
+        self.update_task(py, &mut ws, q, None, frame, None, singularity_threshold)?;
+        let td = ws.task_dynamics();
         let lambda0 = Matrix6::from_fn(|r, c| td.inertia()[(r, c)]);
         let task_frame = td.task().frame;
         debug_assert_eq!(td.task().selection, TaskSelection::Pose);
         let mut x = [0.0; MAX_COORDINATES];
         let m = coordinate_count(pos, rot);
-        let Self { model, data, ws } = self;
-        geometric_model(model, data, &ws.q, task_frame, pos, rot, &mut x).py()?;
+        let ws = &mut *ws;
+        geometric_model(&self.model, &mut ws.data, &ws.q, task_frame, pos, rot, &mut x).py()?;
         let mut e_plus = DMatrix::zeros(6, m);
         representation_left_inverse(pos, &x[..3], rot, &x[3..m], &mut e_plus).py()?;
         let mut lambda_x = DMatrix::zeros(m, m);

@@ -8,6 +8,7 @@ use osc_core::redundancy::{
 };
 use pyo3::prelude::*;
 
+use crate::args::SingularityThreshold;
 use crate::arrays;
 use crate::errors::IntoPyResult;
 use crate::model::PyModel;
@@ -28,7 +29,7 @@ impl PyModel {
     #[pyo3(signature = (q, qd, posture, stiffness, damping, *, joint_limit_margin = None, joint_limit_stiffness = 0.0, out = None))]
     #[allow(clippy::too_many_arguments)]
     fn null_space_torque<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
@@ -40,14 +41,17 @@ impl PyModel {
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         let n = self.model.dof();
-        self.read_q_qd(q, qd)?;
+        let mut ws = self.workspace();
+        ws.read_q_qd(q, qd)?;
         let target = arrays::vector(posture, "posture", Some(n))?;
         let k = match stiffness.extract::<f64>() {
             Ok(k) => vec![k; n],
             Err(_) => arrays::vector(stiffness, "stiffness", Some(n))?,
         };
         let potential = PosturePotential::new(&target, &k).py()?;
-        let Self { model, data, ws } = self;
+        let model = &self.model;
+        let ws = &mut *ws;
+        let data = &mut ws.data;
         osc_core::dynamics::update_joint_space_model(model, data, &ws.q, &ws.qd).py()?;
         let mut gamma0 = vec![0.0; n];
         null_space_torque(model, data, &potential, damping, &ws.q, &ws.qd, &mut gamma0).py()?;
@@ -64,10 +68,10 @@ impl PyModel {
 
     /// The combined dissipation of a redundant arm (§5.1.3): Γ_dis = −k_v JᵀΛJ q̇ +
     /// Nᵀ(−k_vq A q̇) = −D(q) q̇ (n) for the task of frame `frame`; D ≻ 0 iff k_v, k_vq > 0.
-    #[pyo3(signature = (q, qd, frame, k_v, k_vq, *, task = None, singularity_threshold = Some(1e-6)), text_signature = "($self, q, qd, frame, k_v, k_vq, *, task=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (q, qd, frame, k_v, k_vq, *, task = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "($self, q, qd, frame, k_v, k_vq, *, task=None, singularity_threshold=...)")]
     #[allow(clippy::too_many_arguments)]
     fn dissipative_torque<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         qd: &Bound<'py, PyAny>,
@@ -75,36 +79,40 @@ impl PyModel {
         k_v: f64,
         k_vq: f64,
         task: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.update_task(q, Some(qd), frame, task, singularity_threshold)?;
-        let Self { model, data, ws } = self;
-        let td = &ws.task.as_ref().expect("updated above").1;
+        let mut ws = self.workspace();
+        self.update_task(py, &mut ws, q, Some(qd), frame, task, singularity_threshold)?;
+        let model = &self.model;
         let mut tau = vec![0.0; model.dof()];
-        dissipative_torque(model, data, td, k_v, k_vq, &ws.qd, &mut tau).py()?;
+        let ws = &mut *ws;
+        let td = &ws.task.as_ref().expect("updated above").1;
+        dissipative_torque(model, &ws.data, td, k_v, k_vq, &ws.qd, &mut tau).py()?;
         arrays::output_vector(py, "dissipative_torque", &tau, None)
     }
 
     /// The dissipation matrix D(q) = (k_v − k_vq) JᵀΛJ + k_vq A (n × n) of §5.1.3, with
     /// `dissipative_torque` = −D q̇.
-    #[pyo3(signature = (q, frame, k_v, k_vq, *, task = None, singularity_threshold = Some(1e-6)), text_signature = "($self, q, frame, k_v, k_vq, *, task=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (q, frame, k_v, k_vq, *, task = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "($self, q, frame, k_v, k_vq, *, task=None, singularity_threshold=...)")]
     #[allow(clippy::too_many_arguments)]
     fn dissipation_matrix<'py>(
-        &mut self,
+        &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
         frame: &Bound<'py, PyAny>,
         k_v: f64,
         k_vq: f64,
         task: Option<&Bound<'py, PyAny>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Bound<'py, PyAny>> {
-        self.update_task(q, None, frame, task, singularity_threshold)?;
-        let Self { model, data, ws } = self;
-        let td = &ws.task.as_ref().expect("updated above").1;
+        let mut ws = self.workspace();
+        self.update_task(py, &mut ws, q, None, frame, task, singularity_threshold)?;
+        let model = &self.model;
         let n = model.dof();
         let mut d = DMatrix::zeros(n, n);
-        dissipation_matrix(model, data, td, k_v, k_vq, &mut d).py()?;
+        let ws = &mut *ws;
+        let td = &ws.task.as_ref().expect("updated above").1;
+        dissipation_matrix(model, &ws.data, td, k_v, k_vq, &mut d).py()?;
         arrays::output_dmatrix(py, "dissipation_matrix", &d, None)
     }
 }

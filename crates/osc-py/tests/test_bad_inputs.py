@@ -80,7 +80,7 @@ def model_calls():
     yield "mass_matrix", m.mass_matrix, [vec(N)]
     yield "mass_matrix_inverse", m.mass_matrix_inverse, [vec(N)]
     yield "gravity", m.gravity, [vec(N)]
-    yield "coriolis", m.coriolis, [vec(N), vec(N)]
+    yield "coriolis_centrifugal", m.coriolis_centrifugal, [vec(N), vec(N)]
     yield "nonlinear_effects", m.nonlinear_effects, [vec(N), vec(N)]
     yield "inverse_dynamics", m.inverse_dynamics, [vec(N), vec(N), vec(N)]
     yield "forward_dynamics", m.forward_dynamics, [vec(N), vec(N), vec(N)]
@@ -94,14 +94,14 @@ def model_calls():
     yield "task_inertia", m.task_inertia, [vec(N), FRAME]
     yield "task_inertia_inverse", m.task_inertia_inverse, [vec(N), FRAME]
     yield "task_bias", m.task_bias, [vec(N), vec(N), FRAME]
-    yield "dyn_consistent_inverse", m.dyn_consistent_inverse, [vec(N), FRAME]
+    yield "dynamically_consistent_inverse", m.dynamically_consistent_inverse, [vec(N), FRAME]
     yield "null_space_projector", m.null_space_projector, [vec(N), FRAME]
     yield "operational_dynamics", m.operational_dynamics, [vec(N), vec(N), FRAME]
     yield "task_inertia_in_representation", m.task_inertia_in_representation, [vec(N), FRAME]
     yield "null_space_torque", lambda q, qd, p, k: m.null_space_torque(q, qd, p, k, 2.0, joint_limit_margin=0.1, joint_limit_stiffness=10.0), [vec(N), vec(N), vec(N, np.zeros(N)), vec(N, np.ones(N))]
     yield "dissipative_torque", lambda q, qd, f: m.dissipative_torque(q, qd, f, 10.0, 2.0), [vec(N), vec(N), FRAME]
     yield "dissipation_matrix", lambda q, f: m.dissipation_matrix(q, f, 10.0, 2.0), [vec(N), FRAME]
-    yield "with_gravity", m.with_gravity, [vec(3, np.array([0, 0, -9.81]))]
+    yield "with_gravity_acceleration", m.with_gravity_acceleration, [vec(3, np.array([0, 0, -9.81]))]
     yield "with_scaled_inertias", m.with_scaled_inertias, [vec(N, np.ones(N))]
 
 
@@ -260,8 +260,16 @@ def test_huge_values_error_or_finite(label, fn, args, index, huge):
         lambda: osc.ComputedTorque(PANDA, 1.0, -1.0),
         lambda: osc.JointPid([1.0, 2.0], [1.0], 0.0),
         lambda: osc.JointPid([1.0], [0.0], [0.0], output_limit=-1.0),
-        lambda: osc.Model.from_dh([(0, 0, 0, 0)], gravity=[np.nan, 0, 0]),
-        lambda: osc.models.load("panda", gravity="down"),
+        lambda: osc.Model.from_dh([(0, 0, 0, 0)], gravity_acceleration=[np.nan, 0, 0]),
+        lambda: osc.models.load("panda", gravity_acceleration="down"),
+        lambda: osc.Model.from_urdf_string(osc.models.urdf("ur5"), gravity_acceleration=[0, 0]),
+        lambda: PANDA.with_singularity_threshold(0.0),
+        lambda: PANDA.with_singularity_threshold(np.nan),
+        lambda: PANDA.with_singularity_threshold("small"),
+        lambda: PANDA.task_inertia(Q, "flange", singularity_threshold="small"),
+        lambda: PANDA.task_inertia(Q, "flange", singularity_threshold=True),
+        lambda: PANDA.task_bias(Q, Q, "flange", singularity_threshold=-1.0),
+        lambda: PANDA.operational_dynamics(Q, Q, "flange", singularity_threshold=[1e-6]),
         lambda: PANDA.inverse_kinematics("flange", np.eye(3), Q),
         lambda: PANDA.pose_coordinates(Q, "flange", "polar"),
         lambda: PANDA.pose_coordinates(Q, "flange", "cartesian", "rodrigues"),
@@ -284,8 +292,6 @@ def test_pyo3_scalar_parameters_raise_type_error():
         osc.PassiveController(PANDA, "flange", "stiff", 1.0)
     with pytest.raises(TypeError):
         PANDA.inverse_kinematics("flange", T, Q, max_iterations="many")
-    with pytest.raises(TypeError):
-        PANDA.task_inertia(Q, "flange", singularity_threshold="small")
 
 
 def test_state_survives_errors():

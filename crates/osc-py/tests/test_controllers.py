@@ -58,17 +58,17 @@ def test_decoupling_force_matches_numpy(panda):
     f_star = np.array([1.0, 2.0, -1.0])
     tau = c.torque(PANDA_Q, PANDA_QD, f_star)
     d = panda.operational_dynamics(PANDA_Q, PANDA_QD, "hand_tcp", task="position")
-    f = d["inertia"] @ f_star + d["coriolis"] + d["gravity"]
+    f = d["task_inertia"] @ f_star + d["coriolis_centrifugal_force"] + d["gravity_force"]
     np.testing.assert_allclose(c.force, f, atol=1e-10)
     np.testing.assert_allclose(tau, d["jacobian"].T @ f, atol=1e-10)
-    np.testing.assert_allclose(c.task_inertia, d["inertia"], atol=1e-12)
+    np.testing.assert_allclose(c.task_inertia, d["task_inertia"], atol=1e-12)
     assert c.dof == 7 and c.dim == 3
     np.testing.assert_allclose(c.state["position"], panda.frame_position(PANDA_Q, "hand_tcp"), atol=1e-15)
     # switches
     no_mu = osc.DynamicDecoupling(panda, "hand_tcp", task="position", coriolis_compensation=False)
-    np.testing.assert_allclose(no_mu.torque(PANDA_Q, PANDA_QD, f_star), d["jacobian"].T @ (f - d["coriolis"]), atol=1e-10)
+    np.testing.assert_allclose(no_mu.torque(PANDA_Q, PANDA_QD, f_star), d["jacobian"].T @ (f - d["coriolis_centrifugal_force"]), atol=1e-10)
     no_p = osc.DynamicDecoupling(panda, "hand_tcp", task="position", gravity_compensation=False)
-    np.testing.assert_allclose(no_p.torque(PANDA_Q, PANDA_QD, f_star), d["jacobian"].T @ (f - d["gravity"]), atol=1e-10)
+    np.testing.assert_allclose(no_p.torque(PANDA_Q, PANDA_QD, f_star), d["jacobian"].T @ (f - d["gravity_force"]), atol=1e-10)
     # an added operational force
     extra = np.array([0.0, 0.0, 5.0])
     np.testing.assert_allclose(c.torque(PANDA_Q, PANDA_QD, f_star, force=extra), d["jacobian"].T @ (f + extra), atol=1e-10)
@@ -80,7 +80,7 @@ def test_decoupling_with_estimate_model(panda):
     c = osc.DynamicDecoupling(panda, "flange", estimate=est)
     f_star = np.array([0.5, -1.0, 2.0, 0.3, -0.2, 0.1])
     d = est.operational_dynamics(PANDA_Q, PANDA_QD, "flange")
-    f = d["inertia"] @ f_star + d["coriolis"] + d["gravity"]
+    f = d["task_inertia"] @ f_star + d["coriolis_centrifugal_force"] + d["gravity_force"]
     np.testing.assert_allclose(c.torque(PANDA_Q, PANDA_QD, f_star), panda.jacobian(PANDA_Q, "flange").T @ f, atol=1e-9)
     with pytest.raises(osc.OscError, match="estimate"):
         osc.DynamicDecoupling(panda, "flange", estimate=osc.models.ur5())

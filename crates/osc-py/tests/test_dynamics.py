@@ -57,11 +57,11 @@ def test_split_of_nonlinear_effects(any_model):
     m, _ = any_model
     q, qd, _ = random_state(m, 3)
     n = m.dof
-    np.testing.assert_allclose(m.nonlinear_effects(q, qd), m.coriolis(q, qd) + m.gravity(q), atol=1e-12)
+    np.testing.assert_allclose(m.nonlinear_effects(q, qd), m.coriolis_centrifugal(q, qd) + m.gravity(q), atol=1e-12)
     np.testing.assert_allclose(m.gravity(q), m.inverse_dynamics(q, np.zeros(n), np.zeros(n)), atol=1e-12)
-    np.testing.assert_allclose(m.coriolis(q, np.zeros(n)), 0, atol=1e-15)
+    np.testing.assert_allclose(m.coriolis_centrifugal(q, np.zeros(n)), 0, atol=1e-15)
     # b is quadratic in q̇
-    np.testing.assert_allclose(m.coriolis(q, 2 * qd), 4 * m.coriolis(q, qd), atol=1e-11)
+    np.testing.assert_allclose(m.coriolis_centrifugal(q, 2 * qd), 4 * m.coriolis_centrifugal(q, qd), atol=1e-11)
 
 
 def test_gravity_is_gradient_of_potential_energy(any_model):
@@ -92,7 +92,7 @@ def test_christoffel_forms_of_b(any_model):
     m, _ = any_model
     q, qd, _ = random_state(m, 7)
     n = m.dof
-    b = m.coriolis(q, qd)
+    b = m.coriolis_centrifugal(q, qd)
     sym = m.christoffel_symbols(q)
     np.testing.assert_allclose(np.einsum("ijk,j,k->i", sym, qd, qd), b, atol=1e-10)
     np.testing.assert_allclose(sym, sym.transpose(0, 2, 1), atol=1e-14)

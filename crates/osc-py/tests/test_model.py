@@ -99,25 +99,52 @@ def test_from_urdf_errors():
         osc.Model.from_urdf(REPO_ROOT / "models" / "puma560_corke.urdf", strict=True)
 
 
-def test_gravity_vector_get_set_and_with_gravity():
+def test_gravity_acceleration_and_with_gravity_acceleration():
     m = osc.models.panda()
     q, _, _ = random_state(m, 1)
-    np.testing.assert_array_equal(m.gravity_vector, [0, 0, -9.81])
+    np.testing.assert_array_equal(m.gravity_acceleration, [0, 0, -9.81])
     g1 = m.gravity(q)
-    m2 = m.with_gravity([0, 0, -2 * 9.81])
+    m2 = m.with_gravity_acceleration([0, 0, -2 * 9.81])
+    np.testing.assert_array_equal(m2.gravity_acceleration, [0, 0, -2 * 9.81])
     np.testing.assert_allclose(m2.gravity(q), 2 * g1, rtol=1e-12, atol=1e-12)
-    np.testing.assert_array_equal(m.gravity_vector, [0, 0, -9.81])  # unchanged
-    m.gravity_vector = (0, 0, 0)
-    np.testing.assert_allclose(m.gravity(q), 0, atol=1e-15)
-    with pytest.raises(osc.OscError):
-        m.gravity_vector = [0, np.nan, 0]
-    with pytest.raises(osc.OscError):
-        m.gravity_vector = [0, 0]
+    np.testing.assert_array_equal(m.gravity_acceleration, [0, 0, -9.81])  # unchanged
+    np.testing.assert_array_equal(m.gravity(q), g1)
+    zero_g = m.with_gravity_acceleration((0, 0, 0))
+    np.testing.assert_allclose(zero_g.gravity(q), 0, atol=1e-15)
+    with pytest.raises(osc.OscError, match="gravity_acceleration"):
+        m.with_gravity_acceleration([0, np.nan, 0])
+    with pytest.raises(osc.OscError, match="gravity_acceleration"):
+        m.with_gravity_acceleration([0, 0])
 
 
-def test_gravity_keyword_of_bundled_models():
-    m = osc.models.rp_manipulator(gravity=(0, -9.81, 0))
-    np.testing.assert_array_equal(m.gravity_vector, [0, -9.81, 0])
+def test_model_is_immutable():
+    """No attribute of a model can be set (a model shared by threads or held by a controller
+    cannot change under them); the with_* methods return modified copies."""
+    m = osc.models.panda()
+    before = m.gravity_acceleration.copy()
+    for name, value in [
+        ("gravity_acceleration", [0, 0, 0]),
+        ("singularity_threshold", None),
+        ("name", "other"),
+        ("dof", 3),
+        ("new_attribute", 1),
+    ]:
+        with pytest.raises(AttributeError):
+            setattr(m, name, value)
+    np.testing.assert_array_equal(m.gravity_acceleration, before)
+    assert m.singularity_threshold == 1e-6
+    # returned arrays are copies: writing into them does not reach the model
+    m.gravity_acceleration[2] = 0.0
+    np.testing.assert_array_equal(m.gravity_acceleration, before)
+
+
+def test_gravity_acceleration_keyword_of_constructors():
+    m = osc.models.rp_manipulator(gravity_acceleration=(0, -9.81, 0))
+    np.testing.assert_array_equal(m.gravity_acceleration, [0, -9.81, 0])
+    np.testing.assert_array_equal(osc.models.load("panda", gravity_acceleration=(0, 0, -1)).gravity_acceleration, [0, 0, -1])
+    xml = osc.models.urdf("planar_3r")
+    np.testing.assert_array_equal(osc.Model.from_urdf_string(xml, gravity_acceleration=(1, 2, 3)).gravity_acceleration, [1, 2, 3])
+    np.testing.assert_array_equal(osc.Model.from_dh([(0, 1, 0, 0)], gravity_acceleration=(0, 0, 9.81)).gravity_acceleration, [0, 0, 9.81])
 
 
 def test_rp_manipulator_gravity_closed_form():
@@ -126,7 +153,7 @@ def test_rp_manipulator_gravity_closed_form():
     potential_energy() (a sum over the link COMs)."""
     from conftest import fd_gradient
 
-    m = osc.models.rp_manipulator(gravity=(0, -9.81, 0))
+    m = osc.models.rp_manipulator(gravity_acceleration=(0, -9.81, 0))
     for seed in range(3):
         q, _, _ = random_state(m, seed)
         g_fd = fd_gradient(m.potential_energy, q)
@@ -135,10 +162,10 @@ def test_rp_manipulator_gravity_closed_form():
 
 def test_copy_is_independent():
     m = osc.models.panda()
-    c = m.copy()
-    c.gravity_vector = [0, 0, 0]
-    assert m.gravity_vector[2] == -9.81
-    for other in (copy.copy(m), copy.deepcopy(m)):
+    for other in (m.copy(), copy.copy(m), copy.deepcopy(m)):
+        assert other is not m
+        np.testing.assert_array_equal(other.gravity_acceleration, m.gravity_acceleration)
+        assert other.singularity_threshold == m.singularity_threshold
         q, _, _ = random_state(m, 2)
         np.testing.assert_array_equal(other.mass_matrix(q), m.mass_matrix(q))
 

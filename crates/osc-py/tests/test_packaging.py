@@ -153,3 +153,36 @@ def test_shared_model_across_threads_raises_not_crashes():
     t.join()
     assert outcomes <= {"ok", "busy"}
     np.testing.assert_allclose(m.mass_matrix(q), osc.models.panda().mass_matrix(q))
+
+
+def stub_parameters(node):
+    """(name, kind) of the parameters of a stub function, without self."""
+    a = node.args
+    params = [(p.arg, "positional") for p in a.posonlyargs + a.args]
+    params += [(p.arg, "keyword") for p in a.kwonlyargs]
+    return [p for p in params if p[0] != "self"]
+
+
+def runtime_parameters(function):
+    kinds = {
+        inspect.Parameter.POSITIONAL_ONLY: "positional",
+        inspect.Parameter.POSITIONAL_OR_KEYWORD: "positional",
+        inspect.Parameter.KEYWORD_ONLY: "keyword",
+    }
+    return [(p.name, kinds[p.kind]) for p in inspect.signature(function).parameters.values() if p.name != "self"]
+
+
+def test_stub_signatures_match_model_methods():
+    """Every method of the Model stub has the runtime's parameter names, in order, with the
+    same positional / keyword-only split (catches a renamed method or keyword)."""
+    tree = stub_tree()
+    model = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "Model")
+    checked = 0
+    for node in model.body:
+        if not isinstance(node, ast.FunctionDef) or node.name.startswith("_"):
+            continue
+        if any(isinstance(d, ast.Name) and d.id == "property" for d in node.decorator_list):
+            continue
+        assert stub_parameters(node) == runtime_parameters(getattr(osc.Model, node.name)), node.name
+        checked += 1
+    assert checked > 40

@@ -16,7 +16,8 @@ Quick start::
 
 Every function accepts numpy arrays or sequences of real numbers and returns new float64
 arrays; errors (wrong shapes or dtypes, NaN/inf, unknown frames, singular configurations)
-raise :class:`OscError`, a subclass of ``ValueError``.
+raise :class:`OscError`, a subclass of ``ValueError``. Models are immutable (``with_*`` methods
+return modified copies) and may be shared by threads; the long calls release the GIL.
 """
 
 from . import _native

@@ -25,6 +25,12 @@ TaskSpec = Union[str, ArrayLike, None]
 PositionRep = str
 #: "direction_cosines" (9), "euler_angles" (ZXZ, 3) or "euler_parameters" (4).
 OrientationRep = str
+#: "rk4", "semi_implicit_euler" (alias "euler") or "symplectic_euler".
+Integrator = str
+#: The damping threshold in (0, 1) on σ_min/σ_max of Λ⁻¹ below which Λ is the damped inverse,
+#: or None for the exact inverse (a singular Λ⁻¹ raises). Omitted (or ``...``): the model's
+#: setting ``Model.singularity_threshold``.
+SingularityThreshold = Optional[float]
 
 __version__: str
 
@@ -33,9 +39,12 @@ class OscError(ValueError):
     argument), a singular configuration or matrix, or a model that cannot be built."""
 
 class Model:
-    """A robot model (kinematic tree, inertias, rotor inertias, limits, frames, gravity) with
-    a hidden workspace reused by every method. Build it with ``Model.from_urdf``,
-    ``Model.from_urdf_string``, ``Model.from_dh`` or ``osc.models.<name>()``."""
+    """An immutable robot model (kinematic tree, inertias, rotor inertias, limits, frames,
+    gravity acceleration, singularity threshold) with hidden workspaces reused by every method.
+    Build it with ``Model.from_urdf``, ``Model.from_urdf_string``, ``Model.from_dh`` or
+    ``osc.models.<name>()``; ``with_*`` methods return modified copies. A model may be shared
+    by Python threads; inverse kinematics, the Christoffel forms and the operational-space
+    calls of models with 24 or more dof release the GIL."""
 
     # -- construction ---------------------------------------------------------------------
     @staticmethod
@@ -43,13 +52,13 @@ class Model:
         path: Union[str, os.PathLike[str]],
         *,
         strict: bool = False,
-        gravity: Optional[ArrayLike] = None,
+        gravity_acceleration: Optional[ArrayLike] = None,
     ) -> "Model":
         """Loads a URDF file (revolute, continuous, prismatic and fixed joints; Drake-style
-        rotor inertias; meshes ignored)."""
+        rotor inertias; meshes ignored); ``gravity_acceleration`` g0 defaults to (0, 0, -9.81)."""
     @staticmethod
     def from_urdf_string(
-        xml: str, *, strict: bool = False, gravity: Optional[ArrayLike] = None
+        xml: str, *, strict: bool = False, gravity_acceleration: Optional[ArrayLike] = None
     ) -> "Model":
         """Loads URDF text."""
     @staticmethod
@@ -59,7 +68,7 @@ class Model:
         convention: Optional[str] = "modified",
         tool: Optional[ArrayLike] = None,
         name: Optional[str] = "dh_robot",
-        gravity: Optional[ArrayLike] = None,
+        gravity_acceleration: Optional[ArrayLike] = None,
         strict: bool = False,
     ) -> "Model":
         """A serial chain from a modified (Craig, default) or standard (Paul) DH table; rows
@@ -67,11 +76,14 @@ class Model:
         dicts with kinematic keys, ``type``, ``mass``, ``com``, ``inertia``,
         ``rotor_inertia``, ``gear_ratio``, ``lower``, ``upper``, ``velocity``, ``effort``."""
     def copy(self) -> "Model":
-        """A copy with its own workspace."""
+        """A copy (seldom needed: models are immutable and thread-safe)."""
     def __copy__(self) -> "Model": ...
     def __deepcopy__(self, memo: Any) -> "Model": ...
-    def with_gravity(self, gravity: ArrayLike) -> "Model":
-        """A copy with another gravity vector (3)."""
+    def with_gravity_acceleration(self, gravity_acceleration: ArrayLike) -> "Model":
+        """A copy with another gravity acceleration g0 (3, base frame)."""
+    def with_singularity_threshold(self, singularity_threshold: Optional[float]) -> "Model":
+        """A copy whose operational-space calls use ``singularity_threshold`` (in (0, 1), or
+        None for the exact inverse) when they are not given one."""
     def with_scaled_inertias(self, scale: Union[float, ArrayLike]) -> "Model":
         """A copy with every link inertia scaled (a number or n factors): an estimate model."""
 
@@ -116,10 +128,12 @@ class Model:
     @property
     def link_masses(self) -> Array: ...
     @property
-    def gravity_vector(self) -> Array:
-        """Gravity g0 in the base frame (3); settable."""
-    @gravity_vector.setter
-    def gravity_vector(self, value: ArrayLike) -> None: ...
+    def gravity_acceleration(self) -> Array:
+        """The gravity acceleration g0 in the base frame (3, m/s²); read-only."""
+    @property
+    def singularity_threshold(self) -> Optional[float]:
+        """The default ``singularity_threshold`` of the operational-space calls (1e-6 unless
+        set by ``with_singularity_threshold``; None: exact inverse); read-only."""
     def has_frame(self, name: str) -> bool: ...
     def frame_index(self, name: str) -> int: ...
     def frame_placement(self, frame: Frame) -> Array:
@@ -193,7 +207,7 @@ class Model:
         orientation_tolerance: float = 1e-10,
         damping: Optional[float] = None,
     ) -> Tuple[Array, Dict[str, float]]:
-        """q with frame_pose(q, frame) = target (4 × 4), and convergence info."""
+        """q with frame_pose(q, frame) = target (4 × 4), and convergence info. Releases the GIL."""
 
     # -- dynamics -------------------------------------------------------------------------
     def mass_matrix(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
@@ -201,9 +215,11 @@ class Model:
     def mass_matrix_inverse(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
         """A(q)⁻¹ (n × n) from the LᵀDL factor."""
     def gravity(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
-        """g(q) (n)."""
-    def coriolis(self, q: ArrayLike, qd: ArrayLike, *, out: Optional[Array] = None) -> Array:
-        """b(q, q̇) (n), without gravity."""
+        """The gravity torques g(q) (n)."""
+    def coriolis_centrifugal(
+        self, q: ArrayLike, qd: ArrayLike, *, out: Optional[Array] = None
+    ) -> Array:
+        """b(q, q̇) (n), the centrifugal and Coriolis torques (without gravity)."""
     def nonlinear_effects(
         self, q: ArrayLike, qd: ArrayLike, *, out: Optional[Array] = None
     ) -> Array:
@@ -217,15 +233,15 @@ class Model:
     ) -> Array:
         """q̈ = A⁻¹(Γ − b − g) (n) (ABA)."""
     def christoffel_b_c(self, q: ArrayLike) -> Tuple[Array, Array]:
-        """(B (n × n(n−1)/2), C (n × n)) of eq. 3.16-3.18: b = B[q̇q̇] + C[q̇²]."""
+        """(B (n × n(n−1)/2), C (n × n)) of eq. 3.16-3.18: b = B[q̇q̇] + C[q̇²]. Releases the GIL."""
     def coriolis_matrix_full(self, q: ArrayLike) -> Array:
-        """B (n × n(n+1)/2) of eq. 4.13: b = B[q̇q̇] with products j ≤ k."""
+        """B (n × n(n+1)/2) of eq. 4.13: b = B[q̇q̇] with products j ≤ k. Releases the GIL."""
     def christoffel_symbols(self, q: ArrayLike) -> Array:
-        """b_i,jk as an (n, n, n) array [i, j, k]."""
+        """b_i,jk as an (n, n, n) array [i, j, k]. Releases the GIL."""
     def mass_matrix_derivatives(self, q: ArrayLike) -> Array:
-        """∂A/∂q_k as an (n, n, n) array [k, i, j]."""
+        """∂A/∂q_k as an (n, n, n) array [k, i, j]. Releases the GIL."""
     def coriolis_matrix(self, q: ArrayLike, qd: ArrayLike) -> Array:
-        """C(q, q̇) (n × n) with b = C q̇, Ȧ − 2C skew-symmetric."""
+        """C(q, q̇) (n × n) with b = C q̇, Ȧ − 2C skew-symmetric. Releases the GIL."""
     def kinetic_energy(self, q: ArrayLike, qd: ArrayLike) -> float: ...
     def potential_energy(self, q: ArrayLike) -> float: ...
 
@@ -236,11 +252,11 @@ class Model:
         frame: Frame,
         *,
         task: TaskSpec = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
         out: Optional[Array] = None,
     ) -> Array:
         """Λ = (J A⁻¹ Jᵀ)⁻¹ (6 × 6, Λ0; m × m with ``task``); damped near singularities
-        unless ``singularity_threshold=None``."""
+        unless the threshold (the model's ``singularity_threshold`` by default) is None."""
     def task_inertia_inverse(
         self,
         q: ArrayLike,
@@ -258,16 +274,16 @@ class Model:
         frame: Frame,
         *,
         task: TaskSpec = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> Tuple[Array, Array]:
         """(μ, p): μ = J̄ᵀ b − Λ J̇q̇, p = J̄ᵀ g (m each)."""
-    def dyn_consistent_inverse(
+    def dynamically_consistent_inverse(
         self,
         q: ArrayLike,
         frame: Frame,
         *,
         task: TaskSpec = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
         out: Optional[Array] = None,
     ) -> Array:
         """J̄ = A⁻¹ Jᵀ Λ (n × m)."""
@@ -277,7 +293,7 @@ class Model:
         frame: Frame,
         *,
         task: TaskSpec = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
         out: Optional[Array] = None,
     ) -> Array:
         """Nᵀ = I − Jᵀ J̄ᵀ (n × n)."""
@@ -288,10 +304,13 @@ class Model:
         frame: Frame,
         *,
         task: TaskSpec = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> Dict[str, Any]:
-        """jacobian, jacobian_dot_qdot, inertia, inertia_inverse, dyn_consistent_inverse,
-        coriolis (μ), gravity (p), null_space_projector, conditioning."""
+        """Keys named as the methods returning the same arrays: jacobian (J),
+        jacobian_dot_qdot (J̇q̇), task_inertia (Λ), task_inertia_inverse (Λ⁻¹),
+        dynamically_consistent_inverse (J̄), null_space_projector (Nᵀ); the forces of
+        ``task_bias``: coriolis_centrifugal_force (μ), gravity_force (p); and conditioning (a
+        dict: regularized, reciprocal_condition_estimate, eigenvalue_range)."""
     def task_inertia_in_representation(
         self,
         q: ArrayLike,
@@ -299,7 +318,7 @@ class Model:
         position_rep: Optional[PositionRep] = None,
         orientation_rep: Optional[OrientationRep] = None,
         *,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> Array:
         """Λ(x) = E⁺ᵀ Λ0 E⁺ ((3 + m_r) × (3 + m_r), eq. 4.45)."""
 
@@ -326,7 +345,7 @@ class Model:
         k_vq: float,
         *,
         task: TaskSpec = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> Array:
         """Γ_dis = −k_v JᵀΛJ q̇ + Nᵀ(−k_vq A q̇) = −D q̇ (n)."""
     def dissipation_matrix(
@@ -337,7 +356,7 @@ class Model:
         k_vq: float,
         *,
         task: TaskSpec = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> Array:
         """D = (k_v − k_vq) JᵀΛJ + k_vq A (n × n)."""
 
@@ -403,7 +422,7 @@ def selection_matrices(
     """(Ω, Ω̄), 6 × 6 each (eq. 4.39-4.40)."""
 
 # -- bundled models -----------------------------------------------------------------------
-def bundled_model(name: str, *, gravity: Optional[ArrayLike] = None) -> Model: ...
+def bundled_model(name: str, *, gravity_acceleration: Optional[ArrayLike] = None) -> Model: ...
 def bundled_model_names() -> List[Tuple[str, str]]: ...
 def bundled_urdf(name: str) -> str: ...
 
@@ -791,15 +810,15 @@ class JointPid:
 # --- Simulation (osc-sim) -------------------------------------------------------------------
 
 class Simulator:
-    """Articulated-dynamics simulation of a model: fixed step, RK4 or semi-implicit Euler on
-    the articulated body algorithm (eq. 3.13), deterministic; `run` loops in Rust without the
-    GIL."""
+    """Articulated-dynamics simulation of a model: fixed step, RK4, semi-implicit Euler or
+    symplectic Euler on the articulated body algorithm (eq. 3.13), deterministic; `run` loops in
+    Rust without the GIL."""
 
     def __init__(
         self,
         model: Model,
         dt: float = 1e-3,
-        integrator: Optional[str] = "rk4",
+        integrator: Optional[Integrator] = "rk4",
         *,
         servo_period: Optional[float] = None,
         actuation: Optional[str] = "model",
@@ -825,7 +844,7 @@ class Simulator:
     @property
     def dt(self) -> float: ...
     @property
-    def integrator(self) -> str: ...
+    def integrator(self) -> Integrator: ...
     @property
     def state(self) -> Dict[str, Any]: ...
     @property
@@ -962,7 +981,7 @@ def scenario_dynamic_consistency(
     *,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
-    integrator: Optional[str] = None,
+    integrator: Optional[Integrator] = None,
     models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]: ...
 def scenario_goal_position(
@@ -970,14 +989,14 @@ def scenario_goal_position(
     v_max: Optional[float] = None,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
-    integrator: Optional[str] = None,
+    integrator: Optional[Integrator] = None,
     models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]: ...
 def scenario_trajectory_tracking(
     *,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
-    integrator: Optional[str] = None,
+    integrator: Optional[Integrator] = None,
     models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]: ...
 def scenario_force_control(
@@ -986,20 +1005,20 @@ def scenario_force_control(
     backend: Optional[str] = None,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
-    integrator: Optional[str] = None,
+    integrator: Optional[Integrator] = None,
     models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]: ...
 def scenario_passive_vs_decoupling(
     *,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
-    integrator: Optional[str] = None,
+    integrator: Optional[Integrator] = None,
     models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]: ...
 def scenario_robustness(
     *,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
-    integrator: Optional[str] = None,
+    integrator: Optional[Integrator] = None,
     models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
 ) -> Dict[str, Any]: ...
