@@ -10,7 +10,7 @@
 //! same class).
 
 use std::ops::{Deref, DerefMut};
-use std::sync::{Mutex, MutexGuard, PoisonError};
+use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
 
 use nalgebra::Vector3;
 use osc_core::dynamics::{ChristoffelWorkspace, update_joint_space_model};
@@ -149,56 +149,90 @@ impl Workspace {
     }
 }
 
-/// The workspaces of one model. A call takes one out (creating it when every workspace is in
-/// use by another thread, which happens only when a call released the GIL) and puts it back
-/// when done, so two threads never share a workspace, while a single-threaded program reuses
-/// one workspace forever (no allocation but the result arrays).
+/// The workspaces of one model: a primary one, locked by the running call, and spares for
+/// the calls that find it locked (another thread's call is running without the GIL), created
+/// on first need and reused. Two calls never share a workspace, and a single-threaded program
+/// uses the primary workspace forever (no allocation but the result arrays; one uncontended
+/// lock per call).
 pub(crate) struct WorkspacePool {
-    /// Boxed: taking and returning a workspace moves a pointer, not the workspace.
+    primary: Mutex<Workspace>,
+    /// Boxed: taking and returning a spare moves a pointer, not the workspace.
     #[allow(clippy::vec_box)]
-    free: Mutex<Vec<Box<Workspace>>>,
+    spares: Mutex<Vec<Box<Workspace>>>,
 }
 
 impl WorkspacePool {
     fn new(model: &Model) -> Self {
-        let mut free = Vec::with_capacity(4);
-        free.push(Box::new(Workspace::new(model)));
         Self {
-            free: Mutex::new(free),
+            primary: Mutex::new(Workspace::new(model)),
+            spares: Mutex::new(Vec::new()),
         }
     }
 
-    /// The free list; a panic while it was locked cannot leave it inconsistent (push and pop
-    /// only), so a poisoned lock is taken as it is.
+    /// A workspace for one call: the primary one if it is free, else a spare.
+    #[inline]
+    fn take(&self, model: &Model) -> PooledWorkspace<'_> {
+        match self.primary.try_lock() {
+            Ok(guard) => PooledWorkspace::Primary(guard),
+            // A panic inside a call cannot leave a workspace unusable: every call overwrites
+            // the inputs and results it reads.
+            Err(TryLockError::Poisoned(poisoned)) => PooledWorkspace::Primary(poisoned.into_inner()),
+            Err(TryLockError::WouldBlock) => {
+                let spare = self.spares().pop();
+                let ws = spare.unwrap_or_else(|| Box::new(Workspace::new(model)));
+                PooledWorkspace::Spare {
+                    pool: self,
+                    ws: Some(ws),
+                }
+            }
+        }
+    }
+
+    /// The free spares (pushed and popped only: a poisoned lock is taken as it is).
     #[allow(clippy::vec_box)]
-    fn free(&self) -> MutexGuard<'_, Vec<Box<Workspace>>> {
-        self.free.lock().unwrap_or_else(PoisonError::into_inner)
+    fn spares(&self) -> MutexGuard<'_, Vec<Box<Workspace>>> {
+        self.spares.lock().unwrap_or_else(PoisonError::into_inner)
     }
 }
 
-/// A workspace taken from a [`WorkspacePool`], put back on drop (also when the call fails).
-pub(crate) struct PooledWorkspace<'a> {
-    pool: &'a WorkspacePool,
-    ws: Option<Box<Workspace>>,
+/// A workspace owned by one call until it is dropped (also when the call fails).
+pub(crate) enum PooledWorkspace<'a> {
+    /// The primary workspace, unlocked on drop.
+    Primary(MutexGuard<'a, Workspace>),
+    /// A spare, put back into the pool on drop.
+    Spare {
+        pool: &'a WorkspacePool,
+        ws: Option<Box<Workspace>>,
+    },
 }
 
 impl Deref for PooledWorkspace<'_> {
     type Target = Workspace;
+    #[inline]
     fn deref(&self) -> &Workspace {
-        self.ws.as_deref().expect("present until drop")
+        match self {
+            Self::Primary(guard) => guard,
+            Self::Spare { ws, .. } => ws.as_deref().expect("present until drop"),
+        }
     }
 }
 
 impl DerefMut for PooledWorkspace<'_> {
+    #[inline]
     fn deref_mut(&mut self) -> &mut Workspace {
-        self.ws.as_deref_mut().expect("present until drop")
+        match self {
+            Self::Primary(guard) => guard,
+            Self::Spare { ws, .. } => ws.as_deref_mut().expect("present until drop"),
+        }
     }
 }
 
 impl Drop for PooledWorkspace<'_> {
     fn drop(&mut self) {
-        if let Some(ws) = self.ws.take() {
-            self.pool.free().push(ws);
+        if let Self::Spare { pool, ws } = self
+            && let Some(ws) = ws.take()
+        {
+            pool.spares().push(ws);
         }
     }
 }
@@ -251,12 +285,7 @@ impl PyModel {
     /// A workspace for one call, owned by the caller until it is dropped.
     #[inline]
     pub(crate) fn workspace(&self) -> PooledWorkspace<'_> {
-        let taken = self.workspaces.free().pop();
-        let ws = taken.unwrap_or_else(|| Box::new(Workspace::new(&self.model)));
-        PooledWorkspace {
-            pool: &self.workspaces,
-            ws: Some(ws),
-        }
+        self.workspaces.take(&self.model)
     }
 
     /// True when the O(n²)–O(n³) calls of this model release the GIL.
@@ -296,7 +325,9 @@ pub(crate) fn resolve_frame(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult
 
 /// A gravity acceleration argument g0 (3, base frame).
 fn gravity_acceleration_arg(g0: &Bound<'_, PyAny>) -> PyResult<Vector3<f64>> {
-    arrays::vector3(g0, "gravity_acceleration")
+    let g0 = arrays::vector3(g0, "gravity_acceleration")?;
+    arrays::check_finite("gravity_acceleration", g0.as_slice())?;
+    Ok(g0)
 }
 
 /// Applies an optional gravity acceleration g0 to a model.

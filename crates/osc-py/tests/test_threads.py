@@ -221,27 +221,28 @@ def test_long_calls_let_other_threads_run():
 
 
 def test_released_gil_never_shares_a_workspace():
-    """While one thread is inside a long call without the GIL, other threads keep calling the
-    same model: their calls get workspaces of their own and give the serial results; the long
-    call's result is unchanged too."""
+    """While one thread is inside long calls without the GIL, the main thread keeps calling
+    the same model: its calls get workspaces of their own and give the serial results; the
+    long calls' results are unchanged too."""
     model = random_chain(40, seed=7)
     frame = f"link{model.dof}"
     data = states(model, 16)
-    expected = [
-        (as_bytes(model.jacobian(s[0], frame)), as_bytes(model.mass_matrix(s[0])), as_bytes(model.task_inertia(s[0], frame)))
-        for s in data
-    ]
+
+    def short_calls(s):
+        return (as_bytes(model.jacobian(s[0], frame)), as_bytes(model.mass_matrix(s[0])), as_bytes(model.task_inertia(s[0], frame)))
+
+    expected = [short_calls(s) for s in data]
     q = data[0][0]
     symbols = as_bytes(model.christoffel_symbols(q))
-    inside = threading.Event()
-    done = threading.Event()
+    started, enough, done = threading.Event(), threading.Event(), threading.Event()
     long_results = []
     errors = []
 
     def long_calls():
         try:
-            inside.set()
-            for _ in range(3):
+            deadline = time.monotonic() + 30.0
+            started.set()
+            while not enough.is_set() and time.monotonic() < deadline:
                 long_results.append(as_bytes(model.christoffel_symbols(q)))
         except BaseException as e:  # noqa: BLE001 - reported below
             errors.append(e)
@@ -250,16 +251,15 @@ def test_released_gil_never_shares_a_workspace():
 
     worker = threading.Thread(target=long_calls)
     worker.start()
-    inside.wait()
+    started.wait()
     overlapped = 0
-    k = 0
     while not done.is_set():
-        s = data[k % len(data)]
-        got = (as_bytes(model.jacobian(s[0], frame)), as_bytes(model.mass_matrix(s[0])), as_bytes(model.task_inertia(s[0], frame)))
-        assert got == expected[k % len(data)]
-        overlapped += not done.is_set()
-        k += 1
+        k = overlapped % len(data)
+        assert short_calls(data[k]) == expected[k]
+        overlapped += 1
+        if overlapped >= 200:
+            enough.set()
     worker.join()
     assert not errors, errors
-    assert long_results == [symbols] * 3
-    assert overlapped > 0  # calls ran while the long call was in progress
+    assert overlapped >= 200  # calls ran while the long calls were in progress
+    assert long_results and all(r == symbols for r in long_results)
