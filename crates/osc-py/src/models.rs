@@ -7,7 +7,7 @@ use osc_models::BundledModel;
 use pyo3::prelude::*;
 
 use crate::errors::{IntoPyResult, osc_error};
-use crate::model::{PyModel, with_optional_gravity};
+use crate::model::{PyModel, with_optional_gravity_acceleration};
 
 /// The bundled models of `osc_models` offered to Python: every robot (the loader's branching
 /// test tree stays a Rust test model).
@@ -31,12 +31,12 @@ fn find(name: &str) -> Option<&'static BundledModel> {
 }
 
 /// Loads the bundled model `name` (see `bundled_model_names()`), with an optional gravity
-/// vector (default (0, 0, -9.81)).
+/// acceleration g0 (3, base frame; default (0, 0, -9.81) m/s²).
 #[pyfunction]
-#[pyo3(signature = (name, *, gravity = None))]
+#[pyo3(signature = (name, *, gravity_acceleration = None))]
 pub(crate) fn bundled_model(
     name: &Bound<'_, PyAny>,
-    gravity: Option<&Bound<'_, PyAny>>,
+    gravity_acceleration: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<PyModel> {
     let name = crate::args::text(name, "name")?;
     let Some(bundled) = find(&name) else {
@@ -46,7 +46,10 @@ pub(crate) fn bundled_model(
         )));
     };
     let model = Model::from_urdf_str(bundled.urdf).py()?;
-    Ok(PyModel::new(with_optional_gravity(model, gravity)?))
+    Ok(PyModel::new(with_optional_gravity_acceleration(
+        model,
+        gravity_acceleration,
+    )?))
 }
 
 /// The names of the bundled models with a one-line description each.
