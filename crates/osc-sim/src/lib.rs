@@ -16,7 +16,7 @@
 //!   low-rate refresh hook of §4.4.5, and [`servo::run`] for any [`Plant`] ([`plant`]).
 //! * [`Recorder`] ([`recording`]): time series written as CSV; [`progress`]: a progress
 //!   indicator on stderr for long runs.
-//! * [`rapier_backend`] (cargo feature `rapier`, on by default): the same `Model` as a
+//! * `rapier_backend` (cargo feature `rapier`, on by default): the same `Model` as a
 //!   rapier3d-f64 multibody.
 //! * [`models`]: the robot models bundled in [`osc_models`], loaded as `Model`s.
 //! * [`scenarios`]: the scenarios of the notes (dynamic consistency, goal position, trajectory
