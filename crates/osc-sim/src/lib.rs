@@ -17,7 +17,7 @@
 //!   [`servo::run`] for any [`Plant`] ([`plant`]).
 //! * [`Recorder`] ([`recording`]): time series written as CSV; [`progress`]: a progress
 //!   indicator on stderr for long runs.
-//! * [`rapier_backend`] (cargo feature `rapier`, on by default): the same `Model` as a
+//! * `rapier_backend` (cargo feature `rapier`, on by default): the same `Model` as a
 //!   rapier3d-f64 multibody.
 //! * [`models`]: the robot models bundled in [`osc_models`], loaded as `Model`s.
 //!
