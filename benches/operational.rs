@@ -36,6 +36,7 @@ use osc::operational::controllers::{DynamicDecoupling, ServoGains, TwoRateContro
 use osc::operational::orientation_error::orientation_error;
 use osc::operational::reference::PoseReference;
 use osc::operational::{Task, TaskDynamics, TaskSelection, recursive_inverse_inertia};
+use osc::{ControlInput, Controller};
 use osc::{Data, Model};
 use std::hint::black_box;
 
@@ -331,8 +332,9 @@ fn two_rate(c: &mut Criterion, robots: &[Bench]) {
         group.bench_function(BenchmarkId::new("high_rate_command", b.id), |bencher| {
             bencher.iter(|| {
                 k = (k + 1) % STATES;
+                let input = ControlInput::new(&b.q[k], &b.qd[k]);
                 controller
-                    .command(&b.model, &mut data, &b.q[k], &b.qd[k], &reference, &mut tau)
+                    .torque(&b.model, &mut data, &input, &reference, &mut tau)
                     .ok();
                 black_box(tau[0])
             })

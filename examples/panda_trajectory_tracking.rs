@@ -5,14 +5,15 @@
 //! F = Λ̂F* + μ̂ + p̂,  Γ = JᵀF + NᵀΓ0,
 //!
 //! with the posture torque Γ0 = −Â(k(q − q0) + k_v q̇) in the dynamically consistent null space
-//! (the arm has one redundant degree of freedom). Runs with exact estimates and with estimates
-//! from a model whose link masses are 10 % too large, and prints the RMS position and
-//! orientation errors. RK4 on the articulated-body algorithm at 1 kHz, Γ held over each step.
+//! (the arm has one redundant degree of freedom; `osc::redundancy::PostureTask`). Runs with exact
+//! estimates and with estimates from a model whose link masses are 10 % too large, and prints
+//! the RMS position and orientation errors. The plant is `osc::sim::Simulator` (RK4 on the
+//! articulated-body algorithm at 1 kHz, Γ held over each step), the controller in its loop with
+//! the circle as a time-varying reference (`osc::sim::ControlLoop`).
 //!
 //! Run: `cargo run --release --example panda_trajectory_tracking`
 
 use nalgebra::{Matrix3, Vector3};
-use osc::dynamics::forward_dynamics;
 use osc::kinematics::frame_pose;
 use osc::operational::controllers::{
     DynamicDecoupling, OrientationErrorKind, ServoGains, TrajectoryTracking,
@@ -20,9 +21,11 @@ use osc::operational::controllers::{
 use osc::operational::orientation_error::orientation_error;
 use osc::operational::reference::PoseReference;
 use osc::operational::{Task, TaskSelection};
-use osc::{Data, Model, OscError};
+use osc::redundancy::PostureTask;
+use osc::sim::actuation::Actuation;
+use osc::sim::{ControlLoop, Recorder, Simulator, SimulatorConfig};
+use osc::{Model, OscError};
 
-const DT: f64 = 1e-3;
 const READY: [f64; 7] = [
     0.0,
     -std::f64::consts::FRAC_PI_4,
@@ -32,38 +35,6 @@ const READY: [f64; 7] = [
     std::f64::consts::FRAC_PI_2,
     std::f64::consts::FRAC_PI_4,
 ];
-
-/// One RK4 step of q̈ = ABA(q, q̇, Γ) with Γ held over the step.
-fn rk4_step(
-    model: &Model,
-    data: &mut Data,
-    q: &mut [f64],
-    qd: &mut [f64],
-    tau: &[f64],
-) -> Result<(), OscError> {
-    let n = q.len();
-    let mut acc = |q: &[f64], qd: &[f64]| -> Result<Vec<f64>, OscError> {
-        Ok(forward_dynamics(model, data, q, qd, tau)?
-            .as_slice()
-            .to_vec())
-    };
-    let shift = |x: &[f64], k: &[f64], h: f64| -> Vec<f64> {
-        x.iter().zip(k).map(|(a, b)| a + h * b).collect()
-    };
-    let (q1, v1) = (q.to_vec(), qd.to_vec());
-    let a1 = acc(&q1, &v1)?;
-    let (q2, v2) = (shift(&q1, &v1, DT / 2.0), shift(&v1, &a1, DT / 2.0));
-    let a2 = acc(&q2, &v2)?;
-    let (q3, v3) = (shift(&q1, &v2, DT / 2.0), shift(&v1, &a2, DT / 2.0));
-    let a3 = acc(&q3, &v3)?;
-    let (q4, v4) = (shift(&q1, &v3, DT), shift(&v1, &a3, DT));
-    let a4 = acc(&q4, &v4)?;
-    for i in 0..n {
-        q[i] = q1[i] + DT / 6.0 * (v1[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-        qd[i] = v1[i] + DT / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
-    }
-    Ok(())
-}
 
 /// The circle through x0 (centre x0 − r x̂) at rate ω reached smoothly,
 /// φ(t) = ω(t − T(1 − e^(−t/T))), so that the reference starts at rest.
@@ -87,13 +58,16 @@ fn circle(x0: &Vector3<f64>, r_d: &Matrix3<f64>, t: f64) -> Result<PoseReference
 
 /// Tracks the circle for 4 s; returns (RMS position error, max position error, RMS
 /// orientation error, final |q − q0|∞).
-fn run(model: &Model, estimate_scale: f64) -> Result<(f64, f64, f64, f64), OscError> {
+fn run(
+    model: &Model,
+    estimate_scale: f64,
+) -> Result<(f64, f64, f64, f64), Box<dyn std::error::Error>> {
     let frame = model.frame_id("flange")?;
     let mut data = model.create_data();
-    let mut sim = model.create_data();
     let start = frame_pose(model, &mut data, &READY, frame)?;
     let task = Task::new(model, "flange", TaskSelection::Pose)?;
-    let mut decoupling = DynamicDecoupling::new(model, task)?;
+    let posture = PostureTask::uniform(&READY, 25.0, 10.0)?;
+    let mut decoupling = DynamicDecoupling::new(model, task)?.with_posture(posture)?;
     if estimate_scale != 1.0 {
         let estimate = model.map_inertias(|_, i| {
             let mut j = *i;
@@ -105,49 +79,51 @@ fn run(model: &Model, estimate_scale: f64) -> Result<(f64, f64, f64, f64), OscEr
         decoupling = decoupling.with_estimate_model(model, estimate)?;
     }
     let gains = ServoGains::critically_damped(20.0)?;
-    let mut controller = TrajectoryTracking::new(decoupling, gains, gains)
+    let controller = TrajectoryTracking::new(decoupling, gains, gains)
         .with_orientation_error(OrientationErrorKind::EulerParameters);
-    let (k_posture, kv_posture) = (25.0, 10.0);
 
-    let (mut q, mut qd) = (READY.to_vec(), vec![0.0; 7]);
-    let mut tau = vec![0.0; 7];
-    let mut qdd0 = vec![0.0; 7];
-    let steps = 4000;
+    let (x0, r0) = (start.translation, start.rotation);
+    let reference = move |t: f64, r: &mut PoseReference| -> osc::sim::Result<()> {
+        *r = circle(&x0, &r0, t)?;
+        Ok(())
+    };
+    let mut control =
+        ControlLoop::new(controller, model.clone(), circle(&x0, &r0, 0.0)?, reference);
+    let mut sim = Simulator::new(model.clone(), SimulatorConfig::default())?;
+    sim.set_actuation(Actuation::ideal(model))?;
+    sim.set_state(0.0, &READY, &[0.0; 7])?;
+    let mut recorder = Recorder::new(7);
+    sim.run(4.0, &mut control, Some(&mut recorder))?;
+
     let (mut sum_p, mut sum_r, mut max_p): (f64, f64, f64) = (0.0, 0.0, 0.0);
-    for k in 0..steps {
-        for i in 0..7 {
-            qdd0[i] = -k_posture * (q[i] - READY[i]) - kv_posture * qd[i];
-        }
-        controller
-            .decoupling_mut()
-            .set_null_space_acceleration(&qdd0)?;
-        let reference = circle(&start.translation, &start.rotation, k as f64 * DT)?;
-        controller.compute(model, &mut data, &q, &qd, &reference, &mut tau)?;
-        rk4_step(model, &mut sim, &mut q, &mut qd, &tau)?;
-        let reference = circle(&start.translation, &start.rotation, (k + 1) as f64 * DT)?;
-        let pose = frame_pose(model, &mut sim, &q, frame)?;
+    for k in 1..recorder.len() {
+        let row = recorder.row(k).unwrap_or_default();
+        let reference = circle(&x0, &r0, row[0])?;
+        let pose = frame_pose(model, &mut data, &row[1..8], frame)?;
         let ep = (pose.translation - reference.position).norm();
         let er = orientation_error(&pose.rotation, &reference.orientation)?.norm();
         sum_p += ep * ep;
         sum_r += er * er;
         max_p = max_p.max(ep);
     }
-    let posture = q
+    let samples = (recorder.len() - 1) as f64;
+    let posture = sim
+        .state()
+        .q
         .iter()
         .zip(READY)
         .map(|(a, b)| (a - b).abs())
         .fold(0.0, f64::max);
     Ok((
-        (sum_p / steps as f64).sqrt(),
+        (sum_p / samples).sqrt(),
         max_p,
-        (sum_r / steps as f64).sqrt(),
+        (sum_r / samples).sqrt(),
         posture,
     ))
 }
 
-fn main() -> Result<(), OscError> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/panda.urdf");
-    let model = Model::from_urdf_file(path)?;
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let model = osc::sim::models::panda()?;
     println!(
         "Panda flange: circle r = 0.1 m, period 2 s, fixed orientation, 4 s at 1 kHz; \
          k_p = 400, k_v = 40; posture in the null space"

@@ -2,80 +2,52 @@
 //! eq. 4.29–4.33): dynamic decoupling F = ΛF* + μ + p with F* = −k_v(ẋ − ν ẋ_d),
 //! ẋ_d = (k_p/k_v)(x_g − x), ν = sat(V_max/|ẋ_d|), orientation held by the same law on δΦ.
 //!
-//! The arm is simulated with RK4 on the articulated-body algorithm at 1 kHz, the torque held
-//! over each step. Prints the speed profile, the largest distance of the path from the straight
-//! line to the goal, the peak speed against V_max and the final error.
+//! The arm is simulated by `osc::sim::Simulator` (RK4 on the articulated-body algorithm at
+//! 1 kHz, the torque held over each step) with the controller in its loop
+//! (`osc::sim::ControlLoop`, the one controller interface `osc::Controller`). Prints the speed
+//! profile, the largest distance of the path from the straight line to the goal, the peak speed
+//! against V_max and the final error, all from the recorded plant state.
 //!
 //! Run: `cargo run --release --example puma_goal_position`
 
 use nalgebra::{DVector, Vector3};
-use osc::dynamics::forward_dynamics;
 use osc::kinematics::{frame_jacobian, frame_pose};
 use osc::operational::controllers::{DynamicDecoupling, GoalPositionController, ServoGains};
 use osc::operational::orientation_error::orientation_error;
-use osc::operational::reference::PoseReference;
+use osc::operational::reference::PoseSetPoint;
 use osc::operational::{Task, TaskSelection};
-use osc::{Data, Model, OscError};
+use osc::sim::actuation::Actuation;
+use osc::sim::{ControlLoop, Recorder, Simulator, SimulatorConfig};
 
-const DT: f64 = 1e-3;
-
-/// One RK4 step of q̈ = ABA(q, q̇, Γ) with Γ held over the step.
-fn rk4_step(
-    model: &Model,
-    data: &mut Data,
-    q: &mut [f64],
-    qd: &mut [f64],
-    tau: &[f64],
-) -> Result<(), OscError> {
-    let n = q.len();
-    let mut acc = |q: &[f64], qd: &[f64]| -> Result<Vec<f64>, OscError> {
-        Ok(forward_dynamics(model, data, q, qd, tau)?
-            .as_slice()
-            .to_vec())
-    };
-    let shift = |x: &[f64], k: &[f64], h: f64| -> Vec<f64> {
-        x.iter().zip(k).map(|(a, b)| a + h * b).collect()
-    };
-    let (q1, v1) = (q.to_vec(), qd.to_vec());
-    let a1 = acc(&q1, &v1)?;
-    let (q2, v2) = (shift(&q1, &v1, DT / 2.0), shift(&v1, &a1, DT / 2.0));
-    let a2 = acc(&q2, &v2)?;
-    let (q3, v3) = (shift(&q1, &v2, DT / 2.0), shift(&v1, &a2, DT / 2.0));
-    let a3 = acc(&q3, &v3)?;
-    let (q4, v4) = (shift(&q1, &v3, DT), shift(&v1, &a3, DT));
-    let a4 = acc(&q4, &v4)?;
-    for i in 0..n {
-        q[i] = q1[i] + DT / 6.0 * (v1[i] + 2.0 * v2[i] + 2.0 * v3[i] + v4[i]);
-        qd[i] = v1[i] + DT / 6.0 * (a1[i] + 2.0 * a2[i] + 2.0 * a3[i] + a4[i]);
-    }
-    Ok(())
-}
-
-fn main() -> Result<(), OscError> {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/models/puma560_akb.urdf");
-    let model = Model::from_urdf_file(path)?;
+fn main() -> Result<(), Box<dyn std::error::Error>> {
+    let model = osc::sim::models::puma560()?;
     let frame = model.frame_id("flange")?;
     let mut data = model.create_data();
-    let mut sim = model.create_data();
 
-    let mut q = vec![0.0, -0.6, 1.2, 0.3, 0.8, -0.4];
-    let mut qd = vec![0.0; 6];
-    let start = frame_pose(&model, &mut data, &q, frame)?;
+    let q0 = [0.0, -0.6, 1.2, 0.3, 0.8, -0.4];
+    let start = frame_pose(&model, &mut data, &q0, frame)?;
     let x_goal = start.translation + Vector3::new(-0.2, 0.25, -0.2);
-    let goal = PoseReference::stationary(x_goal, start.rotation)?;
+    let goal = PoseSetPoint::new(x_goal, start.rotation)?;
     let direction = (x_goal - start.translation).normalize();
 
     let v_max = 0.5;
     let omega_max = 1.0;
     let task = Task::new(&model, "flange", TaskSelection::Pose)?;
     let gains = ServoGains::new(100.0, 20.0)?;
-    let mut controller = GoalPositionController::new(
+    let controller = GoalPositionController::new(
         DynamicDecoupling::new(&model, task)?,
         gains,
         v_max,
         gains,
         omega_max,
     )?;
+
+    let mut sim = Simulator::new(model.clone(), SimulatorConfig::default())?;
+    sim.set_actuation(Actuation::ideal(&model))?;
+    sim.set_state(0.0, &q0, &[0.0; 6])?;
+    let mut control = ControlLoop::fixed(controller, model.clone(), goal);
+    let mut recorder = Recorder::new(6).with_frame(frame)?;
+    sim.run(2.5, &mut control, Some(&mut recorder))?;
 
     println!(
         "PUMA 560 goal position: {:.3} m from {:.3?} to {:.3?}, V_max = {v_max} m/s, \
@@ -87,30 +59,25 @@ fn main() -> Result<(), OscError> {
         gains.kv()
     );
     println!("   t (s)   |ẋ| (m/s)   distance to goal (m)   distance from the line (m)");
-    let mut tau = vec![0.0; 6];
     let (mut max_deviation, mut peak_speed): (f64, f64) = (0.0, 0.0);
-    for k in 1..=2500 {
-        controller.compute(&model, &mut data, &q, &qd, &goal, &mut tau)?;
-        rk4_step(&model, &mut sim, &mut q, &mut qd, &tau)?;
-        let p = frame_pose(&model, &mut sim, &q, frame)?.translation;
-        let j = frame_jacobian(&model, &mut sim, &q, frame)?;
-        let v = j * DVector::from_column_slice(&qd);
-        let speed = v.rows(0, 3).norm();
+    for k in 0..recorder.len() {
+        let row = recorder.row(k).unwrap_or_default();
+        let (t, q, qd) = (row[0], &row[1..7], &row[7..13]);
+        let p = frame_pose(&model, &mut data, q, frame)?.translation;
+        let j = frame_jacobian(&model, &mut data, q, frame)?;
+        let speed = (j * DVector::from_column_slice(qd)).rows(0, 3).norm();
         let r = p - start.translation;
         let deviation = (r - r.dot(&direction) * direction).norm();
         max_deviation = max_deviation.max(deviation);
         peak_speed = peak_speed.max(speed);
-        if k % 250 == 0 {
+        if k > 0 && k % 250 == 0 {
             println!(
-                "{:8.3} {:11.4} {:22.3e} {:28.2e}",
-                k as f64 * DT,
-                speed,
-                (x_goal - p).norm(),
-                deviation
+                "{t:8.3} {speed:11.4} {:22.3e} {deviation:28.2e}",
+                (x_goal - p).norm()
             );
         }
     }
-    let pose = frame_pose(&model, &mut sim, &q, frame)?;
+    let pose = frame_pose(&model, &mut data, sim.state().q.as_slice(), frame)?;
     println!(
         "max deviation from the straight line: {max_deviation:.2e} m \
          (O(dt) effect of holding Γ over the 1 ms step)"

@@ -22,9 +22,16 @@ fn every_embedded_text_is_its_file_byte_for_byte() {
     }
     for (text, file) in [
         (reference::PUMA560_JSON, "reference/puma560.json"),
-        (reference::REDUNDANT_7DOF_JSON, "reference/redundant_7dof.json"),
+        (
+            reference::REDUNDANT_7DOF_JSON,
+            "reference/redundant_7dof.json",
+        ),
     ] {
-        assert_eq!(text, std::fs::read_to_string(dir().join(file)).unwrap(), "{file}");
+        assert_eq!(
+            text,
+            std::fs::read_to_string(dir().join(file)).unwrap(),
+            "{file}"
+        );
     }
 }
 

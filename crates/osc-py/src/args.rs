@@ -4,15 +4,21 @@
 use std::borrow::Cow;
 
 use nalgebra::Vector6;
+use osc_core::Model;
 use osc_core::operational::controllers::OrientationErrorKind;
 use osc_core::operational::{InversionPolicy, TaskSelection};
 use osc_core::spatial::representation::{OrientationRepresentation, PositionRepresentation};
+use osc_sim::Integrator;
+use osc_sim::actuation::Actuation;
+use osc_sim::progress::ProgressMode;
+use osc_sim::sensors::{ForceTorqueParameters, ForceTorqueSensor};
 use pyo3::intern;
 use pyo3::prelude::*;
-use pyo3::types::PyString;
+use pyo3::types::{PyBool, PyString};
 
 use crate::arrays;
-use crate::errors::osc_error;
+use crate::errors::{osc_error, sim_error};
+use crate::model::resolve_frame;
 
 /// The text of a `str` argument.
 pub(crate) fn text<'a>(obj: &'a Bound<'_, PyAny>, name: &str) -> PyResult<Cow<'a, str>> {
@@ -192,4 +198,140 @@ impl<'a, 'py> FromPyObject<'a, 'py> for SingularityThreshold {
     fn extract(obj: Borrowed<'a, 'py, PyAny>) -> PyResult<Self> {
         Self::from_arg(&obj)
     }
+}
+
+/// The Python type name of `obj`, for error messages.
+pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
+    obj.get_type()
+        .name()
+        .map(|n| n.to_string())
+        .unwrap_or_else(|_| "object".into())
+}
+
+/// A real scalar argument: an int, a float or anything with `__float__` (a numpy scalar), but
+/// not a bool or a str; `None` gives `default`. The range (and NaN/inf) is checked by osc-sim.
+pub(crate) fn real(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(default);
+    };
+    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() {
+        return Err(osc_error(format!(
+            "`{name}` must be a real number, got {}",
+            type_name(obj)
+        )));
+    }
+    obj.extract::<f64>().map_err(|_| {
+        osc_error(format!(
+            "`{name}` must be a real number, got {}",
+            type_name(obj)
+        ))
+    })
+}
+
+/// A noise seed: a non-negative int (not a bool); `None` gives 0.
+pub(crate) fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
+    let Some(obj) = obj.filter(|o| !o.is_none()) else {
+        return Ok(0);
+    };
+    if obj.is_instance_of::<PyBool>() {
+        return Err(osc_error("`seed` must be a non-negative int, got bool"));
+    }
+    obj.extract::<u64>().map_err(|_| {
+        osc_error(format!(
+            "`seed` must be a non-negative int below 2**64, got {}",
+            obj.repr()
+                .map(|r| r.to_string())
+                .unwrap_or_else(|_| type_name(obj))
+        ))
+    })
+}
+
+/// The integrator named `name` ("rk4", "semi_implicit_euler" (alias "euler") or
+/// "symplectic_euler").
+pub(crate) fn integrator_arg(obj: &Bound<'_, PyAny>) -> PyResult<Integrator> {
+    let name = text(obj, "integrator")?;
+    let name = if name == "euler" {
+        "semi_implicit_euler"
+    } else {
+        name.as_ref()
+    };
+    Integrator::from_name(name).ok_or_else(|| {
+        osc_error(format!(
+            "`integrator` must be \"rk4\", \"semi_implicit_euler\" or \"symplectic_euler\", \
+             got {name:?}"
+        ))
+    })
+}
+
+/// The actuation model named by `actuation` for `model`: None or "model" (effort-limit
+/// saturation, the model's friction and limit stops), "no_friction" or "ideal".
+pub(crate) fn actuation_arg(
+    model: &Model,
+    actuation: Option<&Bound<'_, PyAny>>,
+) -> PyResult<Actuation> {
+    match actuation
+        .map(|a| text(a, "actuation"))
+        .transpose()?
+        .as_deref()
+    {
+        None | Some("model") => Ok(Actuation::from_model(model)),
+        Some("no_friction") => Ok(Actuation::from_model(model).without_friction()),
+        Some("ideal") => Ok(Actuation::ideal(model)),
+        Some(other) => Err(osc_error(format!(
+            "`actuation` must be \"model\", \"no_friction\" or \"ideal\", got {other:?}"
+        ))),
+    }
+}
+
+/// The progress mode named `name` ("auto", "off", "always"; True = "always", False = "off").
+pub(crate) fn progress_arg(obj: &Bound<'_, PyAny>) -> PyResult<ProgressMode> {
+    if let Ok(b) = obj.extract::<bool>() {
+        return Ok(if b {
+            ProgressMode::Always
+        } else {
+            ProgressMode::Off
+        });
+    }
+    let name = text(obj, "progress")?;
+    match name.as_ref() {
+        "auto" => Ok(ProgressMode::Auto),
+        "off" | "never" => Ok(ProgressMode::Off),
+        "always" | "on" => Ok(ProgressMode::Always),
+        other => Err(osc_error(format!(
+            "`progress` must be \"auto\", \"off\" or \"always\", got {other:?}"
+        ))),
+    }
+}
+
+/// A finite positive number or an `osc.OscError` naming it.
+pub(crate) fn positive(name: &str, value: f64) -> PyResult<f64> {
+    if value.is_finite() && value > 0.0 {
+        Ok(value)
+    } else {
+        Err(osc_error(format!(
+            "`{name}` must be finite and positive, got {value}"
+        )))
+    }
+}
+
+/// A force/torque sensor at `frame` (name or index) of `model` from the Python arguments
+/// [stiffness, damping, force_noise, moment_noise] (None: the defaults k_s = 1e5 N/m,
+/// d_s = 100 N·s/m, no noise) and `seed`.
+pub(crate) fn force_torque_sensor_arg(
+    model: &Model,
+    frame: &Bound<'_, PyAny>,
+    [stiffness, damping, force_noise, moment_noise]: [Option<&Bound<'_, PyAny>>; 4],
+    seed: Option<&Bound<'_, PyAny>>,
+) -> PyResult<ForceTorqueSensor> {
+    let id = resolve_frame(model, frame)?;
+    let name = &model.frame(id).map_err(crate::errors::core_error)?.name;
+    let defaults = ForceTorqueParameters::default();
+    let parameters = ForceTorqueParameters {
+        stiffness: real(stiffness, "stiffness", defaults.stiffness)?,
+        damping: real(damping, "damping", defaults.damping)?,
+        force_noise: real(force_noise, "force_noise", 0.0)?,
+        moment_noise: real(moment_noise, "moment_noise", 0.0)?,
+        seed: seed_arg(seed)?,
+    };
+    ForceTorqueSensor::new(model, name, parameters).map_err(sim_error)
 }

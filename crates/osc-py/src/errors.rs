@@ -6,9 +6,10 @@
 //! [`osc_core::OscError`] (which names the argument, the expected and the given value) or, for
 //! the checks done in the bindings themselves, a message of the same style.
 
-use pyo3::PyErr;
+use osc_sim::SimError;
 use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
+use pyo3::{PyErr, PyResult};
 
 create_exception!(
     osc,
@@ -39,5 +40,21 @@ impl<T> IntoPyResult<T> for osc_core::Result<T> {
     #[inline]
     fn py(self) -> pyo3::PyResult<T> {
         self.map_err(core_error)
+    }
+}
+
+/// An osc-sim error as `osc.OscError` (its `Display` text).
+pub(crate) fn sim_error(error: SimError) -> PyErr {
+    osc_error(error.to_string())
+}
+
+/// `Result<T, SimError>` → `PyResult<T>`.
+pub(crate) trait IntoSimResult<T> {
+    fn sim(self) -> PyResult<T>;
+}
+
+impl<T> IntoSimResult<T> for osc_sim::Result<T> {
+    fn sim(self) -> PyResult<T> {
+        self.map_err(sim_error)
     }
 }

@@ -6,16 +6,21 @@
 //!
 //! * `errors.rs`: the `osc.OscError` exception (a `ValueError`) and error conversion;
 //! * `arrays.rs`: numpy input conversion/validation and output arrays (`out=`);
-//! * `args.rs`: string/choice arguments (task selections, representations, …);
+//! * `args.rs`: the parsers of string, choice and scalar arguments (task selections,
+//!   representations, integrators, actuation, sensors, …);
 //! * `model.rs`: the `osc.Model` class (constructors, attributes, hidden workspace);
 //! * `dh.rs`: `Model.from_dh`;
 //! * `models.rs`: the bundled URDF models;
 //! * `kinematics.rs`, `dynamics.rs`, `operational.rs`, `redundancy.rs`: the methods of
 //!   `osc.Model`;
 //! * `representations.rs`: module functions on orientation/position representations;
-//! * `controllers/`: the controller classes (one file each);
-//! * `simulator.rs`: `osc.Simulator` and the scenario functions of `osc.scenarios`;
-//! * `rapier_simulator.rs`: `osc.RapierSimulator` (the rapier3d-f64 plant, same `run` loop).
+//! * `controllers/`: the controller classes (one file each), their references and their place
+//!   in the simulators' loop;
+//! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
+//! * `rapier_simulator.rs`: `osc.RapierSimulator` (the rapier3d-f64 plant, same API and loop);
+//! * `run.rs`: the `run(duration, controller, reference)` loop of both simulators;
+//! * `reports.rs`: readings, contact state and recorded series as Python dicts;
+//! * `scenarios.rs`: the functions of `osc.scenarios` (crate osc-scenarios).
 //!
 //! Every entry point validates its inputs and converts every Rust error into `osc.OscError`;
 //! no code path panics on bad input (pyo3 would turn a panic into `PanicException`).
@@ -51,7 +56,13 @@ mod rapier_simulator;
 #[cfg(not(doctest))]
 mod redundancy;
 #[cfg(not(doctest))]
+mod reports;
+#[cfg(not(doctest))]
 mod representations;
+#[cfg(not(doctest))]
+mod run;
+#[cfg(not(doctest))]
+mod scenarios;
 #[cfg(not(doctest))]
 mod simulator;
 #[cfg(not(doctest))]
@@ -74,6 +85,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     representations::register(m)?;
     controllers::register(m)?;
     simulator::register(m)?;
+    scenarios::register(m)?;
     rapier_simulator::register(m)?;
     Ok(())
 }

@@ -16,9 +16,7 @@ use nalgebra::Vector3;
 use osc_core::dynamics::{ChristoffelWorkspace, update_joint_space_model};
 use osc_core::model::JointKind;
 use osc_core::model::urdf::UrdfOptions;
-use osc_core::operational::{
-    InversionPolicy, Task, TaskConditioning, TaskDynamics, TaskSelection,
-};
+use osc_core::operational::{InversionPolicy, Task, TaskConditioning, TaskDynamics, TaskSelection};
 use osc_core::spatial::SpatialInertia;
 use osc_core::{Data, FrameId, Model};
 use pyo3::prelude::*;
@@ -75,7 +73,11 @@ impl Workspace {
 
     /// The frame named by `frame` (a `str`, or an `int` frame index), with a small cache of
     /// the name objects seen last (compared by identity: string literals are shared objects).
-    pub(crate) fn frame_id(&mut self, model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<FrameId> {
+    pub(crate) fn frame_id(
+        &mut self,
+        model: &Model,
+        frame: &Bound<'_, PyAny>,
+    ) -> PyResult<FrameId> {
         if let Ok(name) = frame.cast::<PyString>() {
             for (cached, id) in &self.frame_cache {
                 if cached.as_ptr() == name.as_ptr() {
@@ -103,7 +105,11 @@ impl Workspace {
 
     /// Reads q and q̇ into their buffers.
     #[inline]
-    pub(crate) fn read_q_qd(&mut self, q: &Bound<'_, PyAny>, qd: &Bound<'_, PyAny>) -> PyResult<()> {
+    pub(crate) fn read_q_qd(
+        &mut self,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+    ) -> PyResult<()> {
         arrays::read_vector(q, "q", &mut self.q)?;
         arrays::read_vector(qd, "qd", &mut self.qd)
     }
@@ -130,7 +136,14 @@ impl Workspace {
         policy: InversionPolicy,
         with_velocity: bool,
     ) -> osc_core::Result<TaskConditioning> {
-        let Self { data, q, qd, zeros, task, .. } = self;
+        let Self {
+            data,
+            q,
+            qd,
+            zeros,
+            task,
+            ..
+        } = self;
         let velocity = if with_velocity { &*qd } else { &*zeros };
         update_joint_space_model(model, data, q, velocity)?;
         let reusable = matches!(&*task, Some((p, td))
@@ -145,7 +158,11 @@ impl Workspace {
 
     /// The task dynamics of the last [`Workspace::update_task_dynamics`].
     pub(crate) fn task_dynamics(&self) -> &TaskDynamics {
-        &self.task.as_ref().expect("update_task_dynamics ran first").1
+        &self
+            .task
+            .as_ref()
+            .expect("update_task_dynamics ran first")
+            .1
     }
 }
 
@@ -176,7 +193,9 @@ impl WorkspacePool {
             Ok(guard) => PooledWorkspace::Primary(guard),
             // A panic inside a call cannot leave a workspace unusable: every call overwrites
             // the inputs and results it reads.
-            Err(TryLockError::Poisoned(poisoned)) => PooledWorkspace::Primary(poisoned.into_inner()),
+            Err(TryLockError::Poisoned(poisoned)) => {
+                PooledWorkspace::Primary(poisoned.into_inner())
+            }
             Err(TryLockError::WouldBlock) => {
                 let spare = self.spares().pop();
                 let ws = spare.unwrap_or_else(|| Box::new(Workspace::new(model)));
@@ -492,7 +511,10 @@ impl PyModel {
     /// number in (0, 1), the threshold on σ_min/σ_max of Λ⁻¹ below which Λ is the damped
     /// inverse, or None for the exact inverse (a singular Λ⁻¹ raises). The default of a new
     /// model is 1e-6.
-    fn with_singularity_threshold(&self, singularity_threshold: &Bound<'_, PyAny>) -> PyResult<Self> {
+    fn with_singularity_threshold(
+        &self,
+        singularity_threshold: &Bound<'_, PyAny>,
+    ) -> PyResult<Self> {
         let policy = match args::SingularityThreshold::from_arg(singularity_threshold)? {
             args::SingularityThreshold::ModelSetting => self.policy,
             given => given.policy(self.policy)?,

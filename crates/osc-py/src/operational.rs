@@ -288,7 +288,10 @@ impl PyModel {
                 None,
             )?,
         )?;
-        d.set_item("task_inertia", inertia_output(py, "task_inertia", td, None)?)?;
+        d.set_item(
+            "task_inertia",
+            inertia_output(py, "task_inertia", td, None)?,
+        )?;
         let li = td.inertia_inverse();
         d.set_item(
             "task_inertia_inverse",
@@ -352,7 +355,16 @@ impl PyModel {
         let mut x = [0.0; MAX_COORDINATES];
         let m = coordinate_count(pos, rot);
         let ws = &mut *ws;
-        geometric_model(&self.model, &mut ws.data, &ws.q, task_frame, pos, rot, &mut x).py()?;
+        geometric_model(
+            &self.model,
+            &mut ws.data,
+            &ws.q,
+            task_frame,
+            pos,
+            rot,
+            &mut x,
+        )
+        .py()?;
         let mut e_plus = DMatrix::zeros(6, m);
         representation_left_inverse(pos, &x[..3], rot, &x[3..m], &mut e_plus).py()?;
         let mut lambda_x = DMatrix::zeros(m, m);

@@ -1,12 +1,14 @@
 //! `osc.RapierSimulator`: the rapier3d-f64 plant of osc-sim
-//! ([`osc_sim::rapier_backend::RapierPlant`]) with the look and feel of `osc.Simulator`:
-//! `set_state`, `step`, `run` (the same loop, [`crate::simulator::run_plant`]), `measure`,
-//! `contact`, plus the rapier scene (a ground plane, tool balls) and rapier's own M(q).
+//! ([`osc_sim::rapier_backend::RapierPlant`]) with the API of `osc.Simulator`: `set_state(q,
+//! qd, t)`, `step`, `run` (the same loop, [`crate::run::run_plant`]), `set_plane_contact` /
+//! `remove_contact` / `contact` (the plane as a half-space and a tool ball, rapier's rigid
+//! contact), the F/T sensor, `measure`, and rapier's own M(q).
 //!
 //! [`RapierPlant`] is `Send + Sync` (checked at compile time below), so the class needs no
 //! `unsendable` and `run` with a built-in controller releases the GIL, exactly like
 //! `Simulator.run`.
 
+use nalgebra::{Matrix3, Vector3};
 use numpy::PyArray1;
 use osc_core::FrameId;
 use osc_core::spatial::Transform;
@@ -15,17 +17,16 @@ use osc_sim::rapier_backend::{RapierOptions, RapierPlant, TorqueRefresh};
 use osc_sim::servo::ServoSchedule;
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
+use rapier3d_f64::prelude::ColliderHandle;
 
-use crate::args;
+use crate::args::{
+    self, actuation_arg, force_torque_sensor_arg, positive, progress_arg, real, type_name,
+};
 use crate::arrays;
-use crate::errors::osc_error;
+use crate::errors::{IntoSimResult, osc_error, sim_error};
 use crate::model::{PyModel, resolve_frame};
-use crate::simulator::{
-    IntoSimResult, RunArgs, actuation_arg, positive, progress_arg, run_plant, sim_error,
-};
-use crate::simulator_environment::{
-    contact_dict, force_torque_sensor_arg, readings_dict, real, type_name,
-};
+use crate::reports::{contact_dict, readings_dict};
+use crate::run::{RunArgs, RunPlant, run_plant};
 
 /// Registers `RapierSimulator`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
@@ -73,7 +74,9 @@ fn count_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<usize> {
 }
 
 /// Simulation of a model as a rapier3d-f64 reduced-coordinate multibody (fixed base), for
-/// contact-rich scenes: a ground plane, tool balls, contact forces read back from rapier.
+/// contact: the plane of `set_plane_contact` is a rapier half-space touched by a tool ball,
+/// with rapier's rigid contact and Coulomb friction, and the contact forces read back from
+/// rapier.
 ///
 /// rapier's integrator is first order: each substep of length h = dt / substeps assembles
 /// M(q), solves v ← v + h M̃⁻¹ f (M̃ with a linearised, semi-implicit Coriolis/gyroscopic
@@ -110,6 +113,20 @@ pub(crate) struct PyRapierSimulator {
     plant: RapierPlant,
     schedule: ServoSchedule,
     progress: ProgressMode,
+    /// The colliders of the plane contact (half-space, tool ball), if one is set.
+    contact: Option<(ColliderHandle, ColliderHandle)>,
+}
+
+/// A rotation whose z axis is the unit vector `n` (any completion of the frame).
+fn frame_with_z(n: &Vector3<f64>) -> Matrix3<f64> {
+    let helper = if n.x.abs() < 0.9 {
+        Vector3::x()
+    } else {
+        Vector3::y()
+    };
+    let x = helper.cross(n).normalize();
+    let y = n.cross(&x);
+    Matrix3::from_columns(&[x, y, *n])
 }
 
 impl PyRapierSimulator {
@@ -158,6 +175,7 @@ impl PyRapierSimulator {
             plant,
             schedule,
             progress,
+            contact: None,
         })
     }
 
@@ -188,15 +206,20 @@ impl PyRapierSimulator {
         }
     }
 
-    /// Sets the state: joint positions q and velocities q̇ (n each; q̇ default 0), keeping the
-    /// time. The multibody's joint coordinates, generalized velocities, link poses and body
-    /// velocities are all rewritten; the contact state is reset (inactive until the next
+    /// Sets the state: joint positions q and velocities q̇ (n each; q̇ default 0) at time t
+    /// (default 0). The multibody's joint coordinates, generalized velocities, link poses and
+    /// body velocities are all rewritten; the contact state is reset (inactive until the next
     /// step) and a force/torque sensor settles at zero.
     ///
     /// Raises:
     ///     OscError: wrong shape or type, NaN/inf.
-    #[pyo3(signature = (q, qd = None))]
-    fn set_state(&mut self, q: &Bound<'_, PyAny>, qd: Option<&Bound<'_, PyAny>>) -> PyResult<()> {
+    #[pyo3(signature = (q, qd = None, t = 0.0))]
+    fn set_state(
+        &mut self,
+        q: &Bound<'_, PyAny>,
+        qd: Option<&Bound<'_, PyAny>>,
+        t: f64,
+    ) -> PyResult<()> {
         let n = self.dof();
         let mut qv = vec![0.0; n];
         let mut qdv = vec![0.0; n];
@@ -206,7 +229,9 @@ impl PyRapierSimulator {
         }
         arrays::check_finite("q", &qv)?;
         arrays::check_finite("qd", &qdv)?;
-        self.plant.set_state(&qv, &qdv).sim()
+        arrays::check_finite("t", &[t])?;
+        self.plant.set_state(&qv, &qdv).sim()?;
+        self.plant.set_time(t).sim()
     }
 
     /// Advances `steps` steps (default 1) with the joint torque `tau` (n; default: the held
@@ -293,69 +318,116 @@ impl PyRapierSimulator {
         Ok(PyArray1::from_slice(py, p.as_slice()))
     }
 
-    /// Adds a ground plane fixed to the base: the half-space below the plane z = 0 of the
-    /// frame `pose` (base frame), i.e. the outward normal is the z axis of `pose`.
+    /// Puts the origin of frame `frame` (the tool point) in contact with the plane through
+    /// `point` with unit normal `normal` (base frame; normalised; pointing out of the surface,
+    /// into free space), replacing any previous contact — the same call as
+    /// `Simulator.set_plane_contact`. Here the plane is a rapier half-space and the tool a
+    /// massless ball of radius `tool_radius` centred at the frame's origin, with the
+    /// half-space moved by the radius so that the contact starts when the tool point reaches
+    /// the plane; rapier's contact is rigid (a velocity-level constraint with Coulomb
+    /// friction), so the compliant model's `stiffness`, `damping` and `slip_velocity` do not
+    /// apply.
     ///
     /// Args:
-    ///     pose: 4 × 4 homogeneous transform of the plane frame (default identity: the floor
-    ///         z = 0 with normal +z).
-    ///     friction: Coulomb friction coefficient (≥ 0; default 0.5).
+    ///     frame: the tool frame (name or index), on a moving body.
+    ///     point: a point p0 of the plane (3; default the origin).
+    ///     normal: the plane normal n (3, non-zero; default +z).
+    ///     friction: Coulomb friction coefficient μ (≥ 0; default 0.5), of both colliders.
+    ///     tool_radius: radius of the tool ball (m, > 0; default 5 mm).
     ///
     /// Raises:
-    ///     OscError: a pose that is not a rigid transform, wrong shape, NaN/inf, friction < 0.
-    #[pyo3(signature = (pose = None, friction = None), text_signature = "(self, pose=None, friction=0.5)")]
-    fn add_ground_plane(
-        &mut self,
-        pose: Option<&Bound<'_, PyAny>>,
-        friction: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
-        let pose = match pose.filter(|p| !p.is_none()) {
-            Some(p) => crate::dh::transform_arg(p, "pose")?,
-            None => Transform::identity(),
-        };
-        let friction = real(friction, "friction", 0.5)?;
-        self.plant.add_ground_plane(&pose, friction).sim()?;
-        Ok(())
-    }
-
-    /// Adds a massless tool ball (a tool collider: its contact impulses are read back as the
-    /// `contact` state and feed the F/T sensor; `run` then records `contact_force`).
-    ///
-    /// Args:
-    ///     frame: the tool frame, name (or index) as everywhere else: the ball is centred at
-    ///         the frame's origin, on the body carrying the frame.
-    ///     radius: ball radius (m, > 0).
-    ///     friction: Coulomb friction coefficient (≥ 0; default 0.5).
-    ///
-    /// Raises:
-    ///     OscError: unknown frame, a frame fixed to the base, radius ≤ 0, friction < 0,
-    ///         NaN/inf, wrong type.
-    #[pyo3(signature = (frame, radius, friction = None), text_signature = "(self, frame, radius, friction=0.5)")]
-    fn add_tool_ball(
+    ///     OscError: unknown frame, a frame fixed to the base, wrong shape or type, NaN/inf, a
+    ///         zero normal, a parameter out of range, or a compliant-contact parameter (the
+    ///         simulator is then unchanged).
+    #[pyo3(
+        signature = (frame, point = None, normal = None, *, stiffness = None, damping = None, friction = None, slip_velocity = None, tool_radius = None),
+        text_signature = "(self, frame, point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), *, stiffness=None, damping=None, friction=0.5, slip_velocity=None, tool_radius=0.005)"
+    )]
+    #[allow(clippy::too_many_arguments)]
+    fn set_plane_contact(
         &mut self,
         frame: &Bound<'_, PyAny>,
-        radius: &Bound<'_, PyAny>,
+        point: Option<&Bound<'_, PyAny>>,
+        normal: Option<&Bound<'_, PyAny>>,
+        stiffness: Option<&Bound<'_, PyAny>>,
+        damping: Option<&Bound<'_, PyAny>>,
         friction: Option<&Bound<'_, PyAny>>,
+        slip_velocity: Option<&Bound<'_, PyAny>>,
+        tool_radius: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
+        for (name, value) in [
+            ("stiffness", stiffness),
+            ("damping", damping),
+            ("slip_velocity", slip_velocity),
+        ] {
+            if value.is_some_and(|v| !v.is_none()) {
+                return Err(osc_error(format!(
+                    "`{name}` is a parameter of the compliant contact of osc.Simulator; \
+                     rapier's contact is rigid"
+                )));
+            }
+        }
         let model = self.plant.model();
         let id = resolve_frame(model, frame)?;
         let f = model.frame(id).map_err(crate::errors::core_error)?;
         let Some(body) = f.body else {
             return Err(osc_error(format!(
-                "`frame`: frame {:?} is fixed to the base; a tool ball must be on a moving body",
+                "`frame`: frame {:?} is fixed to the base; the tool must be on a moving body",
                 f.name
             )));
         };
         let center = f.placement.translation;
-        let radius = real(Some(radius), "radius", f64::NAN)?;
+        let p0 = match point.filter(|p| !p.is_none()) {
+            Some(p) => arrays::vector3(p, "point")?,
+            None => Vector3::zeros(),
+        };
+        let n = match normal.filter(|n| !n.is_none()) {
+            Some(n) => arrays::vector3(n, "normal")?,
+            None => Vector3::z(),
+        };
+        arrays::check_finite("point", p0.as_slice())?;
+        arrays::check_finite("normal", n.as_slice())?;
+        let norm = n.norm();
+        if !(norm > 0.0 && norm.is_finite()) {
+            return Err(osc_error("`normal` must be a non-zero vector"));
+        }
+        let n = n / norm;
+        let radius = real(tool_radius, "tool_radius", 5e-3)?;
         let friction = real(friction, "friction", 0.5)?;
-        self.plant
-            .add_tool_ball(body, &center, radius, friction)
-            .sim()?;
-        Ok(())
+        if !(radius > 0.0 && radius.is_finite()) {
+            return Err(osc_error(format!(
+                "`tool_radius` must be positive and finite, got {radius}"
+            )));
+        }
+        if !(friction >= 0.0 && friction.is_finite()) {
+            return Err(osc_error(format!(
+                "`friction` must be non-negative and finite, got {friction}"
+            )));
+        }
+        let pose = Transform::new(frame_with_z(&n), p0 - n * radius);
+        self.remove_contact();
+        let plane = self.plant.add_ground_plane(&pose, friction).sim()?;
+        match self.plant.add_tool_ball(body, &center, radius, friction) {
+            Ok(ball) => {
+                self.contact = Some((plane, ball));
+                Ok(())
+            }
+            Err(e) => {
+                self.plant.remove_collider(plane);
+                Err(sim_error(e))
+            }
+        }
     }
 
-    /// The contact of the tool balls during the last step, as a dict (inactive, zeros,
+    /// Removes the plane contact (no-op without one).
+    fn remove_contact(&mut self) {
+        if let Some((plane, ball)) = self.contact.take() {
+            self.plant.remove_collider(ball);
+            self.plant.remove_collider(plane);
+        }
+    }
+
+    /// The contact of the tool ball during the last step, as a dict (inactive, zeros,
     /// before the first step, after `set_state` and without a tool ball):
     ///
     /// * active (bool): some contact transmitted a normal impulse during the step;
@@ -428,46 +500,23 @@ impl PyRapierSimulator {
     ///     base-frame axes; wrench_rate (6,), ḟ_s. In steady state wrench_base =
     ///     [(p_c − p_s) × F_contact; F_contact], F_contact the `contact` force.
     fn measure<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        readings_dict(py, self.plant.measure())
+        readings_dict(py, &self.plant.measure().control_input())
     }
 
     /// Runs for `duration` seconds with a controller in the loop and returns the recorded
-    /// series, with exactly the semantics of `Simulator.run` (the same Rust loop: servo at
-    /// `servo_period`, zero-order hold, recording, progress bar).
-    ///
-    /// The plant is rapier's (first-order semi-implicit Euler per substep); with a built-in
-    /// controller the whole loop runs in Rust with the GIL released.
-    ///
-    /// Args:
-    ///     duration: simulated time (s), rounded to whole steps.
-    ///     controller: None (zero torque), an `osc.GoalPositionController` (needs `goal`, and
-    ///         `orientation` unless its task is "position") or an `osc.ComputedTorque` (needs
-    ///         `q_des`), whose loop runs in Rust with the GIL released (the controller's state
-    ///         after the run is that of its last step); or any Python callable
-    ///         `f(readings) -> tau`, called at every servo tick with the dict of `measure()`
-    ///         and returning the n motor torques, held until the next tick (the loop then
-    ///         holds the GIL; an exception raised by `f` stops the run and is re-raised, the
-    ///         state staying at the last completed step).
-    ///     goal: goal position (3) for a GoalPositionController.
-    ///     orientation: goal orientation (3 × 3) for a GoalPositionController.
-    ///     q_des: joint set-point (n) for a ComputedTorque.
-    ///     frame: frame whose position is recorded as `x` (default: the controller's frame).
-    ///     record_every: record one row every this many steps (default 1).
+    /// series: the same loop and arguments as `Simulator.run` (see there).
     ///
     /// Returns:
     ///     dict with t (N,), q, qd, tau (N, n; tau is the applied motor torque), x (N, 3)
     ///     when a frame is recorded and contact_force (N, 3; F_contact read back from
-    ///     rapier's per-step impulses) when a tool ball exists.
-    #[pyo3(signature = (duration, controller = None, *, goal = None, orientation = None, q_des = None, frame = None, record_every = 1))]
-    #[allow(clippy::too_many_arguments)]
+    ///     rapier's per-step impulses) when a contact is set.
+    #[pyo3(signature = (duration, controller = None, reference = None, *, frame = None, record_every = 1))]
     fn run<'py>(
         &mut self,
         py: Python<'py>,
         duration: f64,
         controller: Option<&Bound<'py, PyAny>>,
-        goal: Option<&Bound<'py, PyAny>>,
-        orientation: Option<&Bound<'py, PyAny>>,
-        q_des: Option<&Bound<'py, PyAny>>,
+        reference: Option<&Bound<'py, PyAny>>,
         frame: Option<&Bound<'py, PyAny>>,
         record_every: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
@@ -475,17 +524,17 @@ impl PyRapierSimulator {
         let record_contact = !self.plant.tool_colliders().is_empty();
         run_plant(
             py,
-            &mut self.plant,
-            &model,
-            &self.schedule,
-            self.progress,
-            record_contact,
+            RunPlant {
+                plant: &mut self.plant,
+                model: &model,
+                schedule: self.schedule,
+                progress: self.progress,
+                record_contact,
+            },
             RunArgs {
                 duration,
                 controller,
-                goal,
-                orientation,
-                q_des,
+                reference,
                 frame,
                 record_every,
             },

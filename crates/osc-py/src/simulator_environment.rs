@@ -10,80 +10,17 @@
 //! path panics. Scalar parameters are parsed here rather than by pyo3 so that a wrong type is
 //! an `osc.OscError` too (not a `TypeError`).
 
-use numpy::PyArray1;
-use osc_core::spatial::SpatialForce;
-use osc_sim::contact::{ContactParameters, ContactState, Plane, PlaneContact};
-use osc_sim::sensors::{EncoderModel, ForceTorqueParameters, ForceTorqueSensor, SensorReadings};
+use osc_sim::contact::{ContactParameters, Plane, PlaneContact};
+use osc_sim::sensors::EncoderModel;
 use pyo3::prelude::*;
-use pyo3::types::{PyBool, PyDict, PyString};
+use pyo3::types::PyDict;
 
+use crate::args::{force_torque_sensor_arg, real, seed_arg};
 use crate::arrays;
-use crate::errors::osc_error;
+use crate::errors::{osc_error, sim_error};
 use crate::model::resolve_frame;
-use crate::simulator::{PySimulator, sim_error};
-
-/// The Python type name of `obj`, for error messages.
-pub(crate) fn type_name(obj: &Bound<'_, PyAny>) -> String {
-    obj.get_type()
-        .name()
-        .map(|n| n.to_string())
-        .unwrap_or_else(|_| "object".into())
-}
-
-/// A real scalar argument: an int, a float or anything with `__float__` (a numpy scalar), but
-/// not a bool or a str; `None` gives `default`. The range (and NaN/inf) is checked by osc-sim.
-pub(crate) fn real(obj: Option<&Bound<'_, PyAny>>, name: &str, default: f64) -> PyResult<f64> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(default);
-    };
-    if obj.is_instance_of::<PyBool>() || obj.is_instance_of::<PyString>() {
-        return Err(osc_error(format!(
-            "`{name}` must be a real number, got {}",
-            type_name(obj)
-        )));
-    }
-    obj.extract::<f64>().map_err(|_| {
-        osc_error(format!(
-            "`{name}` must be a real number, got {}",
-            type_name(obj)
-        ))
-    })
-}
-
-/// A noise seed: a non-negative int (not a bool); `None` gives 0.
-pub(crate) fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
-    let Some(obj) = obj.filter(|o| !o.is_none()) else {
-        return Ok(0);
-    };
-    if obj.is_instance_of::<PyBool>() {
-        return Err(osc_error("`seed` must be a non-negative int, got bool"));
-    }
-    obj.extract::<u64>().map_err(|_| {
-        osc_error(format!(
-            "`seed` must be a non-negative int below 2**64, got {}",
-            obj.repr()
-                .map(|r| r.to_string())
-                .unwrap_or_else(|_| type_name(obj))
-        ))
-    })
-}
-
-/// A wrench as a (6,) array, moment first: [n; f] (`SpatialForce::to_vector`).
-fn wrench_array<'py>(py: Python<'py>, w: &SpatialForce) -> Bound<'py, PyArray1<f64>> {
-    PyArray1::from_slice(py, w.to_vector().as_slice())
-}
-
-/// The contact state as a dict (see `PySimulator::contact`).
-pub(crate) fn contact_dict<'py>(py: Python<'py>, c: &ContactState) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("active", c.active)?;
-    d.set_item("penetration", c.penetration)?;
-    d.set_item("point", PyArray1::from_slice(py, c.point.as_slice()))?;
-    d.set_item("velocity", PyArray1::from_slice(py, c.velocity.as_slice()))?;
-    d.set_item("normal_force", c.normal_force)?;
-    d.set_item("force", PyArray1::from_slice(py, c.force.as_slice()))?;
-    Ok(d)
-}
+use crate::reports::{contact_dict, readings_dict};
+use crate::simulator::PySimulator;
 
 #[pymethods]
 impl PySimulator {
@@ -103,13 +40,15 @@ impl PySimulator {
     ///     friction: Coulomb friction coefficient μ (≥ 0; default 0.5).
     ///     slip_velocity: velocity scale v_s of the friction regularisation (m/s, > 0; default
     ///         0.01).
+    ///     tool_radius: not used here (the compliant contact is at the tool point); it is the
+    ///         radius of the tool ball of `RapierSimulator.set_plane_contact`, the same call.
     ///
     /// Raises:
     ///     OscError: unknown frame, wrong shape or type, NaN/inf, a zero normal or a parameter
     ///         out of range (the simulator is then unchanged).
     #[pyo3(
-        signature = (frame, point = None, normal = None, *, stiffness = None, damping = None, friction = None, slip_velocity = None),
-        text_signature = "(self, frame, point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), *, stiffness=None, damping=None, friction=None, slip_velocity=None)"
+        signature = (frame, point = None, normal = None, *, stiffness = None, damping = None, friction = None, slip_velocity = None, tool_radius = None),
+        text_signature = "(self, frame, point=(0.0, 0.0, 0.0), normal=(0.0, 0.0, 1.0), *, stiffness=None, damping=None, friction=None, slip_velocity=None, tool_radius=None)"
     )]
     #[allow(clippy::too_many_arguments)]
     fn set_plane_contact(
@@ -121,7 +60,14 @@ impl PySimulator {
         damping: Option<&Bound<'_, PyAny>>,
         friction: Option<&Bound<'_, PyAny>>,
         slip_velocity: Option<&Bound<'_, PyAny>>,
+        tool_radius: Option<&Bound<'_, PyAny>>,
     ) -> PyResult<()> {
+        if tool_radius.is_some_and(|r| !r.is_none()) {
+            return Err(osc_error(
+                "`tool_radius` is the tool ball of RapierSimulator; the compliant contact of \
+                 osc.Simulator is at the tool point",
+            ));
+        }
         let model = self.sim.model();
         let id = resolve_frame(model, frame)?;
         let name = model
@@ -258,46 +204,6 @@ impl PySimulator {
     ///     in the sensor axes (noise-free; zero without lag). In steady state wrench_base =
     ///     [(p_c − p_s) × F_contact; F_contact], F_contact the `contact` force.
     fn measure<'py>(&mut self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        readings_dict(py, self.sim.measure())
+        readings_dict(py, &self.sim.measure().control_input())
     }
-}
-
-/// A force/torque sensor at `frame` (name or index) of `model` from the Python arguments
-/// [stiffness, damping, force_noise, moment_noise] (None: the defaults k_s = 1e5 N/m,
-/// d_s = 100 N·s/m, no noise) and `seed`.
-pub(crate) fn force_torque_sensor_arg(
-    model: &osc_core::Model,
-    frame: &Bound<'_, PyAny>,
-    [stiffness, damping, force_noise, moment_noise]: [Option<&Bound<'_, PyAny>>; 4],
-    seed: Option<&Bound<'_, PyAny>>,
-) -> PyResult<ForceTorqueSensor> {
-    let id = resolve_frame(model, frame)?;
-    let name = &model.frame(id).map_err(crate::errors::core_error)?.name;
-    let defaults = ForceTorqueParameters::default();
-    let parameters = ForceTorqueParameters {
-        stiffness: real(stiffness, "stiffness", defaults.stiffness)?,
-        damping: real(damping, "damping", defaults.damping)?,
-        force_noise: real(force_noise, "force_noise", 0.0)?,
-        moment_noise: real(moment_noise, "moment_noise", 0.0)?,
-        seed: seed_arg(seed)?,
-    };
-    ForceTorqueSensor::new(model, name, parameters).map_err(sim_error)
-}
-
-/// The dict of `Simulator.measure()` for one set of readings (t, q, qd and, with a sensor,
-/// wrench, wrench_base, wrench_rate); also what a Python controller in `Simulator.run` gets.
-pub(crate) fn readings_dict<'py>(
-    py: Python<'py>,
-    r: &SensorReadings,
-) -> PyResult<Bound<'py, PyDict>> {
-    let d = PyDict::new(py);
-    d.set_item("t", r.time)?;
-    d.set_item("q", PyArray1::from_slice(py, r.q.as_slice()))?;
-    d.set_item("qd", PyArray1::from_slice(py, r.qd.as_slice()))?;
-    if let Some(ft) = &r.force_torque {
-        d.set_item("wrench", wrench_array(py, &ft.wrench))?;
-        d.set_item("wrench_base", wrench_array(py, &ft.wrench_base))?;
-        d.set_item("wrench_rate", wrench_array(py, &ft.wrench_rate))?;
-    }
-    Ok(d)
 }

@@ -6,9 +6,11 @@
 
 use std::process::ExitCode;
 
-use osc_scenarios::example_main;
 use osc_scenarios::dynamic_consistency::{DynamicConsistencyConfig, run};
+use osc_scenarios::example_main;
 
 fn main() -> ExitCode {
-    example_main("dynamic_consistency", "dynamic_consistency", || run(&DynamicConsistencyConfig::default()))
+    example_main("dynamic_consistency", "dynamic_consistency", || {
+        run(&DynamicConsistencyConfig::default())
+    })
 }

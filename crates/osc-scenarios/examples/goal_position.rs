@@ -10,5 +10,7 @@ use osc_scenarios::example_main;
 use osc_scenarios::goal_position::{GoalPositionConfig, run};
 
 fn main() -> ExitCode {
-    example_main("goal_position", "goal_position", || run(&GoalPositionConfig::default()))
+    example_main("goal_position", "goal_position", || {
+        run(&GoalPositionConfig::default())
+    })
 }

@@ -10,5 +10,7 @@ use osc_scenarios::example_main;
 use osc_scenarios::passive_vs_decoupling::{PassiveVsDecouplingConfig, run};
 
 fn main() -> ExitCode {
-    example_main("passive_vs_decoupling", "passive_vs_decoupling", || run(&PassiveVsDecouplingConfig::default()))
+    example_main("passive_vs_decoupling", "passive_vs_decoupling", || {
+        run(&PassiveVsDecouplingConfig::default())
+    })
 }

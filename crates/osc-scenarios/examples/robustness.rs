@@ -10,5 +10,7 @@ use osc_scenarios::example_main;
 use osc_scenarios::robustness::{RobustnessConfig, run};
 
 fn main() -> ExitCode {
-    example_main("robustness", "robustness", || run(&RobustnessConfig::default()))
+    example_main("robustness", "robustness", || {
+        run(&RobustnessConfig::default())
+    })
 }

@@ -10,5 +10,7 @@ use osc_scenarios::example_main;
 use osc_scenarios::trajectory_tracking::{TrajectoryTrackingConfig, run};
 
 fn main() -> ExitCode {
-    example_main("trajectory_tracking", "trajectory_tracking", || run(&TrajectoryTrackingConfig::default()))
+    example_main("trajectory_tracking", "trajectory_tracking", || {
+        run(&TrajectoryTrackingConfig::default())
+    })
 }

@@ -92,4 +92,3 @@ pub fn runs_to_csv(runs: &[ScenarioRun]) -> Result<String> {
     }
     Ok(s)
 }
-

@@ -22,7 +22,9 @@ use osc_sim::{ControlLoop, Recorder, Result, SimError};
 
 use crate::goal_position::PUMA_QN;
 use crate::trajectory_tracking::{CircleReference, TrackingErrors};
-use crate::{POSE_ERROR_COLUMNS, PoseErrorProbe, ScenarioReport, ScenarioRun, ScenarioSetup, pose_at};
+use crate::{
+    POSE_ERROR_COLUMNS, PoseErrorProbe, ScenarioReport, ScenarioRun, ScenarioSetup, pose_at,
+};
 
 /// Parameters of the robustness scenario.
 #[derive(Debug, Clone, PartialEq)]

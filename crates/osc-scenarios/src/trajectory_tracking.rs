@@ -32,8 +32,8 @@ use osc_core::{FrameId, Model};
 use osc_sim::{ControlLoop, Recorder, Result};
 
 use crate::{
-    POSE_ERROR_COLUMNS, PlantActuation, PoseErrorProbe, ScenarioReport, ScenarioRun,
-    ScenarioSetup, pose_at, recorded_pose_errors, rms, smooth_start_phase,
+    POSE_ERROR_COLUMNS, PlantActuation, PoseErrorProbe, ScenarioReport, ScenarioRun, ScenarioSetup,
+    pose_at, recorded_pose_errors, rms, smooth_start_phase,
 };
 
 /// The Panda's "default" pose of the ERD SRDF, (0, −π/4, 0, −3π/4, 0, π/2, π/4) (the SRDF

@@ -99,11 +99,7 @@ fn goal_position_moves_on_the_line_at_the_speed_limit() {
     // deceleration (≈ V_max k_v/k_p) stretches, covered at V_max.
     assert!(report.cruise_time > 0.4, "cruise {}", report.cruise_time);
     assert!(report.final_error < 1e-3, "final {}", report.final_error);
-    assert_within_limits(
-        &model("puma560_corke"),
-        &report.runs[0].recorder,
-        "goal",
-    );
+    assert_within_limits(&model("puma560_corke"), &report.runs[0].recorder, "goal");
 }
 
 #[test]
@@ -376,7 +372,10 @@ fn the_robot_can_come_from_a_file_or_a_model_and_bad_setups_are_errors() {
         })
     };
     let bundled = short(ModelSource::Bundled("puma560_corke")).unwrap();
-    let file = format!("{}/../../models/puma560_corke.urdf", env!("CARGO_MANIFEST_DIR"));
+    let file = format!(
+        "{}/../../models/puma560_corke.urdf",
+        env!("CARGO_MANIFEST_DIR")
+    );
     let from_file = short(ModelSource::File(file.into())).unwrap();
     let built = short(ModelSource::Model(Box::new(model("puma560_corke")))).unwrap();
     for other in [&from_file, &built] {
@@ -387,7 +386,13 @@ fn the_robot_can_come_from_a_file_or_a_model_and_bad_setups_are_errors() {
     // A model with another number of joints than the scenario's configuration.
     let wrong = short(ModelSource::Bundled("panda"));
     assert!(
-        matches!(wrong, Err(SimError::InvalidParameter { name: "initial_q", .. })),
+        matches!(
+            wrong,
+            Err(SimError::InvalidParameter {
+                name: "initial_q",
+                ..
+            })
+        ),
         "{wrong:?}"
     );
 }

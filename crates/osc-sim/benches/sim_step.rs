@@ -4,7 +4,7 @@
 //! `semi_implicit_euler/panda`: one iteration is one servo tick and one 1 ms plant step,
 //!
 //! 1. `Simulator::measure` (encoder readings);
-//! 2. the controller: `update_joint_space_model` (FK, CRBA, LᵀDL, b + g, g) and
+//! 2. the controller (an `osc_core::Controller`, as `ControlLoop` runs it): `update_joint_space_model` (FK, CRBA, LᵀDL, b + g, g) and
 //!    `TaskDynamics::update` (J, J̇q̇, Λ⁻¹, Λ, J̄, μ, p) at the measured state, the pose PD
 //!    F* = −k_p (p − p_d; δΦ) − k_v J q̇ (δΦ = log(R R_dᵀ)), F = Λ F* + μ + p (eq. 4.21),
 //!    Γ = Jᵀ F (eq. 4.20) + Nᵀ Γ0 with the null-space damping Γ0 = −k_d q̇ (eq. 5.11);
@@ -20,20 +20,18 @@
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::{Matrix3, Vector3};
+use osc_core::controller::{ControlInput, Controller};
 use osc_core::dynamics::update_joint_space_model;
 use osc_core::kinematics::frame_pose;
 use osc_core::operational::orientation_error::orientation_error;
 use osc_core::operational::{Task, TaskDynamics, TaskSelection};
 use osc_core::{Data, Model};
 use osc_sim::progress::ProgressMode;
-use osc_sim::sensors::SensorReadings;
-use osc_sim::{Integrator, Servo, Simulator, SimulatorConfig};
+use osc_sim::{Integrator, Simulator, SimulatorConfig};
 use std::hint::black_box;
 
 /// A minimal dynamic-decoupling controller of the full pose with null-space damping.
 struct Decoupling {
-    model: Model,
-    data: Data,
     td: TaskDynamics,
     goal_position: Vector3<f64>,
     goal_orientation: Matrix3<f64>,
@@ -48,8 +46,6 @@ impl Decoupling {
         let mut data = model.create_data();
         let pose = frame_pose(model, &mut data, q0, task.frame).unwrap();
         Self {
-            model: model.clone(),
-            data,
             td: TaskDynamics::new(model, task).unwrap(),
             goal_position: pose.translation + Vector3::new(0.03, -0.02, 0.03),
             goal_orientation: pose.rotation,
@@ -60,15 +56,25 @@ impl Decoupling {
     }
 }
 
-impl Servo for Decoupling {
-    fn torque(&mut self, r: &SensorReadings, tau: &mut [f64]) -> osc_sim::Result<()> {
+impl Controller for Decoupling {
+    type System = Model;
+    type Reference = ();
+
+    fn torque(
+        &mut self,
+        model: &Model,
+        data: &mut Data,
+        r: &ControlInput<'_>,
+        _: &(),
+        tau: &mut [f64],
+    ) -> osc_core::Result<()> {
         const KP: f64 = 200.0;
         const KV: f64 = 28.0;
         const KD_NULL: f64 = 2.0;
-        let (q, qd) = (r.q.as_slice(), r.qd.as_slice());
-        update_joint_space_model(&self.model, &mut self.data, q, qd)?;
-        self.td.update(&self.model, &mut self.data)?;
-        let pose = &self.data.frame_poses[self.td.task().frame.0];
+        let (q, qd) = (r.q, r.qd);
+        update_joint_space_model(model, data, q, qd)?;
+        self.td.update(model, data)?;
+        let pose = &data.frame_poses[self.td.task().frame.0];
         let dp = pose.translation - self.goal_position;
         let dphi = orientation_error(&pose.rotation, &self.goal_orientation)?;
         let j = self.td.jacobian();
@@ -95,23 +101,16 @@ struct Rig {
 }
 
 fn rigs() -> Vec<Rig> {
-    let load = |file: &str| {
-        Model::from_urdf_file(format!(
-            "{}/../../models/{file}",
-            env!("CARGO_MANIFEST_DIR")
-        ))
-        .unwrap()
-    };
     vec![
         Rig {
             id: "puma560",
-            model: load("puma560_akb.urdf"),
+            model: osc_sim::models::puma560().unwrap(),
             frame: "flange",
             q0: vec![0.3, -0.8, 0.6, 0.4, -0.5, 0.7],
         },
         Rig {
             id: "panda",
-            model: load("panda.urdf"),
+            model: osc_sim::models::panda().unwrap(),
             frame: "flange",
             q0: vec![0.1, -0.3, 0.05, -2.2, 0.02, 2.0, 0.8],
         },
@@ -136,11 +135,20 @@ fn bench_sim_step(c: &mut Criterion) {
         for rig in rigs() {
             let mut sim = simulator(&rig, integrator);
             let mut servo = Decoupling::new(&rig.model, rig.frame, &rig.q0);
+            let mut data = rig.model.create_data();
             let mut tau = vec![0.0; rig.model.dof()];
             group.bench_function(BenchmarkId::new(integrator.name(), rig.id), |b| {
                 b.iter(|| {
                     let readings = sim.measure();
-                    servo.torque(readings, &mut tau).unwrap();
+                    servo
+                        .torque(
+                            &rig.model,
+                            &mut data,
+                            &readings.control_input(),
+                            &(),
+                            &mut tau,
+                        )
+                        .unwrap();
                     sim.set_command(&tau).unwrap();
                     sim.step().unwrap();
                     black_box(sim.state().q[0])

@@ -123,6 +123,11 @@ impl<C: Controller, S: ReferenceSource<C::Reference>> ControlLoop<C, S> {
         self.controller
     }
 
+    /// The controller and the reference source, taken out of the loop.
+    pub fn into_parts(self) -> (C, S) {
+        (self.controller, self.source)
+    }
+
     /// Updates the reference at the readings' time, refreshes the controller if `refresh`,
     /// and writes its torque for the readings to `torque`.
     fn tick(&mut self, readings: &SensorReadings, refresh: bool, torque: &mut [f64]) -> Result<()> {
@@ -294,7 +299,10 @@ where
             ),
         });
     }
-    let refresh_ticks = match (schedule.refresh_ticks(), control.controller.refresh_period()) {
+    let refresh_ticks = match (
+        schedule.refresh_ticks(),
+        control.controller.refresh_period(),
+    ) {
         (Some(r), _) => Some(r),
         (None, Some(period)) => Some(integer_ratio(
             "refresh_period",

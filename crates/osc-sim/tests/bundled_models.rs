@@ -10,7 +10,9 @@ use osc_sim::SimError;
 use osc_sim::models;
 
 fn from_file(file: &str) -> Model {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models").join(file);
+    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../models")
+        .join(file);
     Model::from_urdf_file(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
@@ -39,7 +41,11 @@ fn every_bundled_model_is_the_model_of_its_file() {
 #[test]
 fn the_named_loaders_are_the_lookup() {
     let expected = [
-        (models::puma560 as fn() -> osc_sim::Result<Model>, "puma560", 6),
+        (
+            models::puma560 as fn() -> osc_sim::Result<Model>,
+            "puma560",
+            6,
+        ),
         (models::puma560_corke, "puma560_corke", 6),
         (models::panda, "panda", 7),
         (models::panda_nohand, "panda_nohand", 7),

@@ -2,7 +2,6 @@
 
 mod support;
 
-use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
 use nalgebra::Vector3;
 use osc_core::controller::{ControlInput, Controller};
 use osc_core::dynamics::gravity_torques;
@@ -11,6 +10,7 @@ use osc_sim::contact::{ContactParameters, Plane, PlaneContact};
 use osc_sim::progress::ProgressMode;
 use osc_sim::sensors::{EncoderModel, ForceTorqueParameters, ForceTorqueSensor};
 use osc_sim::{ControlLoop, Integrator, Recorder, Simulator, SimulatorConfig};
+use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
 use support::panda;
 
 #[global_allocator]

@@ -6,10 +6,10 @@ mod support;
 use nalgebra::{DVector, Matrix3, Vector3};
 use osc_core::controller::{ControlInput, Controller};
 use osc_core::dynamics::gravity_torques;
-use osc_core::{Data, Model};
 use osc_core::kinematics::{frame_jacobian, frame_pose};
 use osc_core::model::{JointKind, JointLimits, ModelBuilder};
 use osc_core::spatial::{SpatialInertia, Transform};
+use osc_core::{Data, Model};
 use osc_sim::actuation::Actuation;
 use osc_sim::contact::{ContactParameters, ContactState, Plane, PlaneContact};
 use osc_sim::sensors::{EncoderModel, Encoders, ForceTorqueParameters, ForceTorqueSensor};
@@ -329,7 +329,9 @@ fn force_torque_sensor_lags_with_the_time_constant_ds_over_ks() {
         assert!((sensor.filtered().linear - expected).norm() < 1e-12);
     }
     let reading = sensor.read();
-    let rate = reading.wrench_rate.expect("a sensor with a lag reports its rate");
+    let rate = reading
+        .wrench_rate
+        .expect("a sensor with a lag reports its rate");
     assert!((rate.linear - (w.linear - reading.wrench.linear) / tau).norm() < 1e-9);
 }
 

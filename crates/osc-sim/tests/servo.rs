@@ -121,7 +121,10 @@ fn servo_and_refresh_periods_must_be_multiples() {
     let mut other = ControlLoop::fixed(ZeroTorque, support::panda(), ());
     assert!(matches!(
         sim.run(0.1, &mut other, None),
-        Err(SimError::InvalidParameter { name: "controller", .. })
+        Err(SimError::InvalidParameter {
+            name: "controller",
+            ..
+        })
     ));
 }
 
@@ -223,7 +226,10 @@ fn without_a_schedule_the_controller_chooses_its_refresh_period() {
     control.controller_mut().period = Some(3e-3);
     assert!(matches!(
         sim.run(0.1, &mut control, None),
-        Err(SimError::InvalidParameter { name: "refresh_period", .. })
+        Err(SimError::InvalidParameter {
+            name: "refresh_period",
+            ..
+        })
     ));
     // The schedule's period wins over the controller's.
     let mut sim = sim_with(&model, 2e-3, Some(20e-3));
@@ -290,7 +296,10 @@ fn a_servo_tick_allocates_nothing() {
     let long = allocations_after_warm_up(|| {
         sim.run(0.2, &mut control, None).unwrap();
     });
-    assert_eq!(short, long, "allocations per run: {short} (1 tick), {long} (200 ticks)");
+    assert_eq!(
+        short, long,
+        "allocations per run: {short} (1 tick), {long} (200 ticks)"
+    );
 }
 
 /// Joint PD with gravity compensation, Γ = g(q) + K_p (q_d − q) − K_v q̇, on the measured state.

@@ -1,11 +1,13 @@
 //! `osc.DynamicDecoupling`: F = Λ̂F* + μ̂ + p̂ (eq. 4.21), Γ = JᵀF + NᵀΓ0 (eq. 4.18, 5.11).
 
 use osc_core::operational::controllers::DynamicDecoupling;
+use osc_core::{FrameId, Model};
 use pyo3::prelude::*;
 
-use super::{Plant, Posture, array, decoupling_layer, state_dict, task_arg};
+use super::reference::{TaskCommandKind, from_arguments};
+use super::{ControlledArm, LoopController, array, decoupling_layer, state_dict, task_arg};
+use crate::args::SingularityThreshold;
 use crate::arrays;
-use crate::errors::IntoPyResult;
 use crate::model::PyModel;
 
 /// Dynamic decoupling of an operational task (§4.3.2):
@@ -24,20 +26,21 @@ use crate::model::PyModel;
 ///     gravity_compensation: include p̂.
 ///     estimate: a model with the robot's kinematics and other dynamic parameters, from which
 ///         Λ̂, μ̂, p̂ are taken (e.g. `model.with_scaled_inertias(1.1)`); default: the robot's.
-///     singularity_threshold: damping threshold of Λ̂ near singularities (None: exact).
+///     singularity_threshold: damping threshold of Λ̂ near singularities (None: exact;
+///         default: the model's setting).
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque`: {"f_star": (m,), "force": (m,)}.
 #[pyclass(name = "DynamicDecoupling", module = "osc")]
 pub(crate) struct PyDynamicDecoupling {
-    plant: Plant,
+    arm: ControlledArm,
     controller: DynamicDecoupling,
-    posture: Option<Posture>,
-    f_star: Vec<f64>,
-    extra: Vec<f64>,
 }
 
 #[pymethods]
 impl PyDynamicDecoupling {
     #[new]
-    #[pyo3(signature = (model, frame, *, task = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = Some(1e-6)), text_signature = "(model, frame, *, task=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (model, frame, *, task = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "(model, frame, *, task=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=...)")]
     fn new(
         model: PyRef<'_, PyModel>,
         frame: &Bound<'_, PyAny>,
@@ -45,26 +48,19 @@ impl PyDynamicDecoupling {
         coriolis_compensation: bool,
         gravity_compensation: bool,
         estimate: Option<PyRef<'_, PyModel>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Self> {
-        let plant = Plant::new(&model);
-        let task = task_arg(&plant.model, frame, task)?;
+        let arm = ControlledArm::new(&model);
+        let task = task_arg(&arm.model, frame, task)?;
         let controller = decoupling_layer(
-            &plant,
+            &model,
             task,
             coriolis_compensation,
             gravity_compensation,
             estimate,
             singularity_threshold,
         )?;
-        let m = controller.dim();
-        Ok(Self {
-            plant,
-            controller,
-            posture: None,
-            f_star: vec![0.0; m],
-            extra: vec![0.0; m],
-        })
+        Ok(Self { arm, controller })
     }
 
     /// One control step: Γ (n) for the state (q, q̇) and the desired task acceleration
@@ -92,29 +88,17 @@ impl PyDynamicDecoupling {
         null_space_acceleration: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let p = &mut self.plant;
-        p.read_state(q, qd)?;
-        arrays::read_vector(f_star, "f_star", &mut self.f_star)?;
-        if let Some(f) = force {
-            arrays::read_vector(f, "force", &mut self.extra)?;
-        }
-        p.apply_null_space(
+        let command = from_arguments(&self.kind(), &[("f_star", Some(f_star)), ("force", force)])?;
+        self.arm.read_state(q, qd)?;
+        super::tick_with_null_space(
+            &mut self.arm,
             &mut self.controller,
-            self.posture.as_mut(),
-            null_space_torque,
-            null_space_acceleration,
+            |c| c,
+            &command,
+            &[],
+            (null_space_torque, null_space_acceleration),
         )?;
-        self.controller
-            .update(&p.model, &mut p.data, &p.q, &p.qd)
-            .py()?;
-        match force {
-            None => self.controller.torque(&self.f_star, &mut p.tau),
-            Some(_) => self
-                .controller
-                .torque_with_force(&self.f_star, &self.extra, &mut p.tau),
-        }
-        .py()?;
-        p.output(py, out)
+        self.arm.output(py, out)
     }
 
     /// Number of joints n.
@@ -154,15 +138,43 @@ impl PyDynamicDecoupling {
     fn __repr__(&self) -> String {
         format!(
             "osc.DynamicDecoupling(model={:?}, dof={}, task={})",
-            self.plant.model.name(),
+            self.arm.model.name(),
             self.controller.dof(),
             crate::args::task_name(&self.controller.task().selection)
         )
     }
 }
 
+impl LoopController for PyDynamicDecoupling {
+    type Core = DynamicDecoupling;
+    type Kind = TaskCommandKind;
+
+    fn core(&self) -> DynamicDecoupling {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        Some(&self.arm.model)
+    }
+
+    fn kind(&self) -> TaskCommandKind {
+        TaskCommandKind {
+            dim: self.controller.dim(),
+        }
+    }
+
+    fn restore(&mut self, core: DynamicDecoupling) {
+        self.controller = core;
+    }
+
+    fn frame(&self) -> Option<FrameId> {
+        Some(self.controller.task().frame)
+    }
+}
+
 posture_methods!(
     PyDynamicDecoupling,
+    DynamicDecoupling::set_posture,
     /// Configures a posture for the null space of a redundant arm, used by `torque` when no
     /// null-space argument is given: q̈0 = −K (q − posture) − damping · q̇ (− ∇V_limits), i.e.
     /// Γ0 = −Â(∇V0 + k_vq q̇) of §5.1.3-5.1.4, projected by Nᵀ.

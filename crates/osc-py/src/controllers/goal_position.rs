@@ -2,10 +2,12 @@
 //! with dynamic decoupling.
 
 use osc_core::operational::controllers::GoalPositionController;
+use osc_core::{FrameId, Model};
 use pyo3::prelude::*;
 
-use super::{Plant, Posture, array, pose_reference, servo_layer, speed_limit};
-use crate::args;
+use super::reference::{PoseSetPointKind, from_arguments};
+use super::{ControlledArm, LoopController, array, servo_layer, speed_limit};
+use crate::args::{self, SingularityThreshold};
 use crate::errors::IntoPyResult;
 use crate::model::PyModel;
 
@@ -26,11 +28,13 @@ use crate::model::PyModel;
 ///     orientation_error: δΦ formula ("euler_parameters", "direction_cosines", "exact").
 ///     coriolis_compensation, gravity_compensation, estimate, singularity_threshold: as for
 ///         `DynamicDecoupling`.
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque`: {"position": (3,), "orientation": (3, 3)}.
 #[pyclass(name = "GoalPositionController", module = "osc")]
 pub(crate) struct PyGoalPositionController {
-    plant: Plant,
-    pub(crate) controller: GoalPositionController,
-    pub(crate) posture: Option<Posture>,
+    arm: ControlledArm,
+    controller: GoalPositionController,
 }
 
 /// A speed limit for display: `inf` for none.
@@ -45,7 +49,7 @@ fn limit(v: f64) -> String {
 #[pymethods]
 impl PyGoalPositionController {
     #[new]
-    #[pyo3(signature = (model, frame, kp, kv, *, v_max = None, kp_rot = None, kv_rot = None, omega_max = None, task = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = Some(1e-6)), text_signature = "(model, frame, kp, kv, *, v_max=None, kp_rot=None, kv_rot=None, omega_max=None, task=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (model, frame, kp, kv, *, v_max = None, kp_rot = None, kv_rot = None, omega_max = None, task = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "(model, frame, kp, kv, *, v_max=None, kp_rot=None, kv_rot=None, omega_max=None, task=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=...)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: PyRef<'_, PyModel>,
@@ -61,11 +65,11 @@ impl PyGoalPositionController {
         coriolis_compensation: bool,
         gravity_compensation: bool,
         estimate: Option<PyRef<'_, PyModel>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Self> {
-        let plant = Plant::new(&model);
+        let arm = ControlledArm::new(&model);
         let (decoupling, translation, rotation) = servo_layer(
-            &plant,
+            &model,
             frame,
             task,
             (kp, kv, kp_rot, kv_rot),
@@ -83,11 +87,7 @@ impl PyGoalPositionController {
         )
         .py()?
         .with_orientation_error(args::orientation_error_kind(orientation_error)?);
-        Ok(Self {
-            plant,
-            controller,
-            posture: None,
-        })
+        Ok(Self { arm, controller })
     }
 
     /// One control step: Γ (n) for the state (q, q̇) and the goal pose.
@@ -112,27 +112,20 @@ impl PyGoalPositionController {
         null_space_acceleration: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let goal = pose_reference(
-            &self.controller.decoupling().task().selection,
-            Some(position),
-            None,
-            None,
-            orientation,
-            None,
-            None,
+        let goal = from_arguments(
+            &self.kind(),
+            &[("position", Some(position)), ("orientation", orientation)],
         )?;
-        let p = &mut self.plant;
-        p.read_state(q, qd)?;
-        p.apply_null_space(
-            self.controller.decoupling_mut(),
-            self.posture.as_mut(),
-            null_space_torque,
-            null_space_acceleration,
+        self.arm.read_state(q, qd)?;
+        super::tick_with_null_space(
+            &mut self.arm,
+            &mut self.controller,
+            GoalPositionController::decoupling_mut,
+            &goal,
+            &[],
+            (null_space_torque, null_space_acceleration),
         )?;
-        self.controller
-            .compute(&p.model, &mut p.data, &p.q, &p.qd, &goal, &mut p.tau)
-            .py()?;
-        p.output(py, out)
+        self.arm.output(py, out)
     }
 
     /// ν ẋ_d (3) of the last step: the speed-limited commanded velocity.
@@ -164,7 +157,7 @@ impl PyGoalPositionController {
     fn __repr__(&self) -> String {
         format!(
             "osc.GoalPositionController(model={:?}, task={}, v_max={}, omega_max={})",
-            self.plant.model.name(),
+            self.arm.model.name(),
             args::task_name(&self.controller.decoupling().task().selection),
             limit(self.controller.v_max()),
             limit(self.controller.omega_max())
@@ -172,8 +165,36 @@ impl PyGoalPositionController {
     }
 }
 
+impl LoopController for PyGoalPositionController {
+    type Core = GoalPositionController;
+    type Kind = PoseSetPointKind;
+
+    fn core(&self) -> GoalPositionController {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        Some(&self.arm.model)
+    }
+
+    fn kind(&self) -> PoseSetPointKind {
+        PoseSetPointKind {
+            selection: self.controller.decoupling().task().selection,
+        }
+    }
+
+    fn restore(&mut self, core: GoalPositionController) {
+        self.controller = core;
+    }
+
+    fn frame(&self) -> Option<FrameId> {
+        Some(self.controller.decoupling().task().frame)
+    }
+}
+
 posture_methods!(
     PyGoalPositionController,
+    |c: &mut GoalPositionController, p| c.decoupling_mut().set_posture(p),
     /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
 );
 

@@ -1,11 +1,12 @@
 //! Joint-space baselines (chapter 3): `osc.ComputedTorque` (eq. 3.23) and `osc.JointPid`
 //! (§3.1.3).
 
-use osc_core::control::computed_torque::JointReference;
-use osc_core::control::{ComputedTorque, JointPid};
+use osc_core::Model;
+use osc_core::control::{ComputedTorque, JointPid, JointReference};
 use pyo3::prelude::*;
 
-use super::array;
+use super::reference::{JointReferenceKind, into_from_arguments};
+use super::{ControlledArm, LoopController, array};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
 use crate::model::PyModel;
@@ -18,17 +19,6 @@ fn per_joint(obj: &Bound<'_, PyAny>, name: &str, n: usize) -> PyResult<Vec<f64>>
     }
 }
 
-/// Reads an optional vector (zeros when absent) into `buffer`.
-fn optional_into(obj: Option<&Bound<'_, PyAny>>, name: &str, buffer: &mut [f64]) -> PyResult<()> {
-    match obj {
-        Some(v) => arrays::read_vector(v, name, buffer),
-        None => {
-            buffer.fill(0.0);
-            Ok(())
-        }
-    }
-}
-
 /// The computed-torque controller (dynamic decoupling in joint space, §3.3):
 ///
 ///     Γ = Â(q) Γ* + b̂(q, q̇) + ĝ(q)                              (eq. 3.23)
@@ -38,40 +28,27 @@ fn optional_into(obj: Option<&Bound<'_, PyAny>>, name: &str, buffer: &mut [f64])
 /// obeys ë + k_v ė + k_p e = 0.
 ///
 /// Args:
-///     model: the model providing Â, b̂, ĝ (copied; a perturbed model for robustness studies).
+///     model: the robot (copied).
 ///     kp, kv: diagonal gains (a number or n numbers, s⁻², s⁻¹).
 ///     ki: integral gains (with `dt` and optionally `integral_limit`, the bound of |k_i z|).
 ///     dt: integration period of the integral term (s).
+///     estimate: a model with the robot's kinematics and other dynamic parameters, from which
+///         Â, b̂, ĝ are taken (e.g. `model.with_scaled_inertias(1.1)`); default: the robot's.
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque`: {"q_des", "qd_des", "qdd_des": (n,)}.
 #[pyclass(name = "ComputedTorque", module = "osc")]
 pub(crate) struct PyComputedTorque {
-    pub(crate) controller: ComputedTorque,
-    q: Vec<f64>,
-    qd: Vec<f64>,
-    q_des: Vec<f64>,
-    qd_des: Vec<f64>,
-    qdd_des: Vec<f64>,
-    tau: Vec<f64>,
-}
-
-impl PyComputedTorque {
-    fn wrap(controller: ComputedTorque) -> Self {
-        let n = controller.dof();
-        Self {
-            controller,
-            q: vec![0.0; n],
-            qd: vec![0.0; n],
-            q_des: vec![0.0; n],
-            qd_des: vec![0.0; n],
-            qdd_des: vec![0.0; n],
-            tau: vec![0.0; n],
-        }
-    }
+    arm: ControlledArm,
+    controller: ComputedTorque,
+    reference: JointReference,
 }
 
 #[pymethods]
 impl PyComputedTorque {
     #[new]
-    #[pyo3(signature = (model, kp, kv, *, ki = None, integral_limit = None, dt = None))]
+    #[pyo3(signature = (model, kp, kv, *, ki = None, integral_limit = None, dt = None, estimate = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         model: PyRef<'_, PyModel>,
         kp: &Bound<'_, PyAny>,
@@ -79,11 +56,13 @@ impl PyComputedTorque {
         ki: Option<&Bound<'_, PyAny>>,
         integral_limit: Option<&Bound<'_, PyAny>>,
         dt: Option<f64>,
+        estimate: Option<PyRef<'_, PyModel>>,
     ) -> PyResult<Self> {
-        let n = model.model.dof();
+        let arm = ControlledArm::new(&model);
+        let n = arm.model.dof();
         let kp = per_joint(kp, "kp", n)?;
         let kv = per_joint(kv, "kv", n)?;
-        let mut controller = ComputedTorque::new(model.model.clone(), &kp, &kv).py()?;
+        let mut controller = ComputedTorque::new(&arm.model, &kp, &kv).py()?;
         if let Some(ki) = ki {
             let ki = per_joint(ki, "ki", n)?;
             let limit = match integral_limit {
@@ -93,7 +72,17 @@ impl PyComputedTorque {
             let dt = dt.ok_or_else(|| osc_error("an integral term (`ki`) needs `dt`"))?;
             controller = controller.with_integral(&ki, &limit, dt).py()?;
         }
-        Ok(Self::wrap(controller))
+        if let Some(e) = estimate {
+            controller = controller
+                .with_estimate_model(&arm.model, e.model.clone())
+                .py()?;
+        }
+        let reference = JointReference::zeros(n);
+        Ok(Self {
+            arm,
+            controller,
+            reference,
+        })
     }
 
     /// Gains with both poles of every joint at −ω: k_p = ω², k_v = 2ω (`natural_frequency`: a
@@ -103,11 +92,15 @@ impl PyComputedTorque {
         model: PyRef<'_, PyModel>,
         natural_frequency: &Bound<'_, PyAny>,
     ) -> PyResult<Self> {
-        let n = model.model.dof();
-        let w = per_joint(natural_frequency, "natural_frequency", n)?;
-        Ok(Self::wrap(
-            ComputedTorque::critically_damped(model.model.clone(), &w).py()?,
-        ))
+        let arm = ControlledArm::new(&model);
+        let w = per_joint(natural_frequency, "natural_frequency", arm.model.dof())?;
+        let controller = ComputedTorque::critically_damped(&arm.model, &w).py()?;
+        let reference = JointReference::zeros(w.len());
+        Ok(Self {
+            arm,
+            controller,
+            reference,
+        })
     }
 
     /// One control step: Γ (n) for the state (q, q̇) and the reference (q_d, q̇_d, q̈_d; the
@@ -124,20 +117,18 @@ impl PyComputedTorque {
         qdd_des: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        arrays::read_vector(q, "q", &mut self.q)?;
-        arrays::read_vector(qd, "qd", &mut self.qd)?;
-        arrays::read_vector(q_des, "q_des", &mut self.q_des)?;
-        optional_into(qd_des, "qd_des", &mut self.qd_des)?;
-        optional_into(qdd_des, "qdd_des", &mut self.qdd_des)?;
-        let reference = JointReference {
-            q: &self.q_des,
-            qd: &self.qd_des,
-            qdd: &self.qdd_des,
-        };
-        self.controller
-            .compute(&self.q, &self.qd, &reference, &mut self.tau)
-            .py()?;
-        arrays::output_vector(py, "torque", &self.tau, out)
+        into_from_arguments(
+            &self.kind(),
+            &[
+                ("q_des", Some(q_des)),
+                ("qd_des", qd_des),
+                ("qdd_des", qdd_des),
+            ],
+            &mut self.reference,
+        )?;
+        self.arm.read_state(q, qd)?;
+        self.arm.tick(&mut self.controller, &self.reference, &[])?;
+        self.arm.output(py, out)
     }
 
     /// Zeroes the integrator.
@@ -178,41 +169,68 @@ impl PyComputedTorque {
     fn __repr__(&self) -> String {
         format!(
             "osc.ComputedTorque(model={:?}, dof={})",
-            self.controller.model().name(),
+            self.arm.model.name(),
             self.controller.dof()
         )
     }
 }
 
-/// An independent-joint PID controller (§3.1.3): Γ_i = k_p,i e_i + k_i,i z_i + k_d,i ė_i with
+impl LoopController for PyComputedTorque {
+    type Core = ComputedTorque;
+    type Kind = JointReferenceKind;
+
+    fn core(&self) -> ComputedTorque {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        Some(&self.arm.model)
+    }
+
+    fn kind(&self) -> JointReferenceKind {
+        JointReferenceKind {
+            dof: self.controller.dof(),
+        }
+    }
+
+    fn restore(&mut self, core: ComputedTorque) {
+        self.controller = core;
+    }
+}
+
+/// An independent-joint PID controller (§3.1.3): Γ_i = k_p,i e_i + k_i,i z_i + k_v,i ė_i with
 /// e = q_d − q, ė = q̇_d − q̇, z ≈ ∫ e dt (rectangle rule, before the output), with optional
 /// integrator clamp |k_i z| ≤ integral_limit and output saturation |Γ| ≤ output_limit (with
 /// conditional integration).
 ///
 /// Args:
-///     kp, ki, kd: gains (numbers or arrays; give `dof` when all are numbers).
+///     kp, ki, kv: gains (numbers or arrays; give `dof` when all are numbers).
 ///     integral_limit, output_limit: optional bounds (numbers or n numbers).
-///     dt: default time step of `torque` (s).
+///     dt: default time step of `torque` (s); in `Simulator.run` the simulator's servo period
+///         (which `dt`, if given, must equal).
 ///     dof: number of joints, when every gain is a number.
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque`: {"q_des", "qd_des": (n,)}.
 #[pyclass(name = "JointPid", module = "osc")]
 pub(crate) struct PyJointPid {
     controller: JointPid,
     dt: Option<f64>,
     q: Vec<f64>,
     qd: Vec<f64>,
-    q_des: Vec<f64>,
-    qd_des: Vec<f64>,
+    reference: JointReference,
     tau: Vec<f64>,
 }
 
 #[pymethods]
 impl PyJointPid {
     #[new]
-    #[pyo3(signature = (kp, ki, kd, *, integral_limit = None, output_limit = None, dt = None, dof = None))]
+    #[pyo3(signature = (kp, ki, kv, *, integral_limit = None, output_limit = None, dt = None, dof = None))]
+    #[allow(clippy::too_many_arguments)]
     fn new(
         kp: &Bound<'_, PyAny>,
         ki: &Bound<'_, PyAny>,
-        kd: &Bound<'_, PyAny>,
+        kv: &Bound<'_, PyAny>,
         integral_limit: Option<&Bound<'_, PyAny>>,
         output_limit: Option<&Bound<'_, PyAny>>,
         dt: Option<f64>,
@@ -220,19 +238,19 @@ impl PyJointPid {
     ) -> PyResult<Self> {
         let n = match dof {
             Some(n) => n,
-            None => [kp, ki, kd]
+            None => [kp, ki, kv]
                 .iter()
                 .find(|g| g.extract::<f64>().is_err())
                 .map(|g| arrays::vector(g, "kp", None).map(|v| v.len()))
                 .transpose()?
                 .ok_or_else(|| osc_error("give `dof` when every gain is a number"))?,
         };
-        let (kp, ki, kd) = (
+        let (kp, ki, kv) = (
             per_joint(kp, "kp", n)?,
             per_joint(ki, "ki", n)?,
-            per_joint(kd, "kd", n)?,
+            per_joint(kv, "kv", n)?,
         );
-        let mut controller = JointPid::new(&kp, &ki, &kd).py()?;
+        let mut controller = JointPid::new(&kp, &ki, &kv).py()?;
         if let Some(l) = integral_limit {
             controller = controller
                 .with_integral_limit(&per_joint(l, "integral_limit", n)?)
@@ -243,13 +261,15 @@ impl PyJointPid {
                 .with_output_limit(&per_joint(l, "output_limit", n)?)
                 .py()?;
         }
+        if let Some(dt) = dt {
+            controller = controller.with_sample_period(dt).py()?;
+        }
         Ok(Self {
             controller,
             dt,
             q: vec![0.0; n],
             qd: vec![0.0; n],
-            q_des: vec![0.0; n],
-            qd_des: vec![0.0; n],
+            reference: JointReference::zeros(n),
             tau: vec![0.0; n],
         })
     }
@@ -271,16 +291,19 @@ impl PyJointPid {
         let dt = dt
             .or(self.dt)
             .ok_or_else(|| osc_error("`dt` is required (per call or in the constructor)"))?;
+        into_from_arguments(
+            &self.kind(),
+            &[("q_des", Some(q_des)), ("qd_des", qd_des)],
+            &mut self.reference,
+        )?;
         arrays::read_vector(q, "q", &mut self.q)?;
         arrays::read_vector(qd, "qd", &mut self.qd)?;
-        arrays::read_vector(q_des, "q_des", &mut self.q_des)?;
-        optional_into(qd_des, "qd_des", &mut self.qd_des)?;
         self.controller
-            .compute(
+            .tick(
                 &self.q,
                 &self.qd,
-                &self.q_des,
-                &self.qd_des,
+                self.reference.q.as_slice(),
+                self.reference.qd.as_slice(),
                 dt,
                 &mut self.tau,
             )
@@ -299,6 +322,12 @@ impl PyJointPid {
         array(py, self.controller.integral())
     }
 
+    /// K_v (n), the derivative gains.
+    #[getter]
+    fn kv<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        array(py, self.controller.kv())
+    }
+
     /// Number of joints n.
     #[getter]
     fn dof(&self) -> usize {
@@ -307,5 +336,38 @@ impl PyJointPid {
 
     fn __repr__(&self) -> String {
         format!("osc.JointPid(dof={})", self.controller.dof())
+    }
+}
+
+impl LoopController for PyJointPid {
+    type Core = JointPid;
+    type Kind = JointReferenceKind;
+
+    fn core(&self) -> JointPid {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        None
+    }
+
+    fn kind(&self) -> JointReferenceKind {
+        JointReferenceKind {
+            dof: self.controller.dof(),
+        }
+    }
+
+    fn restore(&mut self, core: JointPid) {
+        self.controller = core;
+    }
+
+    fn prepare(&self, core: &mut JointPid, servo_period: f64) -> PyResult<()> {
+        match self.dt {
+            Some(dt) if (dt - servo_period).abs() > 1e-12 * dt => Err(osc_error(format!(
+                "the JointPid was made with dt = {dt} s, the simulator's servo period is \
+                 {servo_period} s"
+            ))),
+            _ => core.set_sample_period(servo_period).py(),
+        }
     }
 }

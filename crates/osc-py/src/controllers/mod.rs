@@ -2,15 +2,21 @@
 //! hierarchy of §5.1 and the joint-space baselines of chapter 3. One file per controller; this
 //! file holds what they share.
 //!
-//! Every controller owns a copy of the robot model and its workspace, so that one call
+//! Every class wraps one osc-core controller (an [`osc_core::Controller`]) with a copy of the
+//! robot model and its workspace ([`ControlledArm`]), so that one call
 //! `controller.torque(q, qd, ...)` computes the whole control step in Rust (one crossing of the
-//! Python/Rust boundary, no allocation besides the returned array, none with `out=`).
+//! Python/Rust boundary, no allocation besides the returned array, none with `out=`). The
+//! reference arguments of `torque` are the entries of the class's [`reference`] kind, which is
+//! also how `Simulator.run(duration, controller, reference)` reads its `reference`; and every
+//! class is a [`LoopController`], which `run` copies into the loop and runs in Rust with the GIL
+//! released.
 
 /// Adds the `set_posture` and `clear_posture` methods to a controller class that has the fields
-/// `plant: Plant` and `posture: Option<Posture>` (a second `#[pymethods]` block); the doc
+/// `arm: ControlledArm` and `controller`, whose null-space posture is set by
+/// `$set(&mut self.controller, Option<PostureTask>)` (a second `#[pymethods]` block); the doc
 /// comments given are those of `set_posture`.
 macro_rules! posture_methods {
-    ($class:ty, $(#[$set_doc:meta])*) => {
+    ($class:ty, $set:expr, $(#[$set_doc:meta])*) => {
         #[::pyo3::pymethods]
         impl $class {
             $(#[$set_doc])*
@@ -23,27 +29,29 @@ macro_rules! posture_methods {
                 joint_limit_margin: Option<f64>,
                 joint_limit_stiffness: f64,
             ) -> ::pyo3::PyResult<()> {
-                self.posture = Some($crate::controllers::Posture::new(
-                    &self.plant.model,
+                let task = $crate::controllers::posture_task(
+                    &self.arm.model,
                     posture,
                     stiffness,
                     damping,
                     joint_limit_margin,
                     joint_limit_stiffness,
-                )?);
-                Ok(())
+                )?;
+                let set: fn(&mut _, Option<::osc_core::redundancy::PostureTask>) -> ::osc_core::Result<()> = $set;
+                $crate::errors::IntoPyResult::py(set(&mut self.controller, Some(task)))
             }
 
             /// Removes the posture of `set_posture`.
-            fn clear_posture(&mut self) {
-                self.posture = None;
+            fn clear_posture(&mut self) -> ::pyo3::PyResult<()> {
+                let set: fn(&mut _, Option<::osc_core::redundancy::PostureTask>) -> ::osc_core::Result<()> = $set;
+                $crate::errors::IntoPyResult::py(set(&mut self.controller, None))
             }
         }
     };
 }
 
 /// Adds the `force`, `state` and `dof` getters to a controller class that has the fields
-/// `plant: Plant` and `controller` (wrapping a `DynamicDecoupling`, reached by
+/// `arm: ControlledArm` and `controller` (wrapping a `DynamicDecoupling`, reached by
 /// `controller.decoupling()`), with the doc comments given for `force` and `state`.
 macro_rules! decoupling_getters {
     ($class:ty, force: $(#[$force_doc:meta])* state: $(#[$state_doc:meta])*) => {
@@ -67,31 +75,34 @@ macro_rules! decoupling_getters {
             /// Number of joints n.
             #[getter]
             fn dof(&self) -> usize {
-                self.plant.model.dof()
+                self.arm.model.dof()
             }
         }
     };
 }
 
 mod decoupling;
-pub(crate) mod goal_position;
+mod goal_position;
 mod hierarchy;
-pub(crate) mod joint_space;
+mod in_loop;
+mod joint_space;
 mod passive;
+pub(crate) mod reference;
 mod tracking;
 mod two_rate;
 mod unified_force;
 
-use nalgebra::{Matrix3, Vector3};
+pub(crate) use in_loop::{LoopController, LoopVisitor, visit_controller};
+
+use osc_core::controller::{ControlInput, Controller, SensedWrench};
+use osc_core::operational::Task;
 use osc_core::operational::controllers::{DynamicDecoupling, OperationalState, ServoGains};
-use osc_core::operational::reference::PoseReference;
-use osc_core::operational::{Task, TaskSelection};
-use osc_core::redundancy::{JointLimitPotential, NullSpacePotential};
+use osc_core::redundancy::{JointLimitPotential, PosturePotential, PostureTask};
 use osc_core::{Data, Model};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
-use crate::args;
+use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
 use crate::model::{PyModel, resolve_frame};
@@ -110,19 +121,20 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
-/// The robot a controller runs on: its own copy of the model, the workspace and the input and
-/// output buffers.
-pub(crate) struct Plant {
+/// The arm a controller class commands: its own copy of the robot model, the workspace and the
+/// input and output buffers of `torque(q, qd, ...)`.
+#[derive(Clone)]
+pub(crate) struct ControlledArm {
     pub(crate) model: Model,
     pub(crate) data: Data,
     pub(crate) q: Vec<f64>,
     pub(crate) qd: Vec<f64>,
     pub(crate) tau: Vec<f64>,
-    /// Buffer for the null-space input (Γ0 or q̈0) of `apply_null_space`.
+    /// Buffer for an explicit null-space input (Γ0 or q̈0).
     null_space: Vec<f64>,
 }
 
-impl Plant {
+impl ControlledArm {
     pub(crate) fn new(model: &PyModel) -> Self {
         let model = model.model.clone();
         let n = model.dof();
@@ -133,7 +145,7 @@ impl Plant {
             q: vec![0.0; n],
             qd: vec![0.0; n],
             tau: vec![0.0; n],
-            null_space: Vec::new(),
+            null_space: vec![0.0; n],
         }
     }
 
@@ -148,6 +160,27 @@ impl Plant {
         arrays::read_vector(qd, "qd", &mut self.qd)
     }
 
+    /// One tick of `controller` at the state of the last `read_state` with the sensed
+    /// `wrenches`: Γ into the torque buffer.
+    #[inline]
+    pub(crate) fn tick<C: Controller<System = Model>>(
+        &mut self,
+        controller: &mut C,
+        reference: &C::Reference,
+        wrenches: &[SensedWrench],
+    ) -> PyResult<()> {
+        let input = ControlInput::new(&self.q, &self.qd).with_wrenches(wrenches);
+        controller
+            .torque(
+                &self.model,
+                &mut self.data,
+                &input,
+                reference,
+                &mut self.tau,
+            )
+            .py()
+    }
+
     /// The torque buffer as the result (a new array, or written into `out`).
     #[inline]
     pub(crate) fn output<'py>(
@@ -158,26 +191,53 @@ impl Plant {
         arrays::output_vector(py, "torque", &self.tau, out)
     }
 
-    /// Applies the null-space input of one control step (see [`apply_null_space`]) at the
-    /// state of the last `read_state`.
-    #[inline]
-    fn apply_null_space(
+    /// Sets the explicit null-space input of one call (`null_space_torque=` Γ0 or
+    /// `null_space_acceleration=` q̈0) on `decoupling`; returns whether one was set (the caller
+    /// clears it after the call, so that the posture applies again).
+    pub(crate) fn explicit_null_space(
         &mut self,
         decoupling: &mut DynamicDecoupling,
-        posture: Option<&mut Posture>,
-        null_space_torque: Option<&Bound<'_, PyAny>>,
-        null_space_acceleration: Option<&Bound<'_, PyAny>>,
-    ) -> PyResult<()> {
-        apply_null_space(
-            decoupling,
-            posture,
-            null_space_torque,
-            null_space_acceleration,
-            &self.q,
-            &self.qd,
-            &mut self.null_space,
-        )
+        torque: Option<&Bound<'_, PyAny>>,
+        acceleration: Option<&Bound<'_, PyAny>>,
+    ) -> PyResult<bool> {
+        match (torque, acceleration) {
+            (Some(_), Some(_)) => Err(osc_error(
+                "give `null_space_torque` or `null_space_acceleration`, not both",
+            )),
+            (Some(t), None) => {
+                arrays::read_vector(t, "null_space_torque", &mut self.null_space)?;
+                decoupling.set_null_space_torque(&self.null_space).py()?;
+                Ok(true)
+            }
+            (None, Some(a)) => {
+                arrays::read_vector(a, "null_space_acceleration", &mut self.null_space)?;
+                decoupling
+                    .set_null_space_acceleration(&self.null_space)
+                    .py()?;
+                Ok(true)
+            }
+            (None, None) => Ok(false),
+        }
     }
+}
+
+/// One `torque(...)` call of a decoupling-based class: the explicit null-space input of the
+/// call (if any) on the decoupling layer reached by `decoupling`, the tick, and the input
+/// cleared again.
+pub(crate) fn tick_with_null_space<C: Controller<System = Model>>(
+    arm: &mut ControlledArm,
+    controller: &mut C,
+    decoupling: fn(&mut C) -> &mut DynamicDecoupling,
+    reference: &C::Reference,
+    wrenches: &[SensedWrench],
+    null_space: (Option<&Bound<'_, PyAny>>, Option<&Bound<'_, PyAny>>),
+) -> PyResult<()> {
+    let explicit = arm.explicit_null_space(decoupling(controller), null_space.0, null_space.1)?;
+    let result = arm.tick(controller, reference, wrenches);
+    if explicit {
+        decoupling(controller).clear_null_space();
+    }
+    result
 }
 
 /// The task of a controller from its `frame` and `task=` arguments.
@@ -217,179 +277,56 @@ pub(crate) fn speed_limit(name: &str, value: Option<f64>) -> PyResult<f64> {
     }
 }
 
-/// Whether a task involves the orientation (and thus needs a reference orientation).
-fn uses_orientation(selection: &TaskSelection) -> bool {
-    match selection {
-        TaskSelection::Position => false,
-        TaskSelection::Pose | TaskSelection::Orientation => true,
-        TaskSelection::Directions { rows, count } => {
-            (0..*count).any(|r| (3..6).any(|c| rows[(r, c)] != 0.0))
-        }
-    }
-}
-
-/// An optional 3-vector (zero when absent).
-fn vector3_or_zero(obj: Option<&Bound<'_, PyAny>>, name: &str) -> PyResult<Vector3<f64>> {
-    obj.map(|v| arrays::vector3(v, name))
-        .transpose()
-        .map(|v| v.unwrap_or_else(Vector3::zeros))
-}
-
-/// A pose reference from its Python parts; the orientation may be omitted only for a task
-/// that does not involve it.
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn pose_reference(
-    selection: &TaskSelection,
-    position: Option<&Bound<'_, PyAny>>,
-    velocity: Option<&Bound<'_, PyAny>>,
-    acceleration: Option<&Bound<'_, PyAny>>,
-    orientation: Option<&Bound<'_, PyAny>>,
-    angular_velocity: Option<&Bound<'_, PyAny>>,
-    angular_acceleration: Option<&Bound<'_, PyAny>>,
-) -> PyResult<PoseReference> {
-    let position = vector3_or_zero(position, "position")?;
-    let orientation = match orientation {
-        Some(r) => arrays::matrix3(r, "orientation")?,
-        None if !uses_orientation(selection) => Matrix3::identity(),
-        None => {
-            return Err(osc_error(
-                "`orientation` (3 × 3 rotation matrix) is required for a task that controls \
-                 the orientation",
-            ));
-        }
-    };
-    PoseReference::new(
-        position,
-        vector3_or_zero(velocity, "velocity")?,
-        vector3_or_zero(acceleration, "acceleration")?,
-        orientation,
-        vector3_or_zero(angular_velocity, "angular_velocity")?,
-        vector3_or_zero(angular_acceleration, "angular_acceleration")?,
-    )
-    .py()
-}
-
-/// A configured posture for the null space of a redundant arm: the joint acceleration
-/// q̈0 = −(∇V0(q) + k_vq q̇) with V0 = ½ Σ k_i (q_i − q0_i)² (+ a joint-limit potential),
-/// applied as Γ0 = Â q̈0 projected by Nᵀ (§5.1.3-5.1.4).
-pub(crate) struct Posture {
-    target: Vec<f64>,
-    stiffness: Vec<f64>,
+/// A posture task from the arguments of `set_posture`: q̈0 = −K (q − posture) − k_vq q̇
+/// (− ∇V_limits) of §5.1.3–5.1.4.
+pub(crate) fn posture_task(
+    model: &Model,
+    posture: &Bound<'_, PyAny>,
+    stiffness: &Bound<'_, PyAny>,
     damping: f64,
-    limits: Option<JointLimitPotential>,
-    acceleration: Vec<f64>,
-}
-
-impl Posture {
-    /// From the Python arguments of `set_posture`.
-    pub(crate) fn new(
-        model: &Model,
-        posture: &Bound<'_, PyAny>,
-        stiffness: &Bound<'_, PyAny>,
-        damping: f64,
-        joint_limit_margin: Option<f64>,
-        joint_limit_stiffness: f64,
-    ) -> PyResult<Self> {
-        let n = model.dof();
-        let target = arrays::vector(posture, "posture", Some(n))?;
-        arrays::check_finite("posture", &target)?;
-        let stiffness = match stiffness.extract::<f64>() {
-            Ok(k) => vec![k; n],
-            Err(_) => arrays::vector(stiffness, "stiffness", Some(n))?,
-        };
-        arrays::check_finite("stiffness", &stiffness)?;
-        if stiffness.iter().any(|k| *k < 0.0) || !(damping >= 0.0 && damping.is_finite()) {
-            return Err(osc_error(
-                "posture `stiffness` and `damping` must be finite and non-negative",
-            ));
-        }
-        let limits = joint_limit_margin
-            .map(|margin| JointLimitPotential::new(model, margin, joint_limit_stiffness))
-            .transpose()
-            .py()?;
-        Ok(Self {
-            target,
-            stiffness,
-            damping,
-            limits,
-            acceleration: vec![0.0; n],
-        })
+    joint_limit_margin: Option<f64>,
+    joint_limit_stiffness: f64,
+) -> PyResult<PostureTask> {
+    let n = model.dof();
+    let target = arrays::vector(posture, "posture", Some(n))?;
+    arrays::check_finite("posture", &target)?;
+    let stiffness = match stiffness.extract::<f64>() {
+        Ok(k) => vec![k; n],
+        Err(_) => arrays::vector(stiffness, "stiffness", Some(n))?,
+    };
+    arrays::check_finite("stiffness", &stiffness)?;
+    if stiffness.iter().any(|k| *k < 0.0) || !(damping >= 0.0 && damping.is_finite()) {
+        return Err(osc_error(
+            "posture `stiffness` and `damping` must be finite and non-negative",
+        ));
     }
-
-    /// q̈0 = −(∇V0(q) + k_vq q̇) at (q, q̇).
-    pub(crate) fn acceleration(&mut self, q: &[f64], qd: &[f64]) -> &[f64] {
-        for i in 0..q.len() {
-            self.acceleration[i] =
-                self.stiffness[i] * (q[i] - self.target[i]) + self.damping * qd[i];
-        }
-        if let Some(limits) = &self.limits {
-            limits.add_gradient(q, &mut self.acceleration);
-        }
-        for a in self.acceleration.iter_mut() {
-            *a = -*a;
-        }
-        &self.acceleration
+    let mut task =
+        PostureTask::new(PosturePotential::new(&target, &stiffness).py()?, damping).py()?;
+    if let Some(margin) = joint_limit_margin {
+        let limits = JointLimitPotential::new(model, margin, joint_limit_stiffness).py()?;
+        task = task.with_joint_limits(limits).py()?;
     }
-}
-
-/// The null-space input of one control step: a torque Γ0, an acceleration q̈0 (Γ0 = Â q̈0), the
-/// configured posture, or nothing; applied to a `DynamicDecoupling` before it computes.
-pub(crate) fn apply_null_space(
-    decoupling: &mut DynamicDecoupling,
-    posture: Option<&mut Posture>,
-    null_space_torque: Option<&Bound<'_, PyAny>>,
-    null_space_acceleration: Option<&Bound<'_, PyAny>>,
-    q: &[f64],
-    qd: &[f64],
-    scratch: &mut Vec<f64>,
-) -> PyResult<()> {
-    let n = q.len();
-    scratch.resize(n, 0.0);
-    match (null_space_torque, null_space_acceleration) {
-        (Some(_), Some(_)) => Err(osc_error(
-            "give `null_space_torque` or `null_space_acceleration`, not both",
-        )),
-        (Some(t), None) => {
-            arrays::read_vector(t, "null_space_torque", scratch)?;
-            decoupling.set_null_space_torque(scratch).py()
-        }
-        (None, Some(a)) => {
-            arrays::read_vector(a, "null_space_acceleration", scratch)?;
-            decoupling.set_null_space_acceleration(scratch).py()
-        }
-        // q and q̇ are checked by the core controller afterwards (non-finite values are
-        // reported there as `q`/`qd`), so the posture is only evaluated at finite states.
-        (None, None) => match posture {
-            Some(p) if q.iter().chain(qd).all(|v| v.is_finite()) => {
-                let qdd0 = p.acceleration(q, qd);
-                decoupling.set_null_space_acceleration(qdd0).py()
-            }
-            _ => {
-                decoupling.clear_null_space();
-                Ok(())
-            }
-        },
-    }
+    Ok(task)
 }
 
 /// The dynamic decoupling layer shared by the decoupling-based controllers, built from the
-/// common constructor arguments.
+/// common constructor arguments; the singularity threshold defaults to the model's setting.
 pub(crate) fn decoupling_layer(
-    plant: &Plant,
+    model: &PyModel,
     task: Task,
     coriolis_compensation: bool,
     gravity_compensation: bool,
     estimate: Option<PyRef<'_, PyModel>>,
-    singularity_threshold: Option<f64>,
+    singularity_threshold: SingularityThreshold,
 ) -> PyResult<DynamicDecoupling> {
-    let mut d = DynamicDecoupling::new(&plant.model, task)
+    let mut d = DynamicDecoupling::new(&model.model, task)
         .py()?
         .with_coriolis_compensation(coriolis_compensation)
         .with_gravity_compensation(gravity_compensation)
-        .with_policy(args::inversion_policy(singularity_threshold)?)
+        .with_policy(singularity_threshold.policy(model.policy)?)
         .py()?;
     if let Some(e) = estimate {
-        d = d.with_estimate_model(&plant.model, e.model.clone()).py()?;
+        d = d.with_estimate_model(&model.model, e.model.clone()).py()?;
     }
     Ok(d)
 }
@@ -398,19 +335,19 @@ pub(crate) fn decoupling_layer(
 /// trajectory-following controllers, from their common constructor arguments.
 #[allow(clippy::too_many_arguments)]
 pub(crate) fn servo_layer(
-    plant: &Plant,
+    model: &PyModel,
     frame: &Bound<'_, PyAny>,
     task: Option<&Bound<'_, PyAny>>,
     (kp, kv, kp_rot, kv_rot): (f64, f64, Option<f64>, Option<f64>),
     coriolis_compensation: bool,
     gravity_compensation: bool,
     estimate: Option<PyRef<'_, PyModel>>,
-    singularity_threshold: Option<f64>,
+    singularity_threshold: SingularityThreshold,
 ) -> PyResult<(DynamicDecoupling, ServoGains, ServoGains)> {
-    let task = task_arg(&plant.model, frame, task)?;
+    let task = task_arg(&model.model, frame, task)?;
     let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
     let decoupling = decoupling_layer(
-        plant,
+        model,
         task,
         coriolis_compensation,
         gravity_compensation,

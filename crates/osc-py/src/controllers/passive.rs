@@ -1,9 +1,11 @@
 //! `osc.PassiveController`: Γ = JᵀF + ĝ with F = −k_p(x − x_goal) − k_v ẋ (eq. 4.19-4.20).
 
 use osc_core::operational::controllers::PassiveController;
+use osc_core::{FrameId, Model};
 use pyo3::prelude::*;
 
-use super::{Plant, array, gains, pose_reference, state_dict, task_arg};
+use super::reference::{PoseSetPointKind, from_arguments};
+use super::{ControlledArm, LoopController, array, gains, state_dict, task_arg};
 use crate::args;
 use crate::errors::IntoPyResult;
 use crate::model::PyModel;
@@ -26,9 +28,12 @@ use crate::model::PyModel;
 ///         "exact".
 ///     gravity_compensation: add ĝ(q) (default true).
 ///     estimate: a model with the robot's kinematics providing ĝ.
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque`: {"position": (3,), "orientation": (3, 3)}.
 #[pyclass(name = "PassiveController", module = "osc")]
 pub(crate) struct PyPassiveController {
-    plant: Plant,
+    arm: ControlledArm,
     controller: PassiveController,
 }
 
@@ -49,19 +54,19 @@ impl PyPassiveController {
         gravity_compensation: bool,
         estimate: Option<PyRef<'_, PyModel>>,
     ) -> PyResult<Self> {
-        let plant = Plant::new(&model);
-        let task = task_arg(&plant.model, frame, task)?;
+        let arm = ControlledArm::new(&model);
+        let task = task_arg(&arm.model, frame, task)?;
         let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
-        let mut controller = PassiveController::new(&plant.model, task, translation, rotation)
+        let mut controller = PassiveController::new(&arm.model, task, translation, rotation)
             .py()?
             .with_gravity_compensation(gravity_compensation)
             .with_orientation_error(args::orientation_error_kind(orientation_error)?);
         if let Some(e) = estimate {
             controller = controller
-                .with_estimate_model(&plant.model, e.model.clone())
+                .with_estimate_model(&arm.model, e.model.clone())
                 .py()?;
         }
-        Ok(Self { plant, controller })
+        Ok(Self { arm, controller })
     }
 
     /// One control step: Γ (n) for the state (q, q̇) and the goal pose.
@@ -81,21 +86,13 @@ impl PyPassiveController {
         orientation: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let goal = pose_reference(
-            &self.controller.task().selection,
-            Some(position),
-            None,
-            None,
-            orientation,
-            None,
-            None,
+        let goal = from_arguments(
+            &self.kind(),
+            &[("position", Some(position)), ("orientation", orientation)],
         )?;
-        let p = &mut self.plant;
-        p.read_state(q, qd)?;
-        self.controller
-            .compute(&p.model, &mut p.data, &p.q, &p.qd, &goal, &mut p.tau)
-            .py()?;
-        p.output(py, out)
+        self.arm.read_state(q, qd)?;
+        self.arm.tick(&mut self.controller, &goal, &[])?;
+        self.arm.output(py, out)
     }
 
     /// F (m) of the last step.
@@ -113,14 +110,41 @@ impl PyPassiveController {
     /// Number of joints n.
     #[getter]
     fn dof(&self) -> usize {
-        self.plant.model.dof()
+        self.arm.model.dof()
     }
 
     fn __repr__(&self) -> String {
         format!(
             "osc.PassiveController(model={:?}, task={})",
-            self.plant.model.name(),
+            self.arm.model.name(),
             args::task_name(&self.controller.task().selection)
         )
+    }
+}
+
+impl LoopController for PyPassiveController {
+    type Core = PassiveController;
+    type Kind = PoseSetPointKind;
+
+    fn core(&self) -> PassiveController {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        Some(&self.arm.model)
+    }
+
+    fn kind(&self) -> PoseSetPointKind {
+        PoseSetPointKind {
+            selection: self.controller.task().selection,
+        }
+    }
+
+    fn restore(&mut self, core: PassiveController) {
+        self.controller = core;
+    }
+
+    fn frame(&self) -> Option<FrameId> {
+        Some(self.controller.task().frame)
     }
 }

@@ -2,11 +2,12 @@
 //! decoupling.
 
 use osc_core::operational::controllers::TrajectoryTracking;
+use osc_core::{FrameId, Model};
 use pyo3::prelude::*;
 
-use super::{Plant, Posture, array, pose_reference, servo_layer};
-use crate::args;
-use crate::errors::IntoPyResult;
+use super::reference::{PoseReferenceKind, from_arguments};
+use super::{ControlledArm, LoopController, array, servo_layer};
+use crate::args::{self, SingularityThreshold};
 use crate::model::PyModel;
 
 /// Trajectory tracking with dynamic decoupling (§4.3.4, §4.4.5):
@@ -22,17 +23,20 @@ use crate::model::PyModel;
 ///     orientation_error: δΦ formula ("euler_parameters", "direction_cosines", "exact").
 ///     coriolis_compensation, gravity_compensation, estimate, singularity_threshold: as for
 ///         `DynamicDecoupling`.
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque`: {"position", "velocity", "acceleration": (3,), "orientation": (3, 3),
+/// "angular_velocity", "angular_acceleration": (3,)}, e.g. sampled per servo tick.
 #[pyclass(name = "TrajectoryTracking", module = "osc")]
 pub(crate) struct PyTrajectoryTracking {
-    plant: Plant,
+    arm: ControlledArm,
     controller: TrajectoryTracking,
-    posture: Option<Posture>,
 }
 
 #[pymethods]
 impl PyTrajectoryTracking {
     #[new]
-    #[pyo3(signature = (model, frame, kp, kv, *, kp_rot = None, kv_rot = None, task = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = Some(1e-6)), text_signature = "(model, frame, kp, kv, *, kp_rot=None, kv_rot=None, task=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (model, frame, kp, kv, *, kp_rot = None, kv_rot = None, task = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "(model, frame, kp, kv, *, kp_rot=None, kv_rot=None, task=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=...)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: PyRef<'_, PyModel>,
@@ -46,11 +50,11 @@ impl PyTrajectoryTracking {
         coriolis_compensation: bool,
         gravity_compensation: bool,
         estimate: Option<PyRef<'_, PyModel>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Self> {
-        let plant = Plant::new(&model);
+        let arm = ControlledArm::new(&model);
         let (decoupling, translation, rotation) = servo_layer(
-            &plant,
+            &model,
             frame,
             task,
             (kp, kv, kp_rot, kv_rot),
@@ -61,11 +65,7 @@ impl PyTrajectoryTracking {
         )?;
         let controller = TrajectoryTracking::new(decoupling, translation, rotation)
             .with_orientation_error(args::orientation_error_kind(orientation_error)?);
-        Ok(Self {
-            plant,
-            controller,
-            posture: None,
-        })
+        Ok(Self { arm, controller })
     }
 
     /// One control step: Γ (n) for the state (q, q̇) and the reference at this instant.
@@ -97,27 +97,27 @@ impl PyTrajectoryTracking {
         null_space_acceleration: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let reference = pose_reference(
-            &self.controller.decoupling().task().selection,
-            Some(position),
-            velocity,
-            acceleration,
-            orientation,
-            angular_velocity,
-            angular_acceleration,
+        let reference = from_arguments(
+            &self.kind(),
+            &[
+                ("position", Some(position)),
+                ("velocity", velocity),
+                ("acceleration", acceleration),
+                ("orientation", orientation),
+                ("angular_velocity", angular_velocity),
+                ("angular_acceleration", angular_acceleration),
+            ],
         )?;
-        let p = &mut self.plant;
-        p.read_state(q, qd)?;
-        p.apply_null_space(
-            self.controller.decoupling_mut(),
-            self.posture.as_mut(),
-            null_space_torque,
-            null_space_acceleration,
+        self.arm.read_state(q, qd)?;
+        super::tick_with_null_space(
+            &mut self.arm,
+            &mut self.controller,
+            TrajectoryTracking::decoupling_mut,
+            &reference,
+            &[],
+            (null_space_torque, null_space_acceleration),
         )?;
-        self.controller
-            .compute(&p.model, &mut p.data, &p.q, &p.qd, &reference, &mut p.tau)
-            .py()?;
-        p.output(py, out)
+        self.arm.output(py, out)
     }
 
     /// x − x_d (3) of the last step.
@@ -144,14 +144,42 @@ impl PyTrajectoryTracking {
     fn __repr__(&self) -> String {
         format!(
             "osc.TrajectoryTracking(model={:?}, task={})",
-            self.plant.model.name(),
+            self.arm.model.name(),
             args::task_name(&self.controller.decoupling().task().selection)
         )
     }
 }
 
+impl LoopController for PyTrajectoryTracking {
+    type Core = TrajectoryTracking;
+    type Kind = PoseReferenceKind;
+
+    fn core(&self) -> TrajectoryTracking {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        Some(&self.arm.model)
+    }
+
+    fn kind(&self) -> PoseReferenceKind {
+        PoseReferenceKind {
+            selection: self.controller.decoupling().task().selection,
+        }
+    }
+
+    fn restore(&mut self, core: TrajectoryTracking) {
+        self.controller = core;
+    }
+
+    fn frame(&self) -> Option<FrameId> {
+        Some(self.controller.decoupling().task().frame)
+    }
+}
+
 posture_methods!(
     PyTrajectoryTracking,
+    |c: &mut TrajectoryTracking, p| c.decoupling_mut().set_posture(p),
     /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
 );
 

@@ -1,11 +1,14 @@
 //! `osc.TwoRateController`: dynamic coefficients at a low rate, the servo at a high rate
 //! (§4.4.5).
 
+use osc_core::controller::{ControlInput, Controller};
 use osc_core::operational::controllers::TwoRateController;
+use osc_core::{FrameId, Model};
 use pyo3::prelude::*;
 
-use super::{Plant, Posture, array, pose_reference, servo_layer};
-use crate::args;
+use super::reference::{PoseReferenceKind, from_arguments};
+use super::{ControlledArm, LoopController, array, servo_layer};
+use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
 use crate::model::PyModel;
@@ -19,21 +22,40 @@ use crate::model::PyModel;
 /// Args:
 ///     model, frame, kp, kv, kp_rot, kv_rot, task, orientation_error, coriolis_compensation,
 ///         gravity_compensation, estimate, singularity_threshold: as for `TrajectoryTracking`.
-///     refresh_period: if > 0, `torque` refreshes the coefficients itself at its first call and
-///         then every `refresh_period` calls; 0 (default): call `refresh` yourself.
+///     refresh_period: period of the low-rate layer (s). In `Simulator.run` the coefficients
+///         are refreshed at the first tick and then every `refresh_period` (a whole number of
+///         the simulator's servo periods; the simulator's own refresh schedule, if set, wins).
+///     servo_period: period of the `torque` calls (s). With both periods, `torque` refreshes
+///         the coefficients itself at its first call and then every
+///         refresh_period / servo_period calls; without them, call `refresh` yourself. In
+///         `Simulator.run` it must equal the simulator's servo period.
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque` (see `TrajectoryTracking`).
 #[pyclass(name = "TwoRateController", module = "osc")]
 pub(crate) struct PyTwoRateController {
-    plant: Plant,
+    arm: ControlledArm,
     controller: TwoRateController,
-    posture: Option<Posture>,
-    refresh_period: usize,
+    servo_period: Option<f64>,
+    /// Calls per refresh of the standalone `torque` (both periods given).
+    refresh_calls: Option<usize>,
     calls: usize,
+}
+
+/// A period argument (s): finite and positive.
+fn period(name: &str, value: Option<f64>) -> PyResult<Option<f64>> {
+    match value {
+        Some(p) if !(p.is_finite() && p > 0.0) => Err(osc_error(format!(
+            "`{name}` must be a finite positive period in seconds, got {p}"
+        ))),
+        other => Ok(other),
+    }
 }
 
 #[pymethods]
 impl PyTwoRateController {
     #[new]
-    #[pyo3(signature = (model, frame, kp, kv, *, kp_rot = None, kv_rot = None, task = None, refresh_period = 0, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = Some(1e-6)), text_signature = "(model, frame, kp, kv, *, kp_rot=None, kv_rot=None, task=None, refresh_period=0, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (model, frame, kp, kv, *, kp_rot = None, kv_rot = None, task = None, refresh_period = None, servo_period = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "(model, frame, kp, kv, *, kp_rot=None, kv_rot=None, task=None, refresh_period=None, servo_period=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=...)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: PyRef<'_, PyModel>,
@@ -43,16 +65,33 @@ impl PyTwoRateController {
         kp_rot: Option<f64>,
         kv_rot: Option<f64>,
         task: Option<&Bound<'_, PyAny>>,
-        refresh_period: usize,
+        refresh_period: Option<f64>,
+        servo_period: Option<f64>,
         orientation_error: Option<&Bound<'_, PyAny>>,
         coriolis_compensation: bool,
         gravity_compensation: bool,
         estimate: Option<PyRef<'_, PyModel>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Self> {
-        let plant = Plant::new(&model);
+        let refresh_period = period("refresh_period", refresh_period)?;
+        let servo_period = period("servo_period", servo_period)?;
+        let refresh_calls = match (refresh_period, servo_period) {
+            (Some(r), Some(s)) => {
+                let ratio = r / s;
+                let k = ratio.round();
+                if !(k >= 1.0) || (ratio - k).abs() > 1e-9 * k {
+                    return Err(osc_error(format!(
+                        "`refresh_period` must be a whole number of servo periods, got \
+                         {r} s / {s} s"
+                    )));
+                }
+                Some(k as usize)
+            }
+            _ => None,
+        };
+        let arm = ControlledArm::new(&model);
         let (decoupling, translation, rotation) = servo_layer(
-            &plant,
+            &model,
             frame,
             task,
             (kp, kv, kp_rot, kv_rot),
@@ -61,14 +100,17 @@ impl PyTwoRateController {
             estimate,
             singularity_threshold,
         )?;
-        let controller = TwoRateController::new(&plant.model, decoupling, translation, rotation)
+        let mut controller = TwoRateController::new(&arm.model, decoupling, translation, rotation)
             .py()?
             .with_orientation_error(args::orientation_error_kind(orientation_error)?);
+        if let Some(p) = refresh_period {
+            controller = controller.with_refresh_period(p).py()?;
+        }
         Ok(Self {
-            plant,
+            arm,
             controller,
-            posture: None,
-            refresh_period,
+            servo_period,
+            refresh_calls,
             calls: 0,
         })
     }
@@ -76,7 +118,7 @@ impl PyTwoRateController {
     /// The low-rate layer: refreshes every configuration-dependent coefficient at q (n).
     /// O(n⁴) for M_μ; releases the GIL.
     fn refresh(&mut self, py: Python<'_>, q: &Bound<'_, PyAny>) -> PyResult<()> {
-        let p = &mut self.plant;
+        let p = &mut self.arm;
         arrays::read_vector(q, "q", &mut p.q)?;
         let (controller, model, data, q) = (&mut self.controller, &p.model, &mut p.data, &p.q);
         py.detach(|| controller.refresh_coefficients(model, data, q))
@@ -88,7 +130,7 @@ impl PyTwoRateController {
     /// `TrajectoryTracking.torque`), from the cached coefficients.
     ///
     /// Raises:
-    ///     OscError: before the first `refresh` (unless refresh_period > 0).
+    ///     OscError: before the first `refresh` (unless both periods were given).
     #[pyo3(signature = (q, qd, position, velocity = None, acceleration = None, orientation = None, angular_velocity = None, angular_acceleration = None, *, null_space_torque = None, null_space_acceleration = None, out = None))]
     #[allow(clippy::too_many_arguments)]
     fn torque<'py>(
@@ -106,38 +148,47 @@ impl PyTwoRateController {
         null_space_acceleration: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let reference = pose_reference(
-            &self.controller.decoupling().task().selection,
-            Some(position),
-            velocity,
-            acceleration,
-            orientation,
-            angular_velocity,
-            angular_acceleration,
+        let reference = from_arguments(
+            &self.kind(),
+            &[
+                ("position", Some(position)),
+                ("velocity", velocity),
+                ("acceleration", acceleration),
+                ("orientation", orientation),
+                ("angular_velocity", angular_velocity),
+                ("angular_acceleration", angular_acceleration),
+            ],
         )?;
-        let p = &mut self.plant;
+        let p = &mut self.arm;
         p.read_state(q, qd)?;
-        if self.refresh_period > 0 && self.calls.is_multiple_of(self.refresh_period) {
+        if let Some(k) = self.refresh_calls
+            && self.calls.is_multiple_of(k)
+        {
+            let input = ControlInput::new(&p.q, &p.qd);
             self.controller
-                .refresh_coefficients(&p.model, &mut p.data, &p.q)
+                .refresh(&p.model, &mut p.data, &input)
                 .py()?;
         }
-        p.apply_null_space(
-            self.controller.decoupling_mut(),
-            self.posture.as_mut(),
-            null_space_torque,
-            null_space_acceleration,
-        )?;
-        self.controller
-            .command(&p.model, &mut p.data, &p.q, &p.qd, &reference, &mut p.tau)
-            .map_err(|e| match e {
-                osc_core::OscError::InvalidArgument {
-                    argument: "self", ..
-                } => osc_error(
-                    "call refresh(q) before torque(...) (or construct with refresh_period > 0)",
-                ),
-                other => crate::errors::core_error(other),
-            })?;
+        super::tick_with_null_space(
+            p,
+            &mut self.controller,
+            TwoRateController::decoupling_mut,
+            &reference,
+            &[],
+            (null_space_torque, null_space_acceleration),
+        )
+        .map_err(|e| {
+            if e.to_string()
+                .contains("refresh_coefficients must be called")
+            {
+                osc_error(
+                    "call refresh(q) before torque(...) (or construct with refresh_period and \
+                     servo_period)",
+                )
+            } else {
+                e
+            }
+        })?;
         self.calls = self.calls.wrapping_add(1);
         p.output(py, out)
     }
@@ -169,18 +220,69 @@ impl PyTwoRateController {
         )
     }
 
+    /// The refresh period (s), or None.
+    #[getter]
+    fn refresh_period(&self) -> Option<f64> {
+        self.controller.refresh_period()
+    }
+
+    /// The servo period of the standalone `torque` calls (s), or None.
+    #[getter]
+    fn servo_period(&self) -> Option<f64> {
+        self.servo_period
+    }
+
     fn __repr__(&self) -> String {
         format!(
-            "osc.TwoRateController(model={:?}, task={}, refresh_period={})",
-            self.plant.model.name(),
+            "osc.TwoRateController(model={:?}, task={}, refresh_period={:?}, servo_period={:?})",
+            self.arm.model.name(),
             args::task_name(&self.controller.decoupling().task().selection),
-            self.refresh_period
+            self.controller.refresh_period(),
+            self.servo_period
         )
+    }
+}
+
+impl LoopController for PyTwoRateController {
+    type Core = TwoRateController;
+    type Kind = PoseReferenceKind;
+
+    fn core(&self) -> TwoRateController {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        Some(&self.arm.model)
+    }
+
+    fn kind(&self) -> PoseReferenceKind {
+        PoseReferenceKind {
+            selection: self.controller.decoupling().task().selection,
+        }
+    }
+
+    fn restore(&mut self, core: TwoRateController) {
+        self.controller = core;
+    }
+
+    fn frame(&self) -> Option<FrameId> {
+        Some(self.controller.decoupling().task().frame)
+    }
+
+    fn prepare(&self, _: &mut TwoRateController, servo_period: f64) -> PyResult<()> {
+        match self.servo_period {
+            Some(s) if (s - servo_period).abs() > 1e-12 * s => Err(osc_error(format!(
+                "the TwoRateController was made for a servo period of {s} s, the simulator's \
+                 is {servo_period} s"
+            ))),
+            _ => Ok(()),
+        }
     }
 }
 
 posture_methods!(
     PyTwoRateController,
+    |c: &mut TwoRateController, p| c.decoupling_mut().set_posture(p),
     /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
 );
 

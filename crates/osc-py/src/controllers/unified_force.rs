@@ -1,18 +1,21 @@
 //! `osc.UnifiedMotionForce`: unified motion and force control (§4.4.3-4.4.4, eq. 4.48-4.53).
 
 use nalgebra::Matrix3;
+use osc_core::controller::SensedWrench;
+use osc_core::kinematics::frame_pose;
 use osc_core::operational::TaskSelection;
-use osc_core::operational::controllers::{
-    ForceDamping, ForceGains, MotionForceReference, UnifiedMotionForce,
-};
+use osc_core::operational::controllers::{ForceDamping, ForceGains, UnifiedMotionForce};
 use osc_core::operational::selection::{TaskFrameAttachment, TaskFrameSelection};
+use osc_core::spatial::SpatialForce;
+use osc_core::{FrameId, Model};
 use pyo3::prelude::*;
 
-use super::{Plant, Posture, array, decoupling_layer, gains, pose_reference, task_arg};
-use crate::args;
+use super::reference::{MotionForceKind, from_arguments};
+use super::{ControlledArm, LoopController, array, decoupling_layer, gains, task_arg};
+use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
-use crate::model::PyModel;
+use crate::model::{PyModel, resolve_frame};
 use crate::representations::axes_arg;
 
 /// Unified motion and force control of the end-effector frame (§4.4.4), on the full 6-dof
@@ -39,17 +42,28 @@ use crate::representations::axes_arg;
 ///     sample_period: controller period (s) for damping="force_rate".
 ///     orientation_error, coriolis_compensation, gravity_compensation, estimate,
 ///         singularity_threshold: as for `TrajectoryTracking`.
+///
+/// In `Simulator.run(duration, controller, reference)` the reference has the entries of
+/// `torque` other than the sensed force (which comes from the simulator's force/torque sensor):
+/// the pose trajectory entries (see `TrajectoryTracking`) and "desired_force" (6,).
 #[pyclass(name = "UnifiedMotionForce", module = "osc")]
 pub(crate) struct PyUnifiedMotionForce {
-    plant: Plant,
+    arm: ControlledArm,
     controller: UnifiedMotionForce,
-    posture: Option<Posture>,
+}
+
+/// (𝓕; 𝓜) as a spatial force (moment first).
+fn spatial(v: &nalgebra::Vector6<f64>) -> SpatialForce {
+    SpatialForce::new(
+        v.fixed_rows::<3>(3).into_owned(),
+        v.fixed_rows::<3>(0).into_owned(),
+    )
 }
 
 #[pymethods]
 impl PyUnifiedMotionForce {
     #[new]
-    #[pyo3(signature = (model, frame, kp, kv, kf, kvf, *, kp_rot = None, kv_rot = None, kf_moment = None, kvf_moment = None, motion_axes = None, rotation_axes = None, force_frame = None, moment_frame = None, attachment = None, damping = None, sample_period = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = Some(1e-6)), text_signature = "(model, frame, kp, kv, kf, kvf, *, kp_rot=None, kv_rot=None, kf_moment=None, kvf_moment=None, motion_axes=None, rotation_axes=None, force_frame=None, moment_frame=None, attachment=None, damping=None, sample_period=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=1e-06)")]
+    #[pyo3(signature = (model, frame, kp, kv, kf, kvf, *, kp_rot = None, kv_rot = None, kf_moment = None, kvf_moment = None, motion_axes = None, rotation_axes = None, force_frame = None, moment_frame = None, attachment = None, damping = None, sample_period = None, orientation_error = None, coriolis_compensation = true, gravity_compensation = true, estimate = None, singularity_threshold = SingularityThreshold::ModelSetting), text_signature = "(model, frame, kp, kv, kf, kvf, *, kp_rot=None, kv_rot=None, kf_moment=None, kvf_moment=None, motion_axes=None, rotation_axes=None, force_frame=None, moment_frame=None, attachment=None, damping=None, sample_period=None, orientation_error=None, coriolis_compensation=True, gravity_compensation=True, estimate=None, singularity_threshold=...)")]
     #[allow(clippy::too_many_arguments)]
     fn new(
         model: PyRef<'_, PyModel>,
@@ -73,10 +87,10 @@ impl PyUnifiedMotionForce {
         coriolis_compensation: bool,
         gravity_compensation: bool,
         estimate: Option<PyRef<'_, PyModel>>,
-        singularity_threshold: Option<f64>,
+        singularity_threshold: SingularityThreshold,
     ) -> PyResult<Self> {
-        let plant = Plant::new(&model);
-        let task = task_arg(&plant.model, frame, None)?;
+        let arm = ControlledArm::new(&model);
+        let task = task_arg(&arm.model, frame, None)?;
         debug_assert_eq!(task.selection, TaskSelection::Pose);
         let (translation, rotation) = gains(kp, kv, kp_rot, kv_rot)?;
         let force_gains = ForceGains::new(kf, kvf).py()?;
@@ -129,7 +143,7 @@ impl PyUnifiedMotionForce {
             },
         };
         let decoupling = decoupling_layer(
-            &plant,
+            &model,
             task,
             coriolis_compensation,
             gravity_compensation,
@@ -147,11 +161,7 @@ impl PyUnifiedMotionForce {
         )
         .py()?
         .with_orientation_error(args::orientation_error_kind(orientation_error)?);
-        Ok(Self {
-            plant,
-            controller,
-            posture: None,
-        })
+        Ok(Self { arm, controller })
     }
 
     /// One control step: Γ (n) for the state (q, q̇), the motion reference and the forces.
@@ -161,14 +171,18 @@ impl PyUnifiedMotionForce {
     ///     position, orientation: the motion reference x_d (3), R_d (3 × 3); only their
     ///         motion-controlled components matter.
     ///     desired_force: F_d = (force; moment) (6, base frame) to apply to the environment.
-    ///     sensed_force: F_s (6, base frame), the sensed contact wrench applied by the end
-    ///         effector.
+    ///     sensed_force: F_s = (force; moment) (6, base-frame axes), the sensed contact wrench
+    ///         applied by the end effector, about the operational point (or about the origin
+    ///         of `sensor_frame`, from which the controller transports it).
     ///     velocity, acceleration, angular_velocity, angular_acceleration: reference
     ///         derivatives (3 each, default 0).
-    ///     sensed_force_rate: Ḟ_s (6) for damping="force_rate" (default: backward difference).
+    ///     sensed_force_rate: Ḟ_s (6, same convention) for damping="force_rate" (default: the
+    ///         backward difference).
+    ///     sensor_frame: the frame the sensed wrench is taken about (default: the operational
+    ///         frame).
     ///     null_space_torque, null_space_acceleration: Γ0 or q̈0 (n).
     ///     out: optional (n,) float64 array for Γ.
-    #[pyo3(signature = (q, qd, position, orientation, desired_force, sensed_force, *, velocity = None, acceleration = None, angular_velocity = None, angular_acceleration = None, sensed_force_rate = None, null_space_torque = None, null_space_acceleration = None, out = None))]
+    #[pyo3(signature = (q, qd, position, orientation, desired_force, sensed_force, *, velocity = None, acceleration = None, angular_velocity = None, angular_acceleration = None, sensed_force_rate = None, sensor_frame = None, null_space_torque = None, null_space_acceleration = None, out = None))]
     #[allow(clippy::too_many_arguments)]
     fn torque<'py>(
         &mut self,
@@ -184,39 +198,50 @@ impl PyUnifiedMotionForce {
         angular_velocity: Option<&Bound<'py, PyAny>>,
         angular_acceleration: Option<&Bound<'py, PyAny>>,
         sensed_force_rate: Option<&Bound<'py, PyAny>>,
+        sensor_frame: Option<&Bound<'py, PyAny>>,
         null_space_torque: Option<&Bound<'py, PyAny>>,
         null_space_acceleration: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let motion = pose_reference(
-            &TaskSelection::Pose,
-            Some(position),
-            velocity,
-            acceleration,
-            Some(orientation),
-            angular_velocity,
-            angular_acceleration,
+        let reference = from_arguments(
+            &MotionForceKind,
+            &[
+                ("position", Some(position)),
+                ("velocity", velocity),
+                ("acceleration", acceleration),
+                ("orientation", Some(orientation)),
+                ("angular_velocity", angular_velocity),
+                ("angular_acceleration", angular_acceleration),
+                ("desired_force", Some(desired_force)),
+            ],
         )?;
-        let reference = MotionForceReference {
-            motion,
-            desired_force: arrays::vector6(desired_force, "desired_force")?,
-            sensed_force: arrays::vector6(sensed_force, "sensed_force")?,
-            sensed_force_rate: sensed_force_rate
-                .map(|r| arrays::vector6(r, "sensed_force_rate"))
-                .transpose()?,
+        let sensed = arrays::vector6(sensed_force, "sensed_force")?;
+        let rate = sensed_force_rate
+            .map(|r| arrays::vector6(r, "sensed_force_rate"))
+            .transpose()?;
+        let frame = match sensor_frame {
+            Some(f) => resolve_frame(&self.arm.model, f)?,
+            None => self.controller.decoupling().task().frame,
         };
-        let p = &mut self.plant;
-        p.read_state(q, qd)?;
-        p.apply_null_space(
-            self.controller.decoupling_mut(),
-            self.posture.as_mut(),
-            null_space_torque,
-            null_space_acceleration,
+        self.arm.read_state(q, qd)?;
+        // The sensor's orientation, for the wrench in its own axes.
+        let p = &mut self.arm;
+        let pose = frame_pose(&p.model, &mut p.data, &p.q, frame).py()?;
+        let mut wrench = SensedWrench::from_base_axes(frame, spatial(&sensed), &pose);
+        wrench.wrench_rate = rate.map(|r| {
+            let w = spatial(&r);
+            let rt = pose.rotation.transpose();
+            SpatialForce::new(rt * w.angular, rt * w.linear)
+        });
+        super::tick_with_null_space(
+            &mut self.arm,
+            &mut self.controller,
+            UnifiedMotionForce::decoupling_mut,
+            &reference,
+            &[wrench],
+            (null_space_torque, null_space_acceleration),
         )?;
-        self.controller
-            .compute(&p.model, &mut p.data, &p.q, &p.qd, &reference, &mut p.tau)
-            .py()?;
-        p.output(py, out)
+        self.arm.output(py, out)
     }
 
     /// Forgets the previous sensed force (the difference estimate of Ḟ_s restarts at zero).
@@ -250,15 +275,44 @@ impl PyUnifiedMotionForce {
     }
 
     fn __repr__(&self) -> String {
-        format!(
-            "osc.UnifiedMotionForce(model={:?})",
-            self.plant.model.name()
-        )
+        format!("osc.UnifiedMotionForce(model={:?})", self.arm.model.name())
+    }
+
+    /// F_sensor = (𝓕; 𝓜) (6) of the last step, at the operational point in the base frame.
+    #[getter]
+    fn sensed_force<'py>(&self, py: Python<'py>) -> Bound<'py, PyAny> {
+        array(py, self.controller.sensed_force().as_slice())
+    }
+}
+
+impl LoopController for PyUnifiedMotionForce {
+    type Core = UnifiedMotionForce;
+    type Kind = MotionForceKind;
+
+    fn core(&self) -> UnifiedMotionForce {
+        self.controller.clone()
+    }
+
+    fn model(&self) -> Option<&Model> {
+        Some(&self.arm.model)
+    }
+
+    fn kind(&self) -> MotionForceKind {
+        MotionForceKind
+    }
+
+    fn restore(&mut self, core: UnifiedMotionForce) {
+        self.controller = core;
+    }
+
+    fn frame(&self) -> Option<FrameId> {
+        Some(self.controller.decoupling().task().frame)
     }
 }
 
 posture_methods!(
     PyUnifiedMotionForce,
+    |c: &mut UnifiedMotionForce, p| c.decoupling_mut().set_posture(p),
     /// Configures a null-space posture (see `DynamicDecoupling.set_posture`).
 );
 

@@ -62,6 +62,16 @@ impl RapierPlant {
     }
 }
 
+impl RapierPlant {
+    /// Removes a collider added by [`RapierPlant::add_ground_plane`] or
+    /// [`RapierPlant::add_tool_ball`]; returns whether it existed. A removed tool ball no
+    /// longer reports contact; the contact state of the last step is kept until the next one.
+    pub fn remove_collider(&mut self, handle: ColliderHandle) -> bool {
+        self.tools.retain(|t| t.collider != handle);
+        self.world_mut().remove_collider(handle).is_some()
+    }
+}
+
 fn check_non_negative(argument: &'static str, value: f64) -> Result<()> {
     if value.is_finite() && value >= 0.0 {
         Ok(())

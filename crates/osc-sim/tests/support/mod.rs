@@ -64,7 +64,11 @@ pub fn pendulum(p: Pendulum) -> Model {
     let rod = SpatialInertia::from_com(
         p.mass,
         Vector3::new(p.com, 0.0, 0.0),
-        Matrix3::from_diagonal(&Vector3::new(1e-3, p.transverse_inertia, p.transverse_inertia)),
+        Matrix3::from_diagonal(&Vector3::new(
+            1e-3,
+            p.transverse_inertia,
+            p.transverse_inertia,
+        )),
     )
     .unwrap();
     let mut b = ModelBuilder::new("pendulum");
