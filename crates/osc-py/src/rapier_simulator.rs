@@ -117,15 +117,16 @@ pub(crate) struct PyRapierSimulator {
     contact: Option<(ColliderHandle, ColliderHandle)>,
 }
 
-/// A rotation whose z axis is the unit vector `n` (any completion of the frame).
+/// A rotation whose z axis is the unit vector `n` (the identity for n = +z; otherwise any
+/// completion of the frame).
 fn frame_with_z(n: &Vector3<f64>) -> Matrix3<f64> {
     let helper = if n.x.abs() < 0.9 {
         Vector3::x()
     } else {
         Vector3::y()
     };
-    let x = helper.cross(n).normalize();
-    let y = n.cross(&x);
+    let y = n.cross(&helper).normalize();
+    let x = y.cross(n);
     Matrix3::from_columns(&[x, y, *n])
 }
 

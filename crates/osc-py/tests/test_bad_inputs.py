@@ -147,7 +147,7 @@ def controller_calls():
     yield "TrajectoryTracking.torque", lambda q, qd, p, v, a, r, w, wd: tt.torque(q, qd, p, v, a, r, w, wd), [vec(N), vec(N), vec(3, P), vec(3, P, True), vec(3, P, True), mat(3, 3, R), vec(3, P, True), vec(3, P, True)]
     uf = osc.UnifiedMotionForce(m, "flange", 10.0, 2.0, 0.01, 0.1, motion_axes=(True, True, False))
     yield "UnifiedMotionForce.torque", uf.torque, [vec(N), vec(N), vec(3, P), mat(3, 3, R), vec(6, np.zeros(6)), vec(6, np.zeros(6))]
-    tr = osc.TwoRateController(m, "flange", 10.0, 2.0, refresh_period=3)
+    tr = osc.TwoRateController(m, "flange", 10.0, 2.0, refresh_period=3e-3, servo_period=1e-3)
     yield "TwoRateController.torque", lambda q, qd, p, r: tr.torque(q, qd, p, orientation=r), [vec(N), vec(N), vec(3, P), mat(3, 3, R)]
     tr2 = osc.TwoRateController(m, "flange", 10.0, 2.0)
     yield "TwoRateController.refresh", tr2.refresh, [vec(N)]

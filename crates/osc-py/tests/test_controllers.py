@@ -281,7 +281,7 @@ def test_unified_force_rate_damping(panda):
 
 def test_two_rate_refreshed_every_step_equals_tracking(panda):
     kw = dict(kp_rot=60.0, kv_rot=12.0, singularity_threshold=None)
-    tr = osc.TwoRateController(panda, "flange", 100.0, 20.0, refresh_period=1, **kw)
+    tr = osc.TwoRateController(panda, "flange", 100.0, 20.0, refresh_period=1e-3, servo_period=1e-3, **kw)
     single = osc.TrajectoryTracking(panda, "flange", 100.0, 20.0, **kw)
     t = panda.frame_pose(PANDA_Q, "flange")
     args = (t[:3, 3] + 0.01, [0.1, 0, 0], [0, 0.2, 0], t[:3, :3], [0.1, 0, 0.1], [0, 0, 0])

@@ -62,10 +62,8 @@ def press_scene(model, desired_force=20.0, radius=0.01):
     sim = osc.RapierSimulator(model, 1e-3, 4, actuation="ideal")
     sim.set_state(PRESS_Q)
     p = sim.frame_position("flange")
-    pose = np.eye(4)
-    pose[2, 3] = p[2] - radius  # the floor touches the bottom of the ball
-    sim.add_ground_plane(pose, friction=0.8)
-    sim.add_tool_ball("flange", radius)
+    # The plane through the tool point: rapier's floor is moved down by the ball's radius.
+    sim.set_plane_contact("flange", [0.0, 0.0, p[2]], [0, 0, 1], friction=0.8, tool_radius=radius)
     sim.set_force_torque_sensor("flange")
 
     def press(readings):
@@ -120,7 +118,7 @@ def test_runs_are_deterministic(puma):
         sim, press = press_scene(puma)
         out = sim.run(0.2, press)
         ct = osc.ComputedTorque(puma, 100.0, 20.0)
-        out2 = sim.run(0.1, ct, q_des=PRESS_Q + 0.01, frame="flange")
+        out2 = sim.run(0.1, ct, {"q_des": PRESS_Q + 0.01}, frame="flange")
         return out, out2, sim.q, sim.qd, sim.measure()["wrench"]
 
     a, b = once(), once()
@@ -137,14 +135,14 @@ def test_builtin_computed_torque_runs_in_rust(puma):
     sim.set_state(PUMA_Q)
     q_des = PUMA_Q + np.array([0.1, -0.1, 0.1, 0.0, 0.1, 0.0])
     ct = osc.ComputedTorque.critically_damped(puma, 10.0)
-    out = sim.run(1.0, ct, q_des=q_des, frame="flange", record_every=10)
+    out = sim.run(1.0, ct, {"q_des": q_des}, frame="flange", record_every=10)
     assert out["t"].shape == (101,) and out["x"].shape == (101, 3)
     assert "contact_force" not in out
     assert np.abs(sim.q - q_des).max() < 5e-3
     # zero-order hold at the servo period: the applied torque changes only every 2 steps
     full = osc.RapierSimulator(puma, 1e-3, 4, actuation="ideal", servo_period=2e-3)
     full.set_state(PUMA_Q)
-    tau = full.run(0.01, ct, q_des=q_des)["tau"]
+    tau = full.run(0.01, ct, {"q_des": q_des})["tau"]
     np.testing.assert_array_equal(tau[0], tau[1])
     assert np.any(tau[1] != tau[2])
 
@@ -182,7 +180,7 @@ def test_properties_and_repr(puma):
     np.testing.assert_array_equal(st["qd"], PUMA_QD)
     sim.step(np.zeros(6), steps=5)
     assert sim.t == pytest.approx(1e-2)
-    sim.add_tool_ball("link6", 0.02)  # the ball at the origin of link6
+    sim.set_plane_contact("link6", [0, 0, -5.0], tool_radius=0.02)  # a ball at link6's origin
     sim.set_force_torque_sensor("link6", damping=0.0)
     assert {"wrench", "wrench_base", "wrench_rate"} <= set(sim.measure())
     sim.remove_force_torque_sensor()
@@ -223,21 +221,23 @@ def test_bad_construction_raises_osc_error(puma, make):
         lambda s: s.set_state(np.zeros(6), [0, 0, 0, np.inf, 0, 0]),
         lambda s: s.step(np.zeros(7)),
         lambda s: s.step([np.nan] * 6),
-        lambda s: s.add_tool_ball("nope", 0.01),
-        lambda s: s.add_tool_ball("base_link", 0.01),
-        lambda s: s.add_tool_ball("flange", 0.0),
-        lambda s: s.add_tool_ball("flange", -0.01),
-        lambda s: s.add_tool_ball("flange", float("nan")),
-        lambda s: s.add_tool_ball("flange", "big"),
-        lambda s: s.add_tool_ball("flange", 0.01, friction=-1.0),
-        lambda s: s.add_tool_ball(10_000, 0.01),
-        lambda s: s.add_tool_ball(True, 0.01),
-        lambda s: s.add_tool_ball(1.5, 0.01),
-        lambda s: s.add_ground_plane(np.eye(3)),
-        lambda s: s.add_ground_plane(np.full((4, 4), np.nan)),
-        lambda s: s.add_ground_plane(2.0 * np.eye(4)),
-        lambda s: s.add_ground_plane(friction=float("nan")),
-        lambda s: s.add_ground_plane(friction="rough"),
+        lambda s: s.set_plane_contact("nope"),
+        lambda s: s.set_plane_contact("base_link"),
+        lambda s: s.set_plane_contact("flange", tool_radius=0.0),
+        lambda s: s.set_plane_contact("flange", tool_radius=-0.01),
+        lambda s: s.set_plane_contact("flange", tool_radius=float("nan")),
+        lambda s: s.set_plane_contact("flange", tool_radius="big"),
+        lambda s: s.set_plane_contact("flange", friction=-1.0),
+        lambda s: s.set_plane_contact("flange", friction=float("nan")),
+        lambda s: s.set_plane_contact("flange", friction="rough"),
+        lambda s: s.set_plane_contact(10_000),
+        lambda s: s.set_plane_contact(True),
+        lambda s: s.set_plane_contact(1.5),
+        lambda s: s.set_plane_contact("flange", normal=[0, 0, 0]),
+        lambda s: s.set_plane_contact("flange", normal=[0, 0, np.nan]),
+        lambda s: s.set_plane_contact("flange", point=np.eye(3)),
+        lambda s: s.set_plane_contact("flange", stiffness=1e4),
+        lambda s: s.set_plane_contact("flange", damping=10.0),
         lambda s: s.set_force_torque_sensor("nope"),
         lambda s: s.set_force_torque_sensor("flange", stiffness=-1.0),
         lambda s: s.set_force_torque_sensor("flange", seed=-1),
@@ -249,8 +249,8 @@ def test_bad_construction_raises_osc_error(puma, make):
         lambda s: s.run(0.01, "not a controller"),
         lambda s: s.run(0.01, frame="nope"),
         lambda s: s.run(0.01, osc.ComputedTorque(osc.models.puma560(), 1.0, 1.0)),
-        lambda s: s.run(0.01, osc.ComputedTorque(osc.models.puma560(), 1.0, 1.0), q_des=np.zeros(5)),
-        lambda s: s.run(0.01, osc.ComputedTorque(osc.models.puma560(), 1.0, 1.0), q_des=[np.nan] * 6),
+        lambda s: s.run(0.01, osc.ComputedTorque(osc.models.puma560(), 1.0, 1.0), {"q_des": np.zeros(5)}),
+        lambda s: s.run(0.01, osc.ComputedTorque(osc.models.puma560(), 1.0, 1.0), {"q_des": [np.nan] * 6}),
     ],
 )
 def test_bad_input_raises_osc_error(puma, call):
@@ -279,3 +279,21 @@ def test_gil_is_released_during_a_builtin_run(puma):
     worker.join()
     assert sim.t == pytest.approx(5.0)
     assert ticks > 1000, ticks
+
+
+def test_plane_contact_replaces_and_removes_like_the_simulator(puma):
+    # set_plane_contact twice keeps one contact (the second); remove_contact leaves free space.
+    sim, press = press_scene(puma)
+    p = sim.frame_position("flange")
+    sim.set_plane_contact("flange", [0.0, 0.0, p[2] - 0.05], friction=0.8, tool_radius=0.01)
+    sim.run(0.05, press)
+    assert not sim.contact["active"], "the first plane must be gone"
+    sim.set_plane_contact("flange", [0.0, 0.0, p[2]], friction=0.8, tool_radius=0.01)
+    sim.set_state(PRESS_Q)
+    sim.run(0.2, press)
+    assert sim.contact["active"]
+    sim.remove_contact()
+    sim.set_state(PRESS_Q, t=1.5)
+    assert sim.t == 1.5
+    out = sim.run(0.05, press)
+    assert not sim.contact["active"] and "contact_force" not in out

@@ -107,7 +107,7 @@ def test_goal_controller_loop_in_rust_equals_the_python_loop():
 
     a = osc.Simulator(model, actuation="ideal")
     a.set_state(PUMA_Q, np.zeros(6))
-    out = a.run(0.3, controller(), goal=goal, orientation=rot)
+    out = a.run(0.3, controller(), {"position": goal, "orientation": rot})
     b = osc.Simulator(model, actuation="ideal")
     b.set_state(PUMA_Q, np.zeros(6))
     c = controller()
@@ -124,7 +124,7 @@ def test_goal_controller_reaches_the_goal_at_bounded_speed():
     ctrl = osc.GoalPositionController(model, "flange", 100.0, 20.0, v_max=0.25, omega_max=1.0)
     sim = osc.Simulator(model, actuation="ideal")
     sim.set_state(PUMA_Q)
-    out = sim.run(3.0, ctrl, goal=goal, orientation=pose[:3, :3])
+    out = sim.run(3.0, ctrl, {"position": goal, "orientation": pose[:3, :3]})
     speed = np.linalg.norm(np.diff(out["x"], axis=0), axis=1) / 1e-3
     assert speed.max() < 0.25 * 1.05
     assert speed.max() > 0.25 * 0.9  # it did cruise at V_max
@@ -137,7 +137,7 @@ def test_computed_torque_loop_settles_on_the_set_point():
     sim = osc.Simulator(model, actuation="ideal")
     sim.set_state(PUMA_Q)
     q_des = PUMA_Q + 0.2
-    sim.run(2.0, ct, q_des=q_des)
+    sim.run(2.0, ct, {"q_des": q_des})
     np.testing.assert_allclose(sim.q, q_des, atol=1e-5)
 
 
@@ -189,12 +189,19 @@ def test_gil_is_released_during_run():
         lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0)),
         lambda m: osc.Simulator(m).run(0.1, osc.GoalPositionController(m, "flange", 1.0, 1.0)),
         lambda m: osc.Simulator(m).run(
-            0.1, osc.GoalPositionController(osc.models.panda(), "flange", 1.0, 1.0), goal=[0, 0, 1]
+            0.1, osc.GoalPositionController(osc.models.panda(), "flange", 1.0, 1.0), {"position": [0, 0, 1]}
         ),
-        lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0), q_des=np.zeros(3)),
+        lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0), {"q_des": np.zeros(3)}),
+        lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0), {"q_dez": np.zeros(6)}),
+        lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0), {"q_des": np.zeros((50, 6))}),
+        lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0), {"q_des": np.zeros(6), "qd_des": np.zeros((200, 6))}),
+        lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0), lambda t: [0.0] * 6),
+        lambda m: osc.Simulator(m).run(0.1, osc.ComputedTorque(m, 1.0, 1.0), "q_des"),
+        lambda m: osc.Simulator(m).run(0.1, None, {"q_des": np.zeros(6)}),
+        lambda m: osc.Simulator(m).run(0.1, lambda r: np.zeros(6), {"q_des": np.zeros(6)}),
         lambda m: osc.scenarios.dynamic_consistency(dt=-1.0),
         lambda m: osc.scenarios.goal_position(integrator="rk5"),
-        lambda m: osc.scenarios.goal_position(models_dir="/nonexistent/models"),
+        lambda m: osc.scenarios.goal_position(model=osc.models.panda()),
         lambda m: osc.scenarios.force_control(backend="mujoco"),
         lambda m: osc.scenarios.force_control(backend=3),
     ],

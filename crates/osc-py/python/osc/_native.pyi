@@ -31,6 +31,18 @@ Integrator = str
 #: or None for the exact inverse (a singular Λ⁻¹ raises). Omitted (or ``...``): the model's
 #: setting ``Model.singularity_threshold``.
 SingularityThreshold = Optional[float]
+#: Every controller class: each runs in `Simulator.run` / `RapierSimulator.run`.
+Controller = Union[
+    "PassiveController",
+    "DynamicDecoupling",
+    "GoalPositionController",
+    "TrajectoryTracking",
+    "UnifiedMotionForce",
+    "TwoRateController",
+    "TaskHierarchy",
+    "ComputedTorque",
+    "JointPid",
+]
 
 __version__: str
 
@@ -485,7 +497,7 @@ class DynamicDecoupling(_NullSpacePosture):
         coriolis_compensation: bool = True,
         gravity_compensation: bool = True,
         estimate: Optional[Model] = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> None: ...
     def torque(
         self,
@@ -528,7 +540,7 @@ class GoalPositionController(_NullSpacePosture):
         coriolis_compensation: bool = True,
         gravity_compensation: bool = True,
         estimate: Optional[Model] = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> None: ...
     def torque(
         self,
@@ -573,7 +585,7 @@ class TrajectoryTracking(_NullSpacePosture):
         coriolis_compensation: bool = True,
         gravity_compensation: bool = True,
         estimate: Optional[Model] = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> None: ...
     def torque(
         self,
@@ -630,7 +642,7 @@ class UnifiedMotionForce(_NullSpacePosture):
         coriolis_compensation: bool = True,
         gravity_compensation: bool = True,
         estimate: Optional[Model] = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> None: ...
     def torque(
         self,
@@ -646,6 +658,7 @@ class UnifiedMotionForce(_NullSpacePosture):
         angular_velocity: Optional[ArrayLike] = None,
         angular_acceleration: Optional[ArrayLike] = None,
         sensed_force_rate: Optional[ArrayLike] = None,
+        sensor_frame: Optional[Frame] = None,
         null_space_torque: Optional[ArrayLike] = None,
         null_space_acceleration: Optional[ArrayLike] = None,
         out: Optional[Array] = None,
@@ -657,6 +670,8 @@ class UnifiedMotionForce(_NullSpacePosture):
     def force_command(self) -> Array: ...
     @property
     def motion_command(self) -> Array: ...
+    @property
+    def sensed_force(self) -> Array: ...
     @property
     def force(self) -> Array: ...
     @property
@@ -677,12 +692,13 @@ class TwoRateController(_NullSpacePosture):
         kp_rot: Optional[float] = None,
         kv_rot: Optional[float] = None,
         task: TaskSpec = None,
-        refresh_period: int = 0,
+        refresh_period: Optional[float] = None,
+        servo_period: Optional[float] = None,
         orientation_error: Optional[str] = None,
         coriolis_compensation: bool = True,
         gravity_compensation: bool = True,
         estimate: Optional[Model] = None,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> None: ...
     def refresh(self, q: ArrayLike) -> None: ...
     def torque(
@@ -703,6 +719,10 @@ class TwoRateController(_NullSpacePosture):
     @property
     def coriolis_coefficients(self) -> Array: ...
     @property
+    def refresh_period(self) -> Optional[float]: ...
+    @property
+    def servo_period(self) -> Optional[float]: ...
+    @property
     def position_error(self) -> Array: ...
     @property
     def orientation_error(self) -> Array: ...
@@ -713,7 +733,7 @@ class TwoRateController(_NullSpacePosture):
     @property
     def dof(self) -> int: ...
 
-class TaskHierarchy:
+class TaskHierarchy(_NullSpacePosture):
     """Prioritized tasks with dynamically consistent recursive projection (§5.1)."""
 
     def __init__(
@@ -721,7 +741,7 @@ class TaskHierarchy:
         model: Model,
         tasks: Sequence[Union[Frame, Tuple[Frame, TaskSpec]]],
         *,
-        singularity_threshold: Optional[float] = 1e-6,
+        singularity_threshold: SingularityThreshold = ...,
     ) -> None: ...
     def torque(
         self,
@@ -750,6 +770,7 @@ class ComputedTorque:
         ki: Optional[Union[float, ArrayLike]] = None,
         integral_limit: Optional[Union[float, ArrayLike]] = None,
         dt: Optional[float] = None,
+        estimate: Optional[Model] = None,
     ) -> None: ...
     @staticmethod
     def critically_damped(
@@ -784,7 +805,7 @@ class JointPid:
         self,
         kp: Union[float, ArrayLike],
         ki: Union[float, ArrayLike],
-        kd: Union[float, ArrayLike],
+        kv: Union[float, ArrayLike],
         *,
         integral_limit: Optional[Union[float, ArrayLike]] = None,
         output_limit: Optional[Union[float, ArrayLike]] = None,
@@ -804,6 +825,8 @@ class JointPid:
     def reset(self) -> None: ...
     @property
     def integral(self) -> Array: ...
+    @property
+    def kv(self) -> Array: ...
     @property
     def dof(self) -> int: ...
 
@@ -829,16 +852,19 @@ class Simulator:
     def run(
         self,
         duration: float,
-        controller: Optional[
-            Union["GoalPositionController", "ComputedTorque", Callable[[Dict[str, Any]], ArrayLike]]
+        controller: Optional[Union[Controller, Callable[[Dict[str, Any]], ArrayLike]]] = None,
+        reference: Optional[
+            Union[Dict[str, Any], Callable[[float], Dict[str, Any]]]
         ] = None,
         *,
-        goal: Optional[ArrayLike] = None,
-        orientation: Optional[ArrayLike] = None,
-        q_des: Optional[ArrayLike] = None,
         frame: Optional[Union[str, int]] = None,
         record_every: int = 1,
-    ) -> Dict[str, Array]: ...
+    ) -> Dict[str, Array]:
+        """Runs `controller` (any controller class, in Rust without the GIL; or a callable
+        f(readings) -> tau) for `duration` s. `reference`: a dict of the reference entries of
+        the controller's `torque` (fixed), the same with one more leading dimension (one sample
+        per servo tick) or a callable t -> dict."""
+        ...
     @property
     def dof(self) -> int: ...
     @property
@@ -870,6 +896,7 @@ class Simulator:
         damping: Optional[float] = None,
         friction: Optional[float] = None,
         slip_velocity: Optional[float] = None,
+        tool_radius: None = None,
     ) -> None: ...
     def remove_contact(self) -> None: ...
     @property
@@ -902,8 +929,9 @@ class Simulator:
         ...
 
 class RapierSimulator:
-    """rapier3d-f64 multibody simulation of a model (fixed base) with a ground plane, tool balls
-    and contact forces read back from rapier's per-step impulses (F = Σ impulses / dt). rapier
+    """rapier3d-f64 multibody simulation of a model (fixed base) with the API of `Simulator`:
+    the plane of `set_plane_contact` is a rapier half-space touched by a tool ball, the contact
+    forces read back from rapier's per-step impulses (F = Σ impulses / dt). rapier
     is first order (semi-implicit Euler per substep, h = dt / substeps): its error against
     `Simulator` RK4 is O(h). `run` is the same loop as `Simulator.run` (GIL released with a
     built-in controller)."""
@@ -919,21 +947,24 @@ class RapierSimulator:
         actuation: Optional[str] = "model",
         progress: Optional[Union[str, bool]] = "auto",
     ) -> None: ...
-    def set_state(self, q: ArrayLike, qd: Optional[ArrayLike] = None) -> None: ...
+    def set_state(self, q: ArrayLike, qd: Optional[ArrayLike] = None, t: float = 0.0) -> None: ...
     def step(self, tau: Optional[ArrayLike] = None, steps: int = 1) -> None: ...
     def run(
         self,
         duration: float,
-        controller: Optional[
-            Union["GoalPositionController", "ComputedTorque", Callable[[Dict[str, Any]], ArrayLike]]
+        controller: Optional[Union[Controller, Callable[[Dict[str, Any]], ArrayLike]]] = None,
+        reference: Optional[
+            Union[Dict[str, Any], Callable[[float], Dict[str, Any]]]
         ] = None,
         *,
-        goal: Optional[ArrayLike] = None,
-        orientation: Optional[ArrayLike] = None,
-        q_des: Optional[ArrayLike] = None,
         frame: Optional[Union[str, int]] = None,
         record_every: int = 1,
-    ) -> Dict[str, Array]: ...
+    ) -> Dict[str, Array]:
+        """Runs `controller` (any controller class, in Rust without the GIL; or a callable
+        f(readings) -> tau) for `duration` s. `reference`: a dict of the reference entries of
+        the controller's `torque` (fixed), the same with one more leading dimension (one sample
+        per servo tick) or a callable t -> dict."""
+        ...
     @property
     def dof(self) -> int: ...
     @property
@@ -954,8 +985,19 @@ class RapierSimulator:
         """rapier's joint-space M(q) (n, n) at the current q (equals Model.mass_matrix(q))."""
         ...
     def frame_position(self, frame: Frame) -> Array: ...
-    def add_ground_plane(self, pose: Optional[ArrayLike] = None, friction: float = 0.5) -> None: ...
-    def add_tool_ball(self, frame: Frame, radius: float, friction: float = 0.5) -> None: ...
+    def set_plane_contact(
+        self,
+        frame: Frame,
+        point: ArrayLike = (0.0, 0.0, 0.0),
+        normal: ArrayLike = (0.0, 0.0, 1.0),
+        *,
+        stiffness: None = None,
+        damping: None = None,
+        friction: float = 0.5,
+        slip_velocity: None = None,
+        tool_radius: float = 0.005,
+    ) -> None: ...
+    def remove_contact(self) -> None: ...
     @property
     def contact(self) -> Dict[str, Any]:
         """active, penetration, point (3,), velocity (3,), normal_force, force (3,): F_contact of
@@ -982,7 +1024,7 @@ def scenario_dynamic_consistency(
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[Integrator] = None,
-    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+    model: Optional[Model] = None,
 ) -> Dict[str, Any]: ...
 def scenario_goal_position(
     *,
@@ -990,14 +1032,14 @@ def scenario_goal_position(
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[Integrator] = None,
-    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+    model: Optional[Model] = None,
 ) -> Dict[str, Any]: ...
 def scenario_trajectory_tracking(
     *,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[Integrator] = None,
-    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+    model: Optional[Model] = None,
 ) -> Dict[str, Any]: ...
 def scenario_force_control(
     *,
@@ -1006,19 +1048,19 @@ def scenario_force_control(
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[Integrator] = None,
-    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+    model: Optional[Model] = None,
 ) -> Dict[str, Any]: ...
 def scenario_passive_vs_decoupling(
     *,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[Integrator] = None,
-    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+    model: Optional[Model] = None,
 ) -> Dict[str, Any]: ...
 def scenario_robustness(
     *,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[Integrator] = None,
-    models_dir: Optional[Union[str, "os.PathLike[str]"]] = None,
+    model: Optional[Model] = None,
 ) -> Dict[str, Any]: ...

@@ -6,8 +6,9 @@ label to its series (numpy arrays ``t`` (N,), ``q``, ``qd``, ``tau`` (N, n), ``x
 ``contact_force`` (N, 3) when recorded, and the task-error columns such as ``ex``).
 
 Every function accepts the keyword overrides ``duration`` (s), ``dt`` (plant step, s),
-``integrator`` ("rk4", "semi_implicit_euler" or "symplectic_euler") and ``models_dir`` (a directory holding the
-repository's URDF files; default: the repository's ``models/`` at build time).
+``integrator`` ("rk4", "semi_implicit_euler" or "symplectic_euler") and ``model`` (an
+:class:`osc.Model` in place of the scenario's robot, which by default is the model bundled with
+osc, so that no file is read).
 
 ========================  =============================  ====================================
 function                  notes                          metrics

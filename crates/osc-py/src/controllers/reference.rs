@@ -110,14 +110,6 @@ fn vector3_or_zero(entry: Entry<'_, '_>, name: &'static str) -> PyResult<Vector3
     }
 }
 
-/// An optional 6-vector (zero when absent).
-fn vector6_or_zero(entry: Entry<'_, '_>, name: &'static str) -> PyResult<Vector6<f64>> {
-    match entry(name)? {
-        Some(v) => arrays::vector6(&v, name),
-        None => Ok(Vector6::zeros()),
-    }
-}
-
 /// A required entry.
 fn required<'py>(
     entry: Entry<'_, 'py>,
@@ -274,7 +266,10 @@ impl ReferenceKind for MotionForceKind {
     fn parse(&self, entry: Entry<'_, '_>) -> PyResult<MotionForceReference> {
         Ok(MotionForceReference {
             motion: pose_reference(entry, &TaskSelection::Pose)?,
-            desired_force: vector6_or_zero(entry, "desired_force")?,
+            desired_force: arrays::vector6(
+                &required(entry, "desired_force", "the force to apply, 6: force; moment")?,
+                "desired_force",
+            )?,
         })
     }
 }
