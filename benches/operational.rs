@@ -23,13 +23,13 @@
 //!   task in the null space: `update_joint_space_model`, `TaskDynamics::update`,
 //!   F* = −k_p (p − p_d; δΦ) − k_v J q̇ (δΦ = log(R R_dᵀ), the exact orientation error),
 //!   F = Λ F* + μ + p (eq. 4.21), Γ = Jᵀ F + Nᵀ Γ0 (eq. 5.11) with the posture torque
-//!   Γ0 = −A (k_p (q − q0) + k_v q̇) (A from `data.mass_matrix`).
+//!   Γ0 = −A (k_p (q − q0) + k_v q̇) (A from `data.joint_space.mass_matrix`).
 //!
 //! Run: `cargo bench --bench operational`.
 
 use criterion::{BenchmarkId, Criterion, criterion_group, criterion_main};
 use nalgebra::{DMatrix, Matrix3, Vector3};
-use osc::dynamics::ltdl::{ltdl_diagonal, ltdl_solve_lt_columns};
+use osc::dynamics::ltdl::ltdl_solve_lt_columns;
 use osc::dynamics::{ltdl_factor, mass_matrix, update_joint_space_model};
 use osc::kinematics::{frame_jacobian, frame_pose};
 use osc::operational::controllers::{DynamicDecoupling, ServoGains, TwoRateController};
@@ -170,7 +170,7 @@ impl Workspace {
         let mut lambda_inv = nalgebra::Matrix6::<f64>::zeros();
         for i in 0..b.model.dof() {
             let y = self.half_solve.row(i).transpose();
-            lambda_inv.ger(1.0 / ltdl_diagonal(&self.data, i), &y, &y, 1.0);
+            lambda_inv.ger(1.0 / self.data.joint_space.ltdl.diagonal(i), &y, &y, 1.0);
         }
         lambda_inv[(0, 0)]
     }
@@ -210,7 +210,7 @@ impl Workspace {
         for i in 0..n {
             self.velocity_error[i] = KP_POSTURE * (q[i] - b.posture[i]) + KV_POSTURE * qd[i];
         }
-        let a = &self.data.mass_matrix;
+        let a = &self.data.joint_space.mass_matrix;
         for i in 0..n {
             let mut s = 0.0;
             for c in 0..n {

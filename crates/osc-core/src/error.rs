@@ -85,14 +85,40 @@ pub type Result<T> = std::result::Result<T, OscError>;
 /// Checks that `values` has `expected` entries, all finite.
 #[inline]
 pub(crate) fn check_vector(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {
-    if values.len() != expected {
+    check_len(argument, values, expected)?;
+    check_finite(argument, values)
+}
+
+/// Checks that the caller-provided output slice `out` (or any slice whose values are not read)
+/// has `expected` entries.
+#[inline]
+pub(crate) fn check_len(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
+    if out.len() != expected {
         return Err(OscError::DimensionMismatch {
             argument,
             expected,
-            actual: values.len(),
+            actual: out.len(),
         });
     }
-    check_finite(argument, values)
+    Ok(())
+}
+
+/// Checks that the caller-provided output slice `out` has at least `expected` entries (the
+/// outputs sized for the largest case, e.g. of any representation).
+#[inline]
+pub(crate) fn check_len_at_least(
+    argument: &'static str,
+    out: &[f64],
+    expected: usize,
+) -> Result<()> {
+    if out.len() < expected {
+        return Err(OscError::DimensionMismatch {
+            argument,
+            expected,
+            actual: out.len(),
+        });
+    }
+    Ok(())
 }
 
 /// Checks that every entry of `values` is finite.

@@ -11,12 +11,12 @@ use std::f64::consts::PI;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use osc_core::dynamics::christoffel::{
-    ChristoffelWorkspace, centrifugal_matrix_c, christoffel_symbols, coriolis_matrix,
-    coriolis_matrix_b, coriolis_matrix_full, coriolis_pair_count, velocity_product_count,
+    ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols, coriolis_matrix,
+    coriolis_coefficients, coriolis_centrifugal_coefficients, coriolis_pair_count, velocity_product_count,
     velocity_products, velocity_products_full, velocity_squares,
 };
 use osc_core::dynamics::mass_matrix_derivative::{
-    mass_matrix_derivatives, mass_matrix_time_derivative,
+    MassMatrixDerivativeWorkspace, mass_matrix_derivatives, mass_matrix_time_derivative,
 };
 use osc_core::dynamics::mass_matrix_sum::mass_matrix_from_com_jacobians;
 use osc_core::dynamics::{coriolis_centrifugal, gravity_torques, mass_matrix, nonlinear_effects};
@@ -86,7 +86,7 @@ fn crba_partials_fd(model: &Model, q: &[f64], h: f64) -> Vec<DMatrix<f64>> {
 fn analytic_partials(model: &Model, q: &[f64]) -> Vec<DMatrix<f64>> {
     let n = model.dof();
     let mut data = model.create_data();
-    let mut ws = ChristoffelWorkspace::new(model);
+    let mut ws = MassMatrixDerivativeWorkspace::new(model);
     let mut out = vec![DMatrix::zeros(n, n); n];
     mass_matrix_derivatives(model, &mut data, &mut ws, q, &mut out).unwrap();
     out
@@ -115,9 +115,9 @@ fn christoffel_b(model: &Model, q: &[f64], qd: &[f64]) -> (DVector<f64>, DVector
     let mut b = DMatrix::zeros(n, coriolis_pair_count(n));
     let mut c = DMatrix::zeros(n, n);
     let mut full = DMatrix::zeros(n, velocity_product_count(n));
-    coriolis_matrix_b(model, &mut data, &mut ws, q, &mut b).unwrap();
-    centrifugal_matrix_c(model, &mut data, &mut ws, q, &mut c).unwrap();
-    coriolis_matrix_full(model, &mut data, &mut ws, q, &mut full).unwrap();
+    coriolis_coefficients(model, &mut data, &mut ws, q, &mut b).unwrap();
+    centrifugal_coefficients(model, &mut data, &mut ws, q, &mut c).unwrap();
+    coriolis_centrifugal_coefficients(model, &mut data, &mut ws, q, &mut full).unwrap();
     let mut pairs = DVector::zeros(coriolis_pair_count(n));
     let mut squares = DVector::zeros(n);
     let mut all = DVector::zeros(velocity_product_count(n));
@@ -245,8 +245,8 @@ fn rp_manipulator_matches_example_1() {
 
         let mut b = DMatrix::zeros(2, 1);
         let mut c = DMatrix::zeros(2, 2);
-        coriolis_matrix_b(&model, &mut data, &mut ws, &q, &mut b).unwrap();
-        centrifugal_matrix_c(&model, &mut data, &mut ws, &q, &mut c).unwrap();
+        coriolis_coefficients(&model, &mut data, &mut ws, &q, &mut b).unwrap();
+        centrifugal_coefficients(&model, &mut data, &mut ws, &q, &mut c).unwrap();
         let scale_bc = p.m2 * (1.0 + q2.abs());
         let e = relative_error(&b, &b_expected, scale_bc);
         ensure(e < 1e-10, || format!("B = {b} ≠ {b_expected}"))?;
@@ -524,7 +524,7 @@ fn mixed_shape(tree: bool) -> RobotSpec {
 fn a_dot(model: &Model, q: &[f64], qd: &[f64]) -> DMatrix<f64> {
     let n = model.dof();
     let mut data = model.create_data();
-    let mut ws = ChristoffelWorkspace::new(model);
+    let mut ws = MassMatrixDerivativeWorkspace::new(model);
     let mut out = DMatrix::zeros(n, n);
     mass_matrix_time_derivative(model, &mut data, &mut ws, q, qd, &mut out).unwrap();
     out
@@ -621,6 +621,7 @@ fn per_call_functions_do_not_allocate() {
     let n = model.dof();
     let mut data = model.create_data();
     let mut ws = ChristoffelWorkspace::new(model);
+    let mut derivatives = MassMatrixDerivativeWorkspace::new(model);
     let mut square = DMatrix::zeros(n, n);
     let mut partials = vec![DMatrix::zeros(n, n); n];
     let mut b = DMatrix::zeros(n, coriolis_pair_count(n));
@@ -630,12 +631,13 @@ fn per_call_functions_do_not_allocate() {
     let mut squares = vec![0.0; n];
     let count = allocations_during(|| {
         mass_matrix_from_com_jacobians(model, &mut data, q, &mut square).unwrap();
-        mass_matrix_derivatives(model, &mut data, &mut ws, q, &mut partials).unwrap();
-        mass_matrix_time_derivative(model, &mut data, &mut ws, q, qd, &mut square).unwrap();
+        mass_matrix_derivatives(model, &mut data, &mut derivatives, q, &mut partials).unwrap();
+        mass_matrix_time_derivative(model, &mut data, &mut derivatives, q, qd, &mut square)
+            .unwrap();
         christoffel_symbols(model, &mut data, &mut ws, q).unwrap();
-        coriolis_matrix_b(model, &mut data, &mut ws, q, &mut b).unwrap();
-        centrifugal_matrix_c(model, &mut data, &mut ws, q, &mut square).unwrap();
-        coriolis_matrix_full(model, &mut data, &mut ws, q, &mut full).unwrap();
+        coriolis_coefficients(model, &mut data, &mut ws, q, &mut b).unwrap();
+        centrifugal_coefficients(model, &mut data, &mut ws, q, &mut square).unwrap();
+        coriolis_centrifugal_coefficients(model, &mut data, &mut ws, q, &mut full).unwrap();
         coriolis_matrix(model, &mut data, &mut ws, q, qd, &mut square).unwrap();
         velocity_products(qd, &mut pairs).unwrap();
         velocity_products_full(qd, &mut all).unwrap();
@@ -690,7 +692,7 @@ fn bad_inputs_return_typed_errors() {
     // Wrong output shapes.
     let mut wrong = DMatrix::zeros(n, n + 1);
     assert!(matches!(
-        coriolis_matrix_b(model, &mut data, &mut ws, &q, &mut wrong),
+        coriolis_coefficients(model, &mut data, &mut ws, &q, &mut wrong),
         Err(OscError::DimensionMismatch {
             argument: "out (columns)",
             expected: 3,
@@ -698,21 +700,22 @@ fn bad_inputs_return_typed_errors() {
         })
     ));
     assert!(matches!(
-        coriolis_matrix_full(model, &mut data, &mut ws, &q, &mut wrong),
+        coriolis_centrifugal_coefficients(model, &mut data, &mut ws, &q, &mut wrong),
         Err(OscError::DimensionMismatch {
             argument: "out (columns)",
             expected: 6,
             actual: 4
         })
     ));
+    let mut derivatives = MassMatrixDerivativeWorkspace::new(model);
     let mut short = vec![DMatrix::zeros(n, n); n - 1];
     assert!(matches!(
-        mass_matrix_derivatives(model, &mut data, &mut ws, &q, &mut short),
+        mass_matrix_derivatives(model, &mut data, &mut derivatives, &q, &mut short),
         Err(OscError::DimensionMismatch { .. })
     ));
     let mut wrong_inner = vec![DMatrix::zeros(n, n + 1); n];
     assert!(matches!(
-        mass_matrix_derivatives(model, &mut data, &mut ws, &q, &mut wrong_inner),
+        mass_matrix_derivatives(model, &mut data, &mut derivatives, &q, &mut wrong_inner),
         Err(OscError::DimensionMismatch {
             argument: "out (columns)",
             ..
@@ -761,4 +764,14 @@ fn bad_inputs_return_typed_errors() {
         })
     ));
     assert!(ws.mass_matrix_derivative(3).is_err());
+    assert!(derivatives.mass_matrix_derivative(3).is_err());
+    let mut other_derivatives = MassMatrixDerivativeWorkspace::new(&other);
+    let mut out = vec![DMatrix::zeros(n, n); n];
+    assert!(matches!(
+        mass_matrix_derivatives(model, &mut data, &mut other_derivatives, &q, &mut out),
+        Err(OscError::WorkspaceMismatch {
+            model_dof: 3,
+            data_dof: 2
+        })
+    ));
 }

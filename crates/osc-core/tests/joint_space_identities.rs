@@ -20,7 +20,7 @@ use nalgebra::{DMatrix, DVector, Matrix6xX, Vector3};
 use osc_core::dynamics::ltdl::{ltdl_solve_l_columns, ltdl_solve_lt_columns};
 use osc_core::dynamics::mass_matrix_sum::mass_matrix_from_com_jacobians;
 use osc_core::dynamics::{
-    ChristoffelWorkspace, coriolis_centrifugal, forward_dynamics, gravity_torques,
+    MassMatrixDerivativeWorkspace, coriolis_centrifugal, forward_dynamics, gravity_torques,
     inverse_dynamics, kinetic_energy, kinetic_energy_gradient,
     kinetic_energy_gradient_from_kinematics, ltdl_factor, ltdl_solve, ltdl_solve_columns,
     mass_matrix, mass_matrix_derivatives, mass_matrix_time_derivative, nonlinear_effects,
@@ -238,8 +238,8 @@ fn ltdl_solves_match_dense_cholesky() {
             let chol = a.clone().cholesky().expect("A is positive definite");
             let eig = a.clone().symmetric_eigenvalues();
             let cond = eig.max() / eig.min();
-            // The factor itself: Lᵀ D L = A, L unit lower triangular from data.ltdl.
-            let h = &data.ltdl;
+            // The factor itself: Lᵀ D L = A, L unit lower triangular from data.joint_space.ltdl.
+            let h = data.joint_space.ltdl.packed();
             let mut l = DMatrix::identity(n, n);
             let mut d = DMatrix::zeros(n, n);
             for i in 0..n {
@@ -272,7 +272,7 @@ fn ltdl_solves_match_dense_cholesky() {
             let mut dy = y.clone();
             for i in 0..n {
                 for c in 0..3 {
-                    dy[(i, c)] /= data.ltdl[(i, i)];
+                    dy[(i, c)] /= data.joint_space.ltdl.diagonal(i);
                 }
             }
             let gram = y.transpose() * &dy;
@@ -389,7 +389,7 @@ fn kinetic_energy_gradient_matches_finite_differences_and_the_mass_matrix_deriva
         let e_fd = (&grad - &fd).amax() / scale;
         ensure(e_fd < 1e-7, || format!("∂T/∂q {grad} ≠ FD {fd}"))?;
 
-        let mut workspace = ChristoffelWorkspace::new(m);
+        let mut workspace = MassMatrixDerivativeWorkspace::new(m);
         let mut derivatives = vec![DMatrix::zeros(n, n); n];
         mass_matrix_derivatives(m, &mut data, &mut workspace, &r.q, &mut derivatives).unwrap();
         let qd = DVector::from_column_slice(&r.qd);

@@ -412,7 +412,7 @@ fn perturbed_acceleration(s: f64, coriolis: bool) -> (Vec<f64>, Vec<f64>) {
     osc_core::dynamics::update_joint_space_model(&model, &mut pdata, &q, &qd).unwrap();
     plant.update(&model, &mut pdata).unwrap();
     let f = DVector::from_column_slice(decoupling.force());
-    let predicted = plant.inertia_inverse() * (f - plant.coriolis_centrifugal() - plant.gravity());
+    let predicted = plant.inertia_inverse() * (f - plant.coriolis_centrifugal_force() - plant.gravity_force());
     let gap = max_abs_diff(predicted.as_slice(), xdd.as_slice());
     assert!(gap < 1e-8, "eq. 4.22 vs ABA: {gap}");
     (xdd.as_slice().to_vec(), f_star.to_vec())

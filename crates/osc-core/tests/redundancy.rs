@@ -208,7 +208,7 @@ fn potential_sum_adds_values_and_gradients() {
     }
 }
 
-/// −A(∇V0 + k_vq q̇) from the dense A of `data.mass_matrix` (the function uses the LᵀDL factor).
+/// −A(∇V0 + k_vq q̇) from the dense A of `data.joint_space.mass_matrix` (the function uses the LᵀDL factor).
 fn reference_null_space_torque(
     data: &Data,
     potential: &dyn NullSpacePotential,
@@ -219,7 +219,7 @@ fn reference_null_space_torque(
     let mut g = vec![0.0; q.len()];
     potential.gradient(q, &mut g);
     let v = DVector::from_iterator(q.len(), g.iter().zip(qd).map(|(g, v)| g + k_vq * v));
-    (-(&data.mass_matrix * v)).as_slice().to_vec()
+    (-(&data.joint_space.mass_matrix * v)).as_slice().to_vec()
 }
 
 #[test]
@@ -548,7 +548,7 @@ fn dissipation_matrix_is_positive_definite_exactly_when_both_gains_are_positive(
                 for &k_vq in &gains {
                     dissipation_matrix(&model, &data, &td, k_v, k_vq, &mut d).unwrap();
                     // A⁻¹D has exactly the eigenvalues k_v (m-fold) and k_vq ((n − m)-fold).
-                    let eig = generalized_eigenvalues(&d, &data.mass_matrix);
+                    let eig = generalized_eigenvalues(&d, &data.joint_space.mass_matrix);
                     let mut expected: Vec<f64> = std::iter::repeat_n(k_v, m)
                         .chain(std::iter::repeat_n(k_vq, n - m))
                         .collect();
@@ -604,7 +604,7 @@ fn combined_dissipation_brings_null_space_motion_of_the_panda_to_rest() {
     let null = DMatrix::identity(n, n) - &jbar * &j;
     let qd0 = null * DVector::from_vec(rng.vector(n, 1.0));
     // Scaled to a kinetic energy of 0.5 J.
-    let t_unit = 0.5 * qd0.dot(&(&data.mass_matrix * &qd0));
+    let t_unit = 0.5 * qd0.dot(&(&data.joint_space.mass_matrix * &qd0));
     let qd0: Vec<f64> = (qd0 * (0.5 / t_unit).sqrt()).as_slice().to_vec();
     assert!((&j * DVector::from_column_slice(&qd0)).amax() < 1e-12);
 
@@ -617,15 +617,15 @@ fn combined_dissipation_brings_null_space_motion_of_the_panda_to_rest() {
         let lambda = td.inertia().into_owned();
         let f = lambda * (-(x - x0) * kp);
         let f = [
-            f[0] + td.coriolis_centrifugal()[0] + td.gravity()[0],
-            f[1] + td.coriolis_centrifugal()[1] + td.gravity()[1],
-            f[2] + td.coriolis_centrifugal()[2] + td.gravity()[2],
+            f[0] + td.coriolis_centrifugal_force()[0] + td.gravity_force()[0],
+            f[1] + td.coriolis_centrifugal_force()[1] + td.gravity_force()[1],
+            f[2] + td.coriolis_centrifugal_force()[2] + td.gravity_force()[2],
         ];
         let mut tau = vec![0.0; n];
         td.joint_torque(&f, &mut tau).unwrap();
         let mut dis = vec![0.0; n];
         dissipative_torque(&model, data, td, k_v, k_vq, qd, &mut dis).unwrap();
-        let g = data.gravity_torque.as_slice().to_vec();
+        let g = data.joint_space.gravity_torque.as_slice().to_vec();
         td.add_null_space_torque(&g, &mut tau).unwrap();
         for (t, d) in tau.iter_mut().zip(&dis) {
             *t += d;

@@ -607,7 +607,7 @@ fn projected_equation_of_motion_holds_for_arbitrary_forces_and_null_space_torque
             let j = reference_jacobian(&model, &task, &q);
             let xdd = &j * qdd + bias_by_finite_differences(&model, &task, &q, &qd);
             let predicted = td.inertia_inverse().into_owned()
-                * (dvec(&f) - td.coriolis_centrifugal() - td.gravity());
+                * (dvec(&f) - td.coriolis_centrifugal_force() - td.gravity_force());
             worst.check(
                 "ẍ vs Λ⁻¹(F − μ − p)",
                 relv(&xdd, &predicted, 1.0),
@@ -689,8 +689,8 @@ fn coriolis_matches_christoffel_form_and_gravity_matches_dense_reference() {
         for (q, qd) in regular_states(&model, &task, 15, 61) {
             update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
             td.update(&model, &mut data).unwrap();
-            let mu = td.coriolis_centrifugal().clone();
-            let p = td.gravity().clone();
+            let mu = td.coriolis_centrifugal_force().clone();
+            let p = td.gravity_force().clone();
             let ctx = format!("{name} q = {q:?}");
             task_coriolis_coefficients(&model, &mut data, &mut ws, &td, &q, &mut coefficients)
                 .unwrap();
@@ -715,13 +715,13 @@ fn coriolis_matches_christoffel_form_and_gravity_matches_dense_reference() {
             td.update(&model, &mut data).unwrap();
             worst.check(
                 "μ(2q̇) − 4μ(q̇)",
-                (td.coriolis_centrifugal() - &mu * 4.0).amax() / (4.0 * mu_scale.max(mu.amax())),
+                (td.coriolis_centrifugal_force() - &mu * 4.0).amax() / (4.0 * mu_scale.max(mu.amax())),
                 1e-11,
                 &ctx,
             );
             worst.check(
                 "p independent of q̇",
-                (td.gravity() - &p).amax() / p.amax().max(1e-6),
+                (td.gravity_force() - &p).amax() / p.amax().max(1e-6),
                 1e-11,
                 &ctx,
             );
@@ -740,11 +740,11 @@ fn coriolis_vanishes_at_rest_and_gravity_vanishes_without_gravity() {
     let q = [0.3, 1.1, -0.7];
     update_joint_space_model(&model, &mut data, &q, &[0.0; 3]).unwrap();
     td.update(&model, &mut data).unwrap();
-    assert!(td.coriolis_centrifugal().amax() < 1e-14);
-    assert!(td.gravity().amax() < 1e-12, "{}", td.gravity());
+    assert!(td.coriolis_centrifugal_force().amax() < 1e-14);
+    assert!(td.gravity_force().amax() < 1e-12, "{}", td.gravity_force());
     update_joint_space_model(&model, &mut data, &q, &[1.0, -2.0, 0.5]).unwrap();
     td.update(&model, &mut data).unwrap();
-    assert!(td.coriolis_centrifugal().amax() > 1e-2);
+    assert!(td.coriolis_centrifugal_force().amax() > 1e-2);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -853,8 +853,8 @@ fn all_finite(td: &TaskDynamics) -> bool {
             .dynamically_consistent_inverse()
             .iter()
             .all(|v| v.is_finite())
-        && td.coriolis_centrifugal().iter().all(|v| v.is_finite())
-        && td.gravity().iter().all(|v| v.is_finite())
+        && td.coriolis_centrifugal_force().iter().all(|v| v.is_finite())
+        && td.gravity_force().iter().all(|v| v.is_finite())
 }
 
 /// At the PUMA wrist singularity (q5 = 0, axes 4 and 6 collinear) and at the stretched 3R arm,

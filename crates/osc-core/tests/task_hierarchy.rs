@@ -357,7 +357,7 @@ fn posture_level_gets_its_acceleration_in_the_stacked_null_space() {
             let level = hierarchy.task_jacobian(r / 3).unwrap();
             level[(r % 3, c)]
         });
-        let p = stacked_projector(&panda.data.mass_matrix, &j);
+        let p = stacked_projector(&panda.data.joint_space.mass_matrix, &j);
         let expected = p.transpose() * DVector::from_column_slice(&gamma0);
         let added: Vec<f64> = tau.iter().zip(&tau_none).map(|(a, b)| a - b).collect();
         worst_projector =

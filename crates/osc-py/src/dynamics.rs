@@ -4,8 +4,8 @@
 use nalgebra::DMatrix;
 use osc_core::dynamics::christoffel::{coriolis_pair_count, velocity_product_count};
 use osc_core::dynamics::{
-    ChristoffelWorkspace, centrifugal_matrix_c, christoffel_symbols, coriolis_centrifugal,
-    coriolis_matrix, coriolis_matrix_b, coriolis_matrix_full, forward_dynamics, gravity_torques,
+    ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols, coriolis_centrifugal,
+    coriolis_matrix, coriolis_coefficients, coriolis_centrifugal_coefficients, forward_dynamics, gravity_torques,
     inverse_dynamics, kinetic_energy, ltdl_factor, ltdl_solve_columns, mass_matrix,
     nonlinear_effects, potential_energy,
 };
@@ -182,8 +182,8 @@ impl PyModel {
         let ch = ws.christoffel.as_mut().expect("created above");
         let q = &ws.q;
         py.detach(|| {
-            coriolis_matrix_b(model, data, ch, q, &mut b)?;
-            centrifugal_matrix_c(model, data, ch, q, &mut c)
+            coriolis_coefficients(model, data, ch, q, &mut b)?;
+            centrifugal_coefficients(model, data, ch, q, &mut c)
         })
         .py()?;
         Ok((
@@ -206,7 +206,7 @@ impl PyModel {
         let Self { model, data, ws } = self;
         let ch = ws.christoffel.as_mut().expect("created above");
         let q = &ws.q;
-        py.detach(|| coriolis_matrix_full(model, data, ch, q, &mut b))
+        py.detach(|| coriolis_centrifugal_coefficients(model, data, ch, q, &mut b))
             .py()?;
         arrays::output_dmatrix(py, "coriolis_matrix_full", &b, None)
     }

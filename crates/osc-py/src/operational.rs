@@ -183,8 +183,8 @@ impl PyModel {
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let (td, _) = self.update_task(q, Some(qd), frame, task, singularity_threshold)?;
         Ok((
-            arrays::output_vector(py, "task_bias", td.coriolis_centrifugal().as_slice(), None)?,
-            arrays::output_vector(py, "task_bias", td.gravity().as_slice(), None)?,
+            arrays::output_vector(py, "task_bias", td.coriolis_centrifugal_force().as_slice(), None)?,
+            arrays::output_vector(py, "task_bias", td.gravity_force().as_slice(), None)?,
         ))
     }
 
@@ -280,11 +280,11 @@ impl PyModel {
         )?;
         d.set_item(
             "coriolis",
-            arrays::output_vector(py, "coriolis", td.coriolis_centrifugal().as_slice(), None)?,
+            arrays::output_vector(py, "coriolis", td.coriolis_centrifugal_force().as_slice(), None)?,
         )?;
         d.set_item(
             "gravity",
-            arrays::output_vector(py, "gravity", td.gravity().as_slice(), None)?,
+            arrays::output_vector(py, "gravity", td.gravity_force().as_slice(), None)?,
         )?;
         d.set_item("null_space_projector", projector_output(py, td, None)?)?;
         d.set_item("conditioning", conditioning_dict(py, &conditioning)?)?;

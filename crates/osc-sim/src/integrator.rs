@@ -115,7 +115,7 @@ pub trait MechanicalSystem: SecondOrderDynamics {
     fn set_configuration(&mut self, q: &[f64]) -> Result<()>;
 
     /// `out` = A v.
-    fn apply_mass_matrix(&self, v: &[f64], out: &mut [f64]);
+    fn apply_mass_matrix(&self, v: &[f64], out: &mut [f64]) -> Result<()>;
 
     /// `x` ← A⁻¹ x.
     fn solve_mass_matrix(&self, x: &mut [f64]) -> Result<()>;
@@ -230,7 +230,7 @@ impl IntegratorWorkspace {
     ) -> Result<()> {
         let n = self.n;
         system.set_configuration(q)?;
-        system.apply_mass_matrix(qd, &mut self.momentum);
+        system.apply_mass_matrix(qd, &mut self.momentum)?;
         system.applied_forces(qd, &mut self.force)?;
         // v (in v1) ← A(q_k)⁻¹ (p_k + h (∂T/∂q(q_k, v) − g + Γ)), starting from v = q̇_k; the
         // candidate p_{k+1} is kept in v2 and the new iterate is formed in v3.

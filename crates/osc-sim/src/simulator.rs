@@ -24,7 +24,7 @@
 use nalgebra::Vector3;
 use osc_core::dynamics::{
     forward_dynamics, gravity_torques, kinetic_energy, kinetic_energy_gradient_from_kinematics,
-    ltdl_factor, ltdl_solve, mass_matrix, potential_energy,
+    ltdl_factor, ltdl_solve, mass_matrix, mass_matrix_product, potential_energy,
 };
 use osc_core::kinematics::{forward_kinematics, frame_pose};
 use osc_core::{Data, FrameId, Model, OscError};
@@ -127,7 +127,8 @@ struct ArmDynamics<'a> {
 }
 
 /// The configuration q of the symplectic step ([`MechanicalSystem::set_configuration`]) and
-/// whether `data.mass_matrix` / `data.ltdl` hold A(q) and its LᵀDL factor.
+/// whether `data.joint_space.mass_matrix` / `data.joint_space.ltdl` hold A(q) and its LᵀDL
+/// factor.
 ///
 /// The symplectic step factors A at q_k and at q_{k+1}; the second factor is the first of the
 /// next step, so it is kept. Only the symplectic step writes these two fields of the
@@ -186,11 +187,8 @@ impl MechanicalSystem for ArmDynamics<'_> {
         Ok(())
     }
 
-    fn apply_mass_matrix(&self, v: &[f64], out: &mut [f64]) {
-        let a = &self.data.mass_matrix;
-        for (i, o) in out.iter_mut().enumerate() {
-            *o = v.iter().enumerate().map(|(k, vk)| a[(i, k)] * vk).sum();
-        }
+    fn apply_mass_matrix(&self, v: &[f64], out: &mut [f64]) -> Result<()> {
+        Ok(mass_matrix_product(self.model, self.data, v, out)?)
     }
 
     fn solve_mass_matrix(&self, x: &mut [f64]) -> Result<()> {

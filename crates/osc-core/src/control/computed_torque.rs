@@ -4,7 +4,7 @@ use nalgebra::{DVector, DVectorView, DVectorViewMut};
 
 use super::pid::{check_gains, check_limits};
 use crate::dynamics::{inverse_dynamics, mass_matrix, nonlinear_effects};
-use crate::error::check_vector;
+use crate::error::{check_len, check_vector};
 use crate::{Data, Model, OscError, Result};
 
 /// A joint-space reference: desired positions q_d, velocities q̇_d and accelerations q̈_d
@@ -196,10 +196,10 @@ impl ComputedTorque {
         nonlinear_effects(&self.model, &mut self.data, q, qd)?;
         let n = self.model.dof();
         let mut tau = DVectorViewMut::from_slice(out, n);
-        tau.copy_from(&self.data.bias);
+        tau.copy_from(&self.data.nonlinear_effects);
         tau.gemv(
             1.0,
-            &self.data.mass_matrix,
+            &self.data.joint_space.mass_matrix,
             &DVectorView::from_slice(self.command.as_slice(), n),
             1.0,
         );
@@ -219,13 +219,7 @@ impl ComputedTorque {
         check_vector("reference.q", reference.q, n)?;
         check_vector("reference.qd", reference.qd, n)?;
         check_vector("reference.qdd", reference.qdd, n)?;
-        if out.len() != n {
-            return Err(OscError::DimensionMismatch {
-                argument: "out",
-                expected: n,
-                actual: out.len(),
-            });
-        }
+        check_len("out", out, n)?;
         Ok(())
     }
 

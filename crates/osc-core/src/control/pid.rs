@@ -2,7 +2,7 @@
 
 use nalgebra::DVector;
 
-use crate::error::check_vector;
+use crate::error::{check_len, check_vector};
 use crate::{OscError, Result};
 
 /// An independent-joint PID controller (§3.1.3): every joint i is servoed on its own,
@@ -140,13 +140,7 @@ impl JointPid {
         check_vector("qd", qd, n)?;
         check_vector("q_des", q_des, n)?;
         check_vector("qd_des", qd_des, n)?;
-        if out.len() != n {
-            return Err(OscError::DimensionMismatch {
-                argument: "out",
-                expected: n,
-                actual: out.len(),
-            });
-        }
+        check_len("out", out, n)?;
         if !dt.is_finite() || dt <= 0.0 {
             return Err(OscError::InvalidArgument {
                 argument: "dt",

@@ -3,13 +3,13 @@
 use nalgebra::{DVector, Vector3, Vector6};
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_joint_transforms;
-use crate::model::JointKind;
+use crate::kinematics::forward::joint_transforms_into;
+use crate::model::{JointKind, Scratch};
 use crate::spatial::{SpatialForce, SpatialMotion};
 use crate::{Data, Model, OscError, Result};
 
 /// Forward dynamics q̈ = A⁻¹(Γ − b − g) by the articulated body algorithm (O(n), no A formed),
-/// rotor inertias included, written to `data.ddq`.
+/// rotor inertias included, written to `data.qdd`.
 ///
 /// Returns [`OscError::SingularMatrix`] when a joint moves no inertia at all (a massless chain
 /// end without rotor inertia), where A is singular.
@@ -24,9 +24,10 @@ pub fn forward_dynamics<'d>(
     check_vector("q", q, model.dof())?;
     check_vector("qd", qd, model.dof())?;
     check_vector("tau", tau, model.dof())?;
-    update_joint_transforms(model, data, q);
-    aba(model, data, qd, tau)?;
-    Ok(&data.ddq)
+    let Data { scratch, qdd, .. } = data;
+    joint_transforms_into(model, q, &mut scratch.joint_transforms);
+    aba(model, scratch, qd, tau, qdd)?;
+    Ok(&data.qdd)
 }
 
 /// U = I S for a unit joint axis: a combination of three columns of I.
@@ -51,7 +52,14 @@ fn subspace_dot(kind: JointKind, axis: &Vector3<f64>, v: &Vector6<f64>) -> f64 {
     }
 }
 
-pub(crate) fn aba(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Result<()> {
+/// ABA from the parent-to-body transforms in `data.joint_transforms`, q̈ into `out`.
+fn aba(
+    model: &Model,
+    data: &mut Scratch,
+    qd: &[f64],
+    tau: &[f64],
+    out: &mut DVector<f64>,
+) -> Result<()> {
     let n = model.dof();
     // Pass 1: velocities, velocity-product accelerations c_i (kept in data.accelerations),
     // rigid-body articulated inertias and bias forces.
@@ -109,7 +117,7 @@ pub(crate) fn aba(model: &Model, data: &mut Data, qd: &[f64], tau: &[f64]) -> Re
         let a_prime = x.act_inv_motion(&a_parent) + data.accelerations[i];
         let a_vec = a_prime.to_vector();
         let qdd = (data.aba_u_scalar[i] - data.aba_u[i].dot(&a_vec)) * data.aba_d_inv[i];
-        data.ddq[i] = qdd;
+        out[i] = qdd;
         data.accelerations[i] = a_prime + joint.motion_subspace() * qdd;
     }
     Ok(())

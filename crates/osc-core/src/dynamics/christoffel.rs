@@ -5,13 +5,17 @@
 //!
 //! b_i(q, q̇) = Σ_j Σ_k b_i,jk q̇_j q̇_k,
 //!
-//! which the notes write in three ways:
-//! * b = B(q)[q̇q̇] + C(q)[q̇²] (eq. 3.16), B the n × n(n−1)/2 Coriolis matrix of eq. 3.17 and C
-//!   the n × n centrifugal matrix of eq. 3.18, with the products of eq. 3.19–3.20
-//!   ([`coriolis_matrix_b`], [`centrifugal_matrix_c`], [`velocity_products`],
-//!   [`velocity_squares`]);
-//! * b = B(q)[q̇q̇] (eq. 4.12) with the n × n(n+1)/2 matrix of eq. 4.13 and the products of
-//!   eq. 4.14 ([`coriolis_matrix_full`], [`velocity_products_full`]);
+//! which the notes write in three ways. The names say which matrix is meant: a
+//! `…_coefficients` matrix depends on q only and multiplies a vector of velocity products; the
+//! `coriolis_matrix` C(q, q̇) depends on q̇ too and multiplies q̇.
+//! * b = B(q)[q̇q̇] + C(q)[q̇²] (eq. 3.16), with B the n × n(n−1)/2 matrix of the Coriolis
+//!   coefficients of eq. 3.17 ([`coriolis_coefficients`]) times the products q̇_j q̇_k, j < k,
+//!   of eq. 3.20 ([`velocity_products`]), and C the n × n matrix of the centrifugal
+//!   coefficients of eq. 3.18 ([`centrifugal_coefficients`]) times the squares of eq. 3.19
+//!   ([`velocity_squares`]);
+//! * b = B(q)[q̇q̇] (eq. 4.12) with the n × n(n+1)/2 matrix of eq. 4.13 that holds both kinds of
+//!   coefficients ([`coriolis_centrifugal_coefficients`]) times the products q̇_j q̇_k, j ≤ k, of
+//!   eq. 4.14 ([`velocity_products_full`]);
 //! * b = C(q, q̇) q̇ with C_ij = Σ_k b_i,jk q̇_k ([`coriolis_matrix`]), the factorisation for
 //!   which Ȧ − 2C(q, q̇) is skew-symmetric.
 //!
@@ -20,25 +24,21 @@
 //! Computing the symbols costs O(n⁴) for a chain; this is the analysis form of b, the recursive
 //! Newton–Euler algorithm ([`crate::dynamics::coriolis_centrifugal`]) is the O(n) one.
 
-use nalgebra::{DMatrix, Matrix6xX};
+use nalgebra::DMatrix;
 
-use super::mass_matrix_derivative::accumulate_mass_matrix_derivatives;
-use crate::error::check_output_shape;
-use crate::error::{check_finite, check_vector};
+use super::mass_matrix_derivative::MassMatrixDerivativeWorkspace;
+use crate::error::{check_finite, check_len, check_output_shape, check_vector};
 use crate::{Data, Model, OscError, Result};
 
-/// Preallocated buffers for ∂A/∂q, the Christoffel symbols and the Jacobian derivatives they
-/// are built from (n³ numbers each for ∂A/∂q and b_i,jk, 6n² per Jacobian derivative set).
+/// Preallocated buffers for the Christoffel symbols and the ∂A/∂q they are built from (n³
+/// numbers each, plus the Jacobian derivatives of a [`MassMatrixDerivativeWorkspace`]).
 ///
 /// Create it once per model with [`ChristoffelWorkspace::new`]; [`christoffel_symbols`] and the
 /// functions built on it overwrite it on every call.
 #[derive(Debug, Clone)]
 pub struct ChristoffelWorkspace {
-    dof: usize,
-    /// ∂J/∂q_k of one centre of mass (n matrices of 6 × n).
-    pub(crate) jacobian_derivatives: Vec<Matrix6xX<f64>>,
-    /// ∂A/∂q_k (n matrices of n × n).
-    pub(crate) mass_matrix_derivatives: Vec<DMatrix<f64>>,
+    /// ∂A/∂q_k and its scratch.
+    derivatives: MassMatrixDerivativeWorkspace,
     /// b_i,jk at index (i n + j) n + k.
     symbols: Vec<f64>,
 }
@@ -48,22 +48,20 @@ impl ChristoffelWorkspace {
     pub fn new(model: &Model) -> Self {
         let n = model.dof();
         Self {
-            dof: n,
-            jacobian_derivatives: vec![Matrix6xX::zeros(n); n],
-            mass_matrix_derivatives: vec![DMatrix::zeros(n, n); n],
+            derivatives: MassMatrixDerivativeWorkspace::new(model),
             symbols: vec![0.0; n * n * n],
         }
     }
 
     /// Number of degrees of freedom this workspace was sized for.
     pub fn dof(&self) -> usize {
-        self.dof
+        self.derivatives.dof()
     }
 
     /// The Christoffel symbol b_i,jk (eq. 3.15, 0-based indices) of the last
     /// [`christoffel_symbols`] call (or of a function that calls it). b_i,jk = b_i,kj.
     pub fn symbol(&self, i: usize, j: usize, k: usize) -> Result<f64> {
-        let n = self.dof;
+        let n = self.dof();
         for index in [i, j, k] {
             if index >= n {
                 return Err(OscError::IndexOutOfRange {
@@ -81,53 +79,16 @@ impl ChristoffelWorkspace {
         &self.symbols
     }
 
-    /// ∂A/∂q_k (0-based k) of the last computation of the symbols, of
-    /// [`super::mass_matrix_derivative::mass_matrix_time_derivative`] or of a function that
-    /// computes the symbols.
+    /// ∂A/∂q_k (0-based k) of the last computation of the symbols (or of a function that
+    /// computes them).
     pub fn mass_matrix_derivative(&self, k: usize) -> Result<&DMatrix<f64>> {
-        self.mass_matrix_derivatives
-            .get(k)
-            .ok_or(OscError::IndexOutOfRange {
-                kind: "joint",
-                index: k,
-                len: self.dof,
-            })
+        self.derivatives.mass_matrix_derivative(k)
     }
 
-    /// Checks that this workspace was created for a model of the size of `model`.
-    pub(crate) fn check_model(&self, model: &Model) -> Result<()> {
-        if self.dof != model.dof() {
-            return Err(OscError::WorkspaceMismatch {
-                model_dof: model.dof(),
-                data_dof: self.dof,
-            });
-        }
-        Ok(())
-    }
-
-    /// Checks the inputs and fills `mass_matrix_derivatives` with ∂A/∂q_k at q.
-    pub(crate) fn update_mass_matrix_derivatives(
-        &mut self,
-        model: &Model,
-        data: &mut Data,
-        q: &[f64],
-    ) -> Result<()> {
-        model.check_data(data)?;
-        self.check_model(model)?;
-        check_vector("q", q, model.dof())?;
-        accumulate_mass_matrix_derivatives(
-            model,
-            data,
-            &mut self.jacobian_derivatives,
-            q,
-            &mut self.mass_matrix_derivatives,
-        )
-    }
-
-    /// b_i,jk = ½ (a_ijk + a_ikj − a_jki) (eq. 3.15) from `mass_matrix_derivatives`.
+    /// b_i,jk = ½ (a_ijk + a_ikj − a_jki) (eq. 3.15) from the ∂A/∂q_k of `derivatives`.
     fn update_symbols(&mut self) {
-        let n = self.dof;
-        let da = &self.mass_matrix_derivatives;
+        let n = self.dof();
+        let da = self.derivatives.mass_matrix_derivatives();
         for i in 0..n {
             for j in 0..n {
                 for k in 0..n {
@@ -140,7 +101,8 @@ impl ChristoffelWorkspace {
 
     #[inline]
     fn b(&self, i: usize, j: usize, k: usize) -> f64 {
-        self.symbols[(i * self.dof + j) * self.dof + k]
+        let n = self.dof();
+        self.symbols[(i * n + j) * n + k]
     }
 }
 
@@ -156,7 +118,7 @@ pub fn christoffel_symbols(
     workspace: &mut ChristoffelWorkspace,
     q: &[f64],
 ) -> Result<()> {
-    workspace.update_mass_matrix_derivatives(model, data, q)?;
+    workspace.derivatives.update(model, data, q)?;
     workspace.update_symbols();
     Ok(())
 }
@@ -173,13 +135,13 @@ pub fn velocity_product_count(n: usize) -> usize {
     n * (n + 1) / 2
 }
 
-/// The Coriolis matrix B(q) of eq. 3.17 (n × n(n−1)/2): column (j, k), j < k, holds 2 b_i,jk,
-/// in the order of eq. 3.20 (12, 13, …, 1n, 23, …, (n−1)n). Written to `out`; the symbols are
-/// recomputed at q into `workspace`.
+/// The matrix B(q) of the Coriolis coefficients, eq. 3.17 (n × n(n−1)/2): column (j, k), j < k,
+/// holds 2 b_i,jk, in the order of eq. 3.20 (12, 13, …, 1n, 23, …, (n−1)n). Written to `out`;
+/// the symbols are recomputed at q into `workspace`.
 ///
 /// Errors as [`christoffel_symbols`], plus [`OscError::DimensionMismatch`] for the shape of
 /// `out`.
-pub fn coriolis_matrix_b(
+pub fn coriolis_coefficients(
     model: &Model,
     data: &mut Data,
     workspace: &mut ChristoffelWorkspace,
@@ -201,12 +163,12 @@ pub fn coriolis_matrix_b(
     Ok(())
 }
 
-/// The centrifugal matrix C(q) of eq. 3.18 (n × n): C_ij = b_i,jj. Written to `out`; the
+/// The matrix C(q) of the centrifugal coefficients, eq. 3.18 (n × n): C_ij = b_i,jj. Written to `out`; the
 /// symbols are recomputed at q into `workspace`.
 ///
 /// Errors as [`christoffel_symbols`], plus [`OscError::DimensionMismatch`] for the shape of
 /// `out`.
-pub fn centrifugal_matrix_c(
+pub fn centrifugal_coefficients(
     model: &Model,
     data: &mut Data,
     workspace: &mut ChristoffelWorkspace,
@@ -224,14 +186,14 @@ pub fn centrifugal_matrix_c(
     Ok(())
 }
 
-/// The n × n(n+1)/2 matrix B(q) of eq. 4.13, for which b = B(q)[q̇q̇] (eq. 4.12) with the
-/// products of eq. 4.14: column (j, k), j ≤ k, in the order 11, 12, …, 1n, 22, 23, …, nn, holds
-/// b_i,jj when j = k and 2 b_i,jk when j < k. Written to `out`; the symbols are recomputed at q
-/// into `workspace`.
+/// The matrix B(q) of the centrifugal and Coriolis coefficients, eq. 4.13 (n × n(n+1)/2), for
+/// which b = B(q)[q̇q̇] (eq. 4.12) with the products of eq. 4.14: column (j, k), j ≤ k, in the
+/// order 11, 12, …, 1n, 22, 23, …, nn, holds b_i,jj when j = k and 2 b_i,jk when j < k.
+/// Written to `out`; the symbols are recomputed at q into `workspace`.
 ///
 /// Errors as [`christoffel_symbols`], plus [`OscError::DimensionMismatch`] for the shape of
 /// `out`.
-pub fn coriolis_matrix_full(
+pub fn coriolis_centrifugal_coefficients(
     model: &Model,
     data: &mut Data,
     workspace: &mut ChristoffelWorkspace,
@@ -286,7 +248,7 @@ pub fn coriolis_matrix(
 pub fn velocity_products(qd: &[f64], out: &mut [f64]) -> Result<()> {
     check_finite("qd", qd)?;
     let n = qd.len();
-    check_vector_length("out", out, coriolis_pair_count(n))?;
+    check_len("out", out, coriolis_pair_count(n))?;
     let mut index = 0;
     for j in 0..n {
         for k in j + 1..n {
@@ -300,7 +262,7 @@ pub fn velocity_products(qd: &[f64], out: &mut [f64]) -> Result<()> {
 /// [q̇²] of eq. 3.19: (q̇_1², …, q̇_n²), written to `out` (length n = `qd.len()`).
 pub fn velocity_squares(qd: &[f64], out: &mut [f64]) -> Result<()> {
     check_finite("qd", qd)?;
-    check_vector_length("out", out, qd.len())?;
+    check_len("out", out, qd.len())?;
     for (o, v) in out.iter_mut().zip(qd) {
         *o = v * v;
     }
@@ -312,24 +274,13 @@ pub fn velocity_squares(qd: &[f64], out: &mut [f64]) -> Result<()> {
 pub fn velocity_products_full(qd: &[f64], out: &mut [f64]) -> Result<()> {
     check_finite("qd", qd)?;
     let n = qd.len();
-    check_vector_length("out", out, velocity_product_count(n))?;
+    check_len("out", out, velocity_product_count(n))?;
     let mut index = 0;
     for j in 0..n {
         for k in j..n {
             out[index] = qd[j] * qd[k];
             index += 1;
         }
-    }
-    Ok(())
-}
-
-fn check_vector_length(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
-    if out.len() != expected {
-        return Err(OscError::DimensionMismatch {
-            argument,
-            expected,
-            actual: out.len(),
-        });
     }
     Ok(())
 }

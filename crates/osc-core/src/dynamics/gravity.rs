@@ -1,10 +1,11 @@
 //! The gravity vector g(q).
 
-use nalgebra::DVector;
+use nalgebra::{DVector, Vector3};
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_body_poses;
+use crate::kinematics::forward::body_poses_into;
 use crate::model::JointKind;
+use crate::spatial::Transform;
 use crate::{Data, Model, Result};
 
 /// g(q) = −Σ J_viᵀ (m_i g0) (eq. 3.22): the joint torques that hold the arm against gravity,
@@ -20,36 +21,56 @@ pub fn gravity_torques<'d>(
 ) -> Result<&'d DVector<f64>> {
     model.check_data(data)?;
     check_vector("q", q, model.dof())?;
-    update_body_poses(model, data, q);
-    gravity(model, data);
+    let Data {
+        scratch,
+        gravity_torque,
+        ..
+    } = data;
+    body_poses_into(
+        model,
+        q,
+        &mut scratch.joint_transforms,
+        &mut scratch.body_poses,
+    );
+    gravity(
+        model,
+        &scratch.body_poses,
+        &mut scratch.subtree_masses,
+        &mut scratch.subtree_first_moments,
+        gravity_torque,
+    );
     Ok(&data.gravity_torque)
 }
 
-pub(crate) fn gravity(model: &Model, data: &mut Data) {
+/// g(q) from the body poses `poses` into `out`, with the subtree masses and first moments (base
+/// frame) accumulated in `masses` and `moments`.
+#[inline]
+pub(crate) fn gravity(
+    model: &Model,
+    poses: &[Transform],
+    masses: &mut [f64],
+    moments: &mut [Vector3<f64>],
+    out: &mut DVector<f64>,
+) {
     let g0 = model.gravity;
-    // composite_inertias[i].mass / .first_moment hold the subtree mass and the subtree first
-    // moment in the base frame (the rotational part is not used here).
     for i in 0..model.dof() {
-        let pose = &data.body_poses[i];
-        let c = &mut data.composite_inertias[i];
-        c.mass = model.inertias[i].mass;
-        c.first_moment = pose.rotation * model.inertias[i].first_moment + pose.translation * c.mass;
+        let pose = &poses[i];
+        let mass = model.inertias[i].mass;
+        masses[i] = mass;
+        moments[i] = pose.rotation * model.inertias[i].first_moment + pose.translation * mass;
     }
     for i in (0..model.dof()).rev() {
-        let (m, h) = (
-            data.composite_inertias[i].mass,
-            data.composite_inertias[i].first_moment,
-        );
-        let pose = &data.body_poses[i];
+        let (m, h) = (masses[i], moments[i]);
+        let pose = &poses[i];
         let joint = &model.joints[i];
         let z = pose.rotation * joint.axis.vector();
-        data.gravity_torque[i] = match joint.kind {
+        out[i] = match joint.kind {
             JointKind::Revolute => z.dot(&(h - pose.translation * m).cross(&(-g0))),
             JointKind::Prismatic => -z.dot(&(g0 * m)),
         };
         if let Some(p) = model.parents[i] {
-            data.composite_inertias[p].mass += m;
-            data.composite_inertias[p].first_moment += h;
+            masses[p] += m;
+            moments[p] += h;
         }
     }
 }

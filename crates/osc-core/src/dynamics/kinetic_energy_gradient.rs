@@ -26,13 +26,13 @@
 use nalgebra::DVector;
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_joint_transforms;
+use crate::kinematics::forward::joint_transforms_into;
 use crate::kinematics::{forward_velocities, joint_force_component};
-use crate::spatial::SpatialMotion;
+use crate::spatial::{SpatialForce, SpatialMotion, Transform};
 use crate::{Data, Model, Result};
 
-/// ∂T/∂q (q, q̇) = [½ q̇ᵀ (∂A/∂q_i) q̇]_i (module docs), written to `data.tau`. O(n), no
-/// allocation; `data.velocities` and `data.forces` are used as workspace.
+/// ∂T/∂q (q, q̇) = [½ q̇ᵀ (∂A/∂q_i) q̇]_i (module docs), written to
+/// `data.kinetic_energy_gradient`. O(n), no allocation.
 pub fn kinetic_energy_gradient<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -42,15 +42,29 @@ pub fn kinetic_energy_gradient<'d>(
     model.check_data(data)?;
     check_vector("q", q, model.dof())?;
     check_vector("qd", qd, model.dof())?;
-    update_joint_transforms(model, data, q);
-    kinetic_energy_gradient_from_transforms(model, data, qd);
-    Ok(&data.tau)
+    let Data {
+        scratch,
+        kinetic_energy_gradient,
+        ..
+    } = data;
+    joint_transforms_into(model, q, &mut scratch.joint_transforms);
+    gradient(
+        model,
+        &scratch.joint_transforms,
+        &mut scratch.velocities,
+        &mut scratch.accelerations,
+        &mut scratch.forces,
+        qd,
+        kinetic_energy_gradient,
+    );
+    Ok(&data.kinetic_energy_gradient)
 }
 
-/// As [`kinetic_energy_gradient`], at the configuration of the joint transforms left in `data`
-/// by the last call of any kinematics or dynamics function that takes q (forward kinematics,
-/// Jacobians, RNEA, CRBA, ABA, g all update them), without recomputing them: for iterations
-/// in q̇ at a fixed q, such as the implicit symplectic step. Checks `data` and q̇ only.
+/// As [`kinetic_energy_gradient`], at the configuration of the kinematic state
+/// (`data.joint_transforms`, left by the last kinematics function that takes q,
+/// [`crate::dynamics::mass_matrix`] or [`crate::dynamics::update_joint_space_model`]), without
+/// recomputing the joint transforms: for iterations in q̇ at a fixed q, such as the implicit
+/// symplectic step. Checks `data` and q̇ only.
 pub fn kinetic_energy_gradient_from_kinematics<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -58,23 +72,56 @@ pub fn kinetic_energy_gradient_from_kinematics<'d>(
 ) -> Result<&'d DVector<f64>> {
     model.check_data(data)?;
     check_vector("qd", qd, model.dof())?;
-    kinetic_energy_gradient_from_transforms(model, data, qd);
-    Ok(&data.tau)
+    let Data {
+        joint_transforms,
+        scratch,
+        kinetic_energy_gradient,
+        ..
+    } = data;
+    gradient(
+        model,
+        joint_transforms,
+        &mut scratch.velocities,
+        &mut scratch.accelerations,
+        &mut scratch.forces,
+        qd,
+        kinetic_energy_gradient,
+    );
+    Ok(&data.kinetic_energy_gradient)
 }
 
-/// [`kinetic_energy_gradient`] from the current `data.joint_transforms` (no kinematics update).
-fn kinetic_energy_gradient_from_transforms(model: &Model, data: &mut Data, qd: &[f64]) {
-    forward_velocities(model, data, qd, None, &SpatialMotion::zeros());
+/// ∂T/∂q from the parent-to-body transforms `transforms` into `out`, with the body velocities
+/// (and the unused accelerations of the shared forward pass) and the subtree momenta H_i in the
+/// given buffers.
+#[inline]
+fn gradient(
+    model: &Model,
+    transforms: &[Transform],
+    velocities: &mut [SpatialMotion],
+    accelerations: &mut [SpatialMotion],
+    momenta: &mut [SpatialForce],
+    qd: &[f64],
+    out: &mut DVector<f64>,
+) {
+    forward_velocities(
+        model,
+        transforms,
+        qd,
+        None,
+        &SpatialMotion::zeros(),
+        velocities,
+        accelerations,
+    );
     for i in 0..model.dof() {
-        data.forces[i] = model.inertias[i].mul_motion(&data.velocities[i]);
+        momenta[i] = model.inertias[i].mul_motion(&velocities[i]);
     }
     for i in (0..model.dof()).rev() {
-        let momentum = data.forces[i];
-        let torque = data.velocities[i].cross_force(&momentum);
-        data.tau[i] = -joint_force_component(&model.joints[i], &torque);
+        let momentum = momenta[i];
+        let torque = velocities[i].cross_force(&momentum);
+        out[i] = -joint_force_component(&model.joints[i], &torque);
         if let Some(p) = model.parents[i] {
-            let carried = data.joint_transforms[i].act_force(&momentum);
-            data.forces[p] += carried;
+            let carried = transforms[i].act_force(&momentum);
+            momenta[p] += carried;
         }
     }
 }

@@ -10,7 +10,7 @@
 use nalgebra::{DMatrix, Matrix3, Matrix6xX, Vector3};
 
 use crate::error::{check_output_shape, check_vector};
-use crate::kinematics::forward::update_body_poses;
+use crate::kinematics::forward::body_poses_into;
 use crate::kinematics::jacobian::fill_point_jacobian;
 use crate::{Data, Model, Result};
 
@@ -18,8 +18,7 @@ use crate::{Data, Model, Result};
 /// the diagonal, written to `out` (n × n, symmetric).
 ///
 /// I_Ci = R_0i I_Ci^(i) R_0iᵀ is the tensor about the centre of mass rotated from the body
-/// frame to the base frame. Uses `data.body_poses` and `data.jacobian` as scratch; performs no
-/// heap allocation.
+/// frame to the base frame. Uses `data`'s private scratch only; performs no heap allocation.
 ///
 /// Errors: [`OscError::WorkspaceMismatch`](crate::OscError::WorkspaceMismatch) when `data` belongs to another model,
 /// [`OscError::DimensionMismatch`](crate::OscError::DimensionMismatch) / [`OscError::NonFinite`](crate::OscError::NonFinite) for a bad `q`, and
@@ -34,18 +33,25 @@ pub fn mass_matrix_from_com_jacobians(
     let n = model.dof();
     check_vector("q", q, n)?;
     check_output_shape(out, n, n)?;
-    update_body_poses(model, data, q);
+    let s = &mut data.scratch;
+    body_poses_into(model, q, &mut s.joint_transforms, &mut s.body_poses);
     out.fill(0.0);
     for i in 0..n {
         let inertia = &model.inertias[i];
-        let pose = data.body_poses[i];
+        let pose = s.body_poses[i];
         let com_local = inertia.com();
         let com = pose.transform_point(&com_local);
         let inertia_com = pose.rotation * inertia.inertia_com() * pose.rotation.transpose();
-        fill_point_jacobian(model, data, Some(i), &com);
+        fill_point_jacobian(
+            model,
+            &s.body_poses,
+            Some(i),
+            &com,
+            s.jacobian.as_mut_slice(),
+        );
         add_link_term(
             out,
-            &data.jacobian,
+            &s.jacobian,
             model.support(i),
             inertia.mass,
             &inertia_com,

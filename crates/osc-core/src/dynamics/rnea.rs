@@ -3,9 +3,9 @@
 use nalgebra::DVector;
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_joint_transforms;
+use crate::kinematics::forward::joint_transforms_into;
 use crate::kinematics::{forward_velocities, joint_force_component};
-use crate::spatial::SpatialMotion;
+use crate::spatial::{SpatialForce, SpatialMotion, Transform};
 use crate::{Data, Model, Result};
 
 /// Inverse dynamics Γ = A(q) q̈ + b(q, q̇) + g(q) (eq. 3.13), by the recursive Newton–Euler
@@ -19,12 +19,23 @@ pub fn inverse_dynamics<'d>(
 ) -> Result<&'d DVector<f64>> {
     check_inputs(model, data, q, qd)?;
     check_vector("qdd", qdd, model.dof())?;
-    rnea(model, data, q, qd, Some(qdd), true);
-    data.tau.copy_from(&data.bias);
+    let Data { scratch, tau, .. } = data;
+    joint_transforms_into(model, q, &mut scratch.joint_transforms);
+    rnea(
+        model,
+        &scratch.joint_transforms,
+        &mut scratch.velocities,
+        &mut scratch.accelerations,
+        &mut scratch.forces,
+        qd,
+        Some(qdd),
+        true,
+        tau,
+    );
     Ok(&data.tau)
 }
 
-/// b(q, q̇) + g(q): the joint torques at q̈ = 0, written to `data.bias`.
+/// b(q, q̇) + g(q): the joint torques at q̈ = 0, written to `data.nonlinear_effects`.
 pub fn nonlinear_effects<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -32,12 +43,28 @@ pub fn nonlinear_effects<'d>(
     qd: &[f64],
 ) -> Result<&'d DVector<f64>> {
     check_inputs(model, data, q, qd)?;
-    rnea(model, data, q, qd, None, true);
-    Ok(&data.bias)
+    let Data {
+        scratch,
+        nonlinear_effects,
+        ..
+    } = data;
+    joint_transforms_into(model, q, &mut scratch.joint_transforms);
+    rnea(
+        model,
+        &scratch.joint_transforms,
+        &mut scratch.velocities,
+        &mut scratch.accelerations,
+        &mut scratch.forces,
+        qd,
+        None,
+        true,
+        nonlinear_effects,
+    );
+    Ok(&data.nonlinear_effects)
 }
 
 /// b(q, q̇), the centrifugal and Coriolis forces of eq. 3.14 (RNEA with q̈ = 0 and no gravity),
-/// written to `data.bias`.
+/// written to `data.coriolis_centrifugal`.
 pub fn coriolis_centrifugal<'d>(
     model: &Model,
     data: &'d mut Data,
@@ -45,8 +72,24 @@ pub fn coriolis_centrifugal<'d>(
     qd: &[f64],
 ) -> Result<&'d DVector<f64>> {
     check_inputs(model, data, q, qd)?;
-    rnea(model, data, q, qd, None, false);
-    Ok(&data.bias)
+    let Data {
+        scratch,
+        coriolis_centrifugal,
+        ..
+    } = data;
+    joint_transforms_into(model, q, &mut scratch.joint_transforms);
+    rnea(
+        model,
+        &scratch.joint_transforms,
+        &mut scratch.velocities,
+        &mut scratch.accelerations,
+        &mut scratch.forces,
+        qd,
+        None,
+        false,
+        coriolis_centrifugal,
+    );
+    Ok(&data.coriolis_centrifugal)
 }
 
 fn check_inputs(model: &Model, data: &Data, q: &[f64], qd: &[f64]) -> Result<()> {
@@ -55,48 +98,42 @@ fn check_inputs(model: &Model, data: &Data, q: &[f64], qd: &[f64]) -> Result<()>
     check_vector("qd", qd, model.dof())
 }
 
-/// RNEA into `data.bias`: forward pass for v_i, a_i (a_0 = −g when `with_gravity`), then
-/// f_i = I_i a_i + v_i ×* I_i v_i, Γ_i = S_iᵀ f_i (+ rotor term), f_λ(i) += X_i f_i.
+/// RNEA from the parent-to-body transforms `transforms` into `out`: forward pass for v_i, a_i
+/// (a_0 = −g when `with_gravity`) into `velocities`, `accelerations`, then
+/// f_i = I_i a_i + v_i ×* I_i v_i, Γ_i = S_iᵀ f_i (+ rotor term), f_λ(i) += X_i f_i with the
+/// body wrenches in `forces`.
+#[allow(clippy::too_many_arguments)]
+#[inline]
 pub(crate) fn rnea(
     model: &Model,
-    data: &mut Data,
-    q: &[f64],
+    transforms: &[Transform],
+    velocities: &mut [SpatialMotion],
+    accelerations: &mut [SpatialMotion],
+    forces: &mut [SpatialForce],
     qd: &[f64],
     qdd: Option<&[f64]>,
     with_gravity: bool,
-) {
-    update_joint_transforms(model, data, q);
-    rnea_from_transforms(model, data, qd, qdd, with_gravity);
-}
-
-/// RNEA from the current `data.joint_transforms` (no kinematics update).
-pub(crate) fn rnea_from_transforms(
-    model: &Model,
-    data: &mut Data,
-    qd: &[f64],
-    qdd: Option<&[f64]>,
-    with_gravity: bool,
+    out: &mut DVector<f64>,
 ) {
     let a0 = if with_gravity {
         SpatialMotion::new(nalgebra::Vector3::zeros(), -model.gravity)
     } else {
         SpatialMotion::zeros()
     };
-    forward_velocities(model, data, qd, qdd, &a0);
+    forward_velocities(model, transforms, qd, qdd, &a0, velocities, accelerations);
     for i in 0..model.dof() {
         let inertia = &model.inertias[i];
-        let v = &data.velocities[i];
-        data.forces[i] =
-            inertia.mul_motion(&data.accelerations[i]) + v.cross_force(&inertia.mul_motion(v));
+        let v = &velocities[i];
+        forces[i] = inertia.mul_motion(&accelerations[i]) + v.cross_force(&inertia.mul_motion(v));
     }
     for i in (0..model.dof()).rev() {
         let joint = &model.joints[i];
-        let f = data.forces[i];
+        let f = forces[i];
         let rotor = qdd.map_or(0.0, |a| joint.armature * a[i]);
-        data.bias[i] = joint_force_component(joint, &f) + rotor;
+        out[i] = joint_force_component(joint, &f) + rotor;
         if let Some(p) = model.parents[i] {
-            let fp = data.joint_transforms[i].act_force(&f);
-            data.forces[p] += fp;
+            let fp = transforms[i].act_force(&f);
+            forces[p] += fp;
         }
     }
 }

@@ -24,6 +24,12 @@ pub fn com_jacobians<'d>(
     }
     update_body_poses(model, data, q);
     let c = data.body_poses[body].transform_point(&model.inertias[body].com());
-    fill_point_jacobian(model, data, Some(body), &c);
+    fill_point_jacobian(
+        model,
+        &data.body_poses,
+        Some(body),
+        &c,
+        data.jacobian.as_mut_slice(),
+    );
     Ok(&data.jacobian)
 }

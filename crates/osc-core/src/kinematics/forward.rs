@@ -3,7 +3,7 @@ use crate::{Data, FrameId, Model, Result, spatial::Transform};
 
 /// Forward kinematics: T_0i(q) = T_01(q1) T_12(q2) … (eq. 1.12) for every body, and the pose of
 /// every named frame, written to `data.joint_transforms`, `data.body_poses` and
-/// `data.frame_poses`.
+/// `data.frame_poses` (the kinematic state of [`Data`]).
 pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<()> {
     model.check_data(data)?;
     check_vector("q", q, model.dof())?;
@@ -12,7 +12,8 @@ pub fn forward_kinematics(model: &Model, data: &mut Data, q: &[f64]) -> Result<(
     Ok(())
 }
 
-/// The pose T_0f(q) of frame `frame` in the base frame (eq. 1.12–1.13).
+/// The pose T_0f(q) of frame `frame` in the base frame (eq. 1.12–1.13). Updates
+/// `data.joint_transforms` and `data.body_poses` (not `data.frame_poses`).
 pub fn frame_pose(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) -> Result<Transform> {
     model.frame(frame)?;
     model.check_data(data)?;
@@ -21,23 +22,40 @@ pub fn frame_pose(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) -> 
     Ok(pose_of_frame(model, data, frame))
 }
 
-/// Parent-to-body transforms T_(i−1)i(q_i) only (no checks): all that the recursive dynamics
-/// algorithms (RNEA, CRBA, ABA), which work in body coordinates, need.
+/// Parent-to-body transforms T_(i−1)i(q_i) of the kinematic state only (no checks): all that
+/// the recursive dynamics algorithms (RNEA, CRBA, ABA), which work in body coordinates, need.
 #[inline]
 pub(crate) fn update_joint_transforms(model: &Model, data: &mut Data, q: &[f64]) {
+    joint_transforms_into(model, q, &mut data.joint_transforms);
+}
+
+/// Parent-to-body transforms and body poses T_0i of the kinematic state (no checks).
+#[inline]
+pub(crate) fn update_body_poses(model: &Model, data: &mut Data, q: &[f64]) {
+    body_poses_into(model, q, &mut data.joint_transforms, &mut data.body_poses);
+}
+
+/// T_(i−1)i(q_i) into `transforms` (no checks).
+#[inline]
+pub(crate) fn joint_transforms_into(model: &Model, q: &[f64], transforms: &mut [Transform]) {
     for i in 0..model.dof() {
-        data.joint_transforms[i] = model.joints[i].transform(q[i]);
+        transforms[i] = model.joints[i].transform(q[i]);
     }
 }
 
-/// Parent-to-body transforms and body poses T_0i (no checks).
+/// T_(i−1)i(q_i) into `transforms` and T_0i into `poses` (no checks).
 #[inline]
-pub(crate) fn update_body_poses(model: &Model, data: &mut Data, q: &[f64]) {
+pub(crate) fn body_poses_into(
+    model: &Model,
+    q: &[f64],
+    transforms: &mut [Transform],
+    poses: &mut [Transform],
+) {
     for i in 0..model.dof() {
         let x = model.joints[i].transform(q[i]);
-        data.joint_transforms[i] = x;
-        data.body_poses[i] = match model.parents[i] {
-            Some(p) => data.body_poses[p] * x,
+        transforms[i] = x;
+        poses[i] = match model.parents[i] {
+            Some(p) => poses[p] * x,
             None => x,
         };
     }

@@ -33,7 +33,7 @@ use nalgebra::{
 };
 
 use super::{frame_jacobian, frame_pose};
-use crate::error::{check_finite, check_vector};
+use crate::error::{check_finite, check_len, check_vector};
 use crate::spatial::Transform;
 use crate::{Data, FrameId, Model, OscError, Result};
 
@@ -395,13 +395,7 @@ pub fn general_solution<'a, 'b>(
     check_matrix_finite("projector", &projector)?;
     check_vector("dx", dx, m)?;
     check_vector("dq0", dq0, n)?;
-    if out.len() != n {
-        return Err(OscError::DimensionMismatch {
-            argument: "out",
-            expected: n,
-            actual: out.len(),
-        });
-    }
+    check_len("out", out, n)?;
     let mut result = DVectorViewMut::from_slice(out, n);
     result.gemv(1.0, &j_sharp, &DVectorView::from_slice(dx, m), 0.0);
     result.gemv(1.0, &projector, &DVectorView::from_slice(dq0, n), 1.0);

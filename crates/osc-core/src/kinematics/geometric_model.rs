@@ -13,7 +13,7 @@
 use nalgebra::{DMatrix, DMatrixView, SVector, Vector3};
 
 use super::{frame_jacobian_from_kinematics, frame_pose};
-use crate::error::{check_output_shape, check_vector};
+use crate::error::{check_len_at_least, check_output_shape, check_vector};
 use crate::spatial::Transform;
 use crate::spatial::representation::{
     DirectionCosines, EulerAngles, EulerParameters, OrientationRepresentation,
@@ -53,7 +53,7 @@ pub fn geometric_model(
     rot_rep: OrientationRepresentation,
     out: &mut [f64],
 ) -> Result<usize> {
-    check_out_len(out, coordinate_count(pos_rep, rot_rep))?;
+    check_len_at_least("out", out, coordinate_count(pos_rep, rot_rep))?;
     let pose = frame_pose(model, data, q, frame)?;
     pose_coordinates(&pose, pos_rep, rot_rep, out)
 }
@@ -69,7 +69,7 @@ pub fn pose_coordinates(
     out: &mut [f64],
 ) -> Result<usize> {
     let m = coordinate_count(pos_rep, rot_rep);
-    check_out_len(out, m)?;
+    check_len_at_least("out", out, m)?;
     let x_p = position_coordinates(pos_rep, &pose.translation)?;
     out[..3].copy_from_slice(&x_p);
     orientation_coordinates(rot_rep, &pose.rotation, &mut out[3..m])?;
@@ -202,16 +202,6 @@ pub fn basic_displacement(
     Ok(())
 }
 
-fn check_out_len(out: &[f64], m: usize) -> Result<()> {
-    if out.len() < m {
-        return Err(OscError::DimensionMismatch {
-            argument: "out",
-            expected: m,
-            actual: out.len(),
-        });
-    }
-    Ok(())
-}
 
 fn check_basic_jacobian(j0: &DMatrixView<'_, f64>) -> Result<()> {
     if j0.nrows() != 6 {

@@ -3,6 +3,7 @@ use nalgebra::{Matrix3, Matrix6xX, Vector3};
 use super::forward::{pose_of_frame, update_body_poses};
 use crate::error::{check_finite, check_vector};
 use crate::model::JointKind;
+use crate::spatial::Transform;
 use crate::{Data, FrameId, Model, OscError, Result};
 
 /// The basic Jacobian J0(q) of the origin of frame `frame` (eq. 2.9 / 2.14): 6 × n, rows
@@ -21,9 +22,10 @@ pub fn frame_jacobian<'d>(
     Ok(frame_jacobian_from_kinematics(model, data, frame))
 }
 
-/// As [`frame_jacobian`], from the body poses of the last forward-kinematics call (no FK, no
-/// checks on q). Only the kinematics functions and `gravity_torques` update the body poses; the
-/// dynamics algorithms (RNEA, CRBA, ABA) do not, so call [`crate::kinematics::forward_kinematics`]
+/// As [`frame_jacobian`], from the body poses of the kinematic state (`data.body_poses`, left by
+/// the last kinematics function that takes q or by
+/// [`crate::dynamics::update_joint_space_model`]; no FK, no checks on q). The dynamics
+/// algorithms never update the body poses, so call [`crate::kinematics::forward_kinematics`]
 /// first when in doubt.
 pub fn frame_jacobian_from_kinematics<'d>(
     model: &Model,
@@ -32,7 +34,13 @@ pub fn frame_jacobian_from_kinematics<'d>(
 ) -> &'d Matrix6xX<f64> {
     let pose = pose_of_frame(model, data, frame);
     let body = model.frames[frame.0].body;
-    fill_point_jacobian(model, data, body, &pose.translation);
+    fill_point_jacobian(
+        model,
+        &data.body_poses,
+        body,
+        &pose.translation,
+        data.jacobian.as_mut_slice(),
+    );
     &data.jacobian
 }
 
@@ -62,25 +70,27 @@ pub fn point_jacobian<'d>(
         Some(b) => data.body_poses[b].transform_point(point),
         None => *point,
     };
-    fill_point_jacobian(model, data, body, &p);
+    fill_point_jacobian(model, &data.body_poses, body, &p, data.jacobian.as_mut_slice());
     Ok(&data.jacobian)
 }
 
-/// Fills `data.jacobian` with the basic Jacobian of the world point `p` carried by `body`.
+/// Writes the basic Jacobian of the world point `p` carried by `body` to `out` (6 × n,
+/// column-major: column j at `out[6 j..6 j + 6]`), from the body poses `body_poses`.
 #[inline]
 pub(crate) fn fill_point_jacobian(
     model: &Model,
-    data: &mut Data,
+    body_poses: &[Transform],
     body: Option<usize>,
     p: &Vector3<f64>,
+    out: &mut [f64],
 ) {
-    data.jacobian.fill(0.0);
+    out.fill(0.0);
     let Some(b) = body else { return };
     for &j in model.support(b) {
-        let pose = &data.body_poses[j];
+        let pose = &body_poses[j];
         let joint = &model.joints[j];
         let z = pose.rotation * joint.axis.vector();
-        let mut col = data.jacobian.column_mut(j);
+        let col = &mut out[6 * j..6 * j + 6];
         match joint.kind {
             JointKind::Revolute => {
                 let v = z.cross(&(p - pose.translation));

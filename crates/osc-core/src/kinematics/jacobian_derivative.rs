@@ -3,6 +3,7 @@ use nalgebra::{Matrix6xX, Vector3};
 use super::forward::update_body_poses;
 use crate::error::{check_finite, check_vector};
 use crate::model::JointKind;
+use crate::spatial::Transform;
 use crate::{Data, Model, OscError, Result};
 
 /// The partial derivatives ∂J0/∂q_k (k = 1..n) of the basic Jacobian of a point fixed to body
@@ -16,7 +17,8 @@ use crate::{Data, Model, OscError, Result};
 /// and column j is [z_j × d_j; z_j] (revolute) or [z_j; 0] (prismatic), eq. 2.9.
 ///
 /// These give J̇ = Σ_k (∂J/∂q_k) q̇_k and the matrix H of eq. 4.16, and are the building block
-/// of ∂A/∂q (Christoffel symbols, eq. 3.15).
+/// of ∂A/∂q (Christoffel symbols, eq. 3.15). Updates the kinematic state's
+/// `data.joint_transforms` and `data.body_poses` at q.
 pub fn point_jacobian_derivatives(
     model: &Model,
     data: &mut Data,
@@ -52,14 +54,15 @@ pub fn point_jacobian_derivatives(
     }
     update_body_poses(model, data, q);
     let p = data.body_poses[body].transform_point(point);
-    accumulate_point_jacobian_derivatives(model, data, body, &p, out);
+    accumulate_point_jacobian_derivatives(model, &data.body_poses, body, &p, out);
     Ok(())
 }
 
-/// Writes ∂J/∂q_k of the world point `p` carried by `body` into `out` (from the body poses).
+/// Writes ∂J/∂q_k of the world point `p` carried by `body` into `out`, from the body poses
+/// `body_poses`.
 pub(crate) fn accumulate_point_jacobian_derivatives(
     model: &Model,
-    data: &Data,
+    body_poses: &[Transform],
     body: usize,
     p: &Vector3<f64>,
     out: &mut [Matrix6xX<f64>],
@@ -68,8 +71,8 @@ pub(crate) fn accumulate_point_jacobian_derivatives(
         m.fill(0.0);
     }
     let support = model.support(body);
-    let axis = |j: usize| data.body_poses[j].rotation * model.joints[j].axis.vector();
-    let origin = |j: usize| data.body_poses[j].translation;
+    let axis = |j: usize| body_poses[j].rotation * model.joints[j].axis.vector();
+    let origin = |j: usize| body_poses[j].translation;
     // Support indices are increasing, so "k before j" along the chain is k < j.
     for &k in support {
         let zk = axis(k);

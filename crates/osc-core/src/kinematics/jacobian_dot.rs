@@ -3,7 +3,7 @@ use nalgebra::Vector6;
 use super::forward::update_body_poses;
 use super::velocity::forward_velocities;
 use crate::error::check_vector;
-use crate::spatial::SpatialMotion;
+use crate::spatial::{SpatialMotion, Transform};
 use crate::{Data, FrameId, Model, Result};
 
 /// h(q, q̇) = J̇(q, q̇) q̇ of eq. 4.8 for the origin of frame `frame`: [classical linear
@@ -11,6 +11,8 @@ use crate::{Data, FrameId, Model, Result};
 ///
 /// Computed by the forward velocity/acceleration recursion with q̈ = 0 and no gravity (one
 /// O(n) pass), then the classical acceleration of the point: a_p = a_lin + ω̇ × r + ω × v_p.
+/// Updates the kinematic state's `data.joint_transforms` and `data.body_poses` at q; the body
+/// velocities and accelerations of the pass are private scratch.
 pub fn frame_jacobian_dot_qdot(
     model: &Model,
     data: &mut Data,
@@ -26,17 +28,36 @@ pub fn frame_jacobian_dot_qdot(
         return Ok(Vector6::zeros());
     }
     update_body_poses(model, data, q);
-    forward_velocities(model, data, qd, None, &SpatialMotion::zeros());
-    Ok(frame_bias_acceleration(model, data, frame, false))
+    let s = &mut data.scratch;
+    forward_velocities(
+        model,
+        &data.joint_transforms,
+        qd,
+        None,
+        &SpatialMotion::zeros(),
+        &mut s.velocities,
+        &mut s.accelerations,
+    );
+    Ok(frame_bias_acceleration(
+        model,
+        &data.body_poses,
+        &s.velocities,
+        &s.accelerations,
+        frame,
+        false,
+    ))
 }
 
-/// J̇q̇ of a frame from the velocities and accelerations of the last forward pass (q̈ = 0).
-/// When `includes_gravity`, the accelerations came from a pass with base acceleration −g
-/// (RNEA), whose contribution, the uniform linear acceleration −g, is removed here.
+/// J̇q̇ of a frame from the body velocities and accelerations of a forward pass at q̈ = 0 and
+/// the body poses at the same q. When `includes_gravity`, the accelerations came from a pass
+/// with base acceleration −g (RNEA), whose contribution, the uniform linear acceleration −g, is
+/// removed here.
 #[inline]
 pub(crate) fn frame_bias_acceleration(
     model: &Model,
-    data: &Data,
+    body_poses: &[Transform],
+    velocities: &[SpatialMotion],
+    accelerations: &[SpatialMotion],
     frame: FrameId,
     includes_gravity: bool,
 ) -> Vector6<f64> {
@@ -44,9 +65,9 @@ pub(crate) fn frame_bias_acceleration(
     let Some(body) = f.body else {
         return Vector6::zeros();
     };
-    let v = &data.velocities[body];
-    let a = &data.accelerations[body];
-    let rot = &data.body_poses[body].rotation;
+    let v = &velocities[body];
+    let a = &accelerations[body];
+    let rot = &body_poses[body].rotation;
     let r = &f.placement.translation;
     let mut a_linear = a.linear;
     if includes_gravity {

@@ -15,7 +15,7 @@ pub(crate) mod forward;
 pub mod generalized_inverse;
 pub mod geometric_model;
 pub(crate) mod jacobian;
-mod jacobian_derivative;
+pub(crate) mod jacobian_derivative;
 pub(crate) mod jacobian_dot;
 mod jacobian_hessian;
 mod velocity;

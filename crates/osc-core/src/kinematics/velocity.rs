@@ -1,26 +1,29 @@
 use crate::model::Joint;
-use crate::spatial::SpatialMotion;
-use crate::{Data, Model};
+use crate::spatial::{SpatialMotion, Transform};
+use crate::Model;
 
-/// The forward pass shared by RNEA and J̇q̇: body spatial velocities v_i and accelerations a_i
-/// in body coordinates,
+/// The forward pass shared by RNEA, ∂T/∂q, the kinetic energy and J̇q̇: body spatial velocities
+/// v_i and accelerations a_i in body coordinates,
 ///
 /// v_i = X_i⁻¹ v_λ(i) + S_i q̇_i,   a_i = X_i⁻¹ a_λ(i) + S_i q̈_i + v_i × S_i q̇_i,
 ///
 /// with a_0 = `base_acceleration` (−g for inverse dynamics: the fictitious upward acceleration
-/// that accounts for gravity) and q̈ = 0 when `qdd` is `None`. Uses `data.joint_transforms`.
+/// that accounts for gravity) and q̈ = 0 when `qdd` is `None`, from the parent-to-body
+/// transforms `transforms`, into `velocities` and `accelerations`.
 #[inline]
 pub(crate) fn forward_velocities(
     model: &Model,
-    data: &mut Data,
+    transforms: &[Transform],
     qd: &[f64],
     qdd: Option<&[f64]>,
     base_acceleration: &SpatialMotion,
+    velocities: &mut [SpatialMotion],
+    accelerations: &mut [SpatialMotion],
 ) {
     for i in 0..model.dof() {
-        let x = &data.joint_transforms[i];
+        let x = &transforms[i];
         let (v_parent, a_parent) = match model.parents[i] {
-            Some(p) => (data.velocities[p], data.accelerations[p]),
+            Some(p) => (velocities[p], accelerations[p]),
             None => (SpatialMotion::zeros(), *base_acceleration),
         };
         let joint = &model.joints[i];
@@ -31,8 +34,8 @@ pub(crate) fn forward_velocities(
         if let Some(qdd) = qdd {
             a = a + s * qdd[i];
         }
-        data.velocities[i] = v;
-        data.accelerations[i] = a;
+        velocities[i] = v;
+        accelerations[i] = a;
     }
 }
 

@@ -16,6 +16,7 @@ pub mod urdf;
 
 pub use builder::ModelBuilder;
 pub use data::Data;
+pub(crate) use data::Scratch;
 pub use joint::{Joint, JointAxis, JointKind, JointLimits};
 
 use nalgebra::Vector3;

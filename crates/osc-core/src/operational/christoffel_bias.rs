@@ -4,9 +4,9 @@ use nalgebra::{DMatrix, DVector, Matrix6xX};
 
 use super::TaskDynamics;
 use crate::dynamics::christoffel::{
-    ChristoffelWorkspace, coriolis_matrix_full, velocity_products_full,
+    ChristoffelWorkspace, coriolis_centrifugal_coefficients, velocity_products_full,
 };
-use crate::error::check_vector;
+use crate::error::{check_len, check_output_shape, check_vector};
 use crate::kinematics::frame_jacobian_hessian;
 use crate::{Data, Model, OscError, Result};
 
@@ -48,8 +48,8 @@ pub fn task_coriolis_coefficients(
     let n = model.dof();
     let m = task.dim();
     let pairs = n * (n + 1) / 2;
-    crate::error::check_output_shape(out, m, pairs)?;
-    coriolis_matrix_full(model, data, &mut ws.christoffel, q, &mut ws.coriolis_full)?;
+    check_output_shape(out, m, pairs)?;
+    coriolis_centrifugal_coefficients(model, data, &mut ws.christoffel, q, &mut ws.coriolis_full)?;
     let frame = task.task().frame;
     frame_jacobian_hessian(model, data, q, frame, &mut ws.derivatives, &mut ws.hessian)?;
     let jbar = task.dynamically_consistent_inverse();
@@ -91,13 +91,7 @@ pub fn task_coriolis_from_coefficients(
     }
     check_vector("qd", qd, n)?;
     velocity_products_full(qd, products)?;
-    if out.len() != coefficients.nrows() {
-        return Err(OscError::DimensionMismatch {
-            argument: "out",
-            expected: coefficients.nrows(),
-            actual: out.len(),
-        });
-    }
+    check_len("out", out.as_slice(), coefficients.nrows())?;
     for r in 0..coefficients.nrows() {
         out[r] = (0..pairs).map(|p| coefficients[(r, p)] * products[p]).sum();
     }

@@ -34,7 +34,8 @@
 use nalgebra::{Matrix6, Vector6};
 
 use crate::error::check_vector;
-use crate::kinematics::forward::update_body_poses;
+use crate::kinematics::forward::body_poses_into;
+use crate::model::Scratch;
 use crate::spatial::skew;
 use crate::{Data, FrameId, Model, OscError, Result};
 
@@ -45,8 +46,8 @@ use crate::{Data, FrameId, Model, OscError, Result};
 ///
 /// Everything is expressed in the base frame (at its origin), so that no spatial transform is
 /// needed across the joints: the body inertias and joint axes are moved there once, after
-/// forward kinematics. Uses `data.body_poses`, `data.velocities` (the base-frame joint axes
-/// S_i), `data.articulated_inertias`, `data.aba_u` and `data.aba_d_inv` as workspace. Errors:
+/// forward kinematics, in `data`'s private scratch (the kinematic state and the joint-space
+/// model are left alone). Errors:
 /// bad `q`, an unknown frame, a foreign `data`, or [`OscError::SingularMatrix`] when a joint
 /// moves no inertia (A singular).
 pub fn recursive_inverse_inertia(
@@ -58,10 +59,11 @@ pub fn recursive_inverse_inertia(
     model.check_data(data)?;
     check_vector("q", q, model.dof())?;
     let f = model.frame(frame)?;
-    update_body_poses(model, data, q);
     let Some(body) = f.body else {
         return Ok(Matrix6::zeros());
     };
+    let data = &mut data.scratch;
+    body_poses_into(model, q, &mut data.joint_transforms, &mut data.body_poses);
     articulated_inertias(model, data)?;
 
     // K_k: unit wrenches [moment; force] at the operational point p (base axes) as spatial
@@ -95,10 +97,10 @@ pub fn recursive_inverse_inertia(
     Ok(out)
 }
 
-/// Pass 1 of the module docs in base-frame coordinates, from the current body poses: S_i into
+/// Pass 1 of the module docs in base-frame coordinates, from the body poses in `data`: S_i into
 /// `data.velocities`, I^A_i into `data.articulated_inertias`, U_i and D_i⁻¹ into `data.aba_u`,
 /// `data.aba_d_inv`.
-fn articulated_inertias(model: &Model, data: &mut Data) -> Result<()> {
+fn articulated_inertias(model: &Model, data: &mut Scratch) -> Result<()> {
     for i in 0..model.dof() {
         let pose = &data.body_poses[i];
         data.velocities[i] = pose.act_motion(&model.joints[i].motion_subspace());

@@ -1,7 +1,7 @@
-use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Vector6};
+use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Matrix6xX, Vector6};
 
 use super::{Task, TaskSelection};
-use crate::error::check_vector;
+use crate::error::{check_len, check_output_shape, check_vector};
 use crate::kinematics::jacobian::fill_point_jacobian;
 use crate::kinematics::jacobian_dot::frame_bias_acceleration;
 use crate::{Data, Model, OscError, Result};
@@ -60,8 +60,10 @@ pub struct TaskConditioning {
 /// p = J̄ᵀ g (eq. 5.9), with Nᵀ = I − Jᵀ J̄ᵀ (eq. 5.11) applied on demand.
 ///
 /// Usage per control cycle: [`crate::dynamics::update_joint_space_model`] once, then
-/// [`TaskDynamics::update`] for every task (they share A's factorisation). No allocation:
-/// every buffer is sized at construction.
+/// [`TaskDynamics::update`] for every task (they share A's factorisation). The update only
+/// reads `data` (the joint-space model `data.joint_space` and the body and frame poses of the
+/// kinematic state), so a call in between that leaves those alone (see [`Data`]) changes
+/// nothing. No allocation: every buffer is sized at construction.
 ///
 /// Λ⁻¹ is computed symmetrically from the sparse factor A = LᵀDL: with Y = L⁻ᵀ Jᵀ,
 /// Λ⁻¹ = Yᵀ D⁻¹ Y and A⁻¹ Jᵀ = L⁻¹ D⁻¹ Y; A⁻¹ is never formed.
@@ -71,6 +73,8 @@ pub struct TaskDynamics {
     m: usize,
     n: usize,
     policy: InversionPolicy,
+    /// J0 of the task frame (6 × n), for the selections other than the full pose.
+    basic_jacobian: Matrix6xX<f64>,
     jacobian: DMatrix<f64>,
     bias_acceleration: DVector<f64>,
     /// Row k of Y = L⁻ᵀ Jᵀ (n × m), padded with zeros to 6: Yᵀ = J L⁻¹ column by column.
@@ -81,8 +85,8 @@ pub struct TaskDynamics {
     dyn_inverse: DMatrix<f64>,
     inertia_inverse: Matrix6<f64>,
     inertia: Matrix6<f64>,
-    coriolis: DVector<f64>,
-    gravity: DVector<f64>,
+    coriolis_centrifugal_force: DVector<f64>,
+    gravity_force: DVector<f64>,
     conditioning: TaskConditioning,
     /// |a_v|² of each task row (1: linear, 0: angular), for the unit scaling of `invert`.
     linear_fraction: [f64; 6],
@@ -100,6 +104,7 @@ impl TaskDynamics {
             m,
             n,
             policy: InversionPolicy::default(),
+            basic_jacobian: Matrix6xX::zeros(n),
             jacobian: DMatrix::zeros(m, n),
             bias_acceleration: DVector::zeros(m),
             half_solve: vec![Vector6::zeros(); n],
@@ -108,8 +113,8 @@ impl TaskDynamics {
             dyn_inverse: DMatrix::zeros(n, m),
             inertia_inverse: Matrix6::identity(),
             inertia: Matrix6::identity(),
-            coriolis: DVector::zeros(m),
-            gravity: DVector::zeros(m),
+            coriolis_centrifugal_force: DVector::zeros(m),
+            gravity_force: DVector::zeros(m),
             conditioning: TaskConditioning::default(),
             linear_fraction: linear_fractions(&task),
             custom_jacobian: false,
@@ -141,38 +146,65 @@ impl TaskDynamics {
     }
 
     /// Recomputes the task model from the joint-space model in `data` (which
-    /// [`crate::dynamics::update_joint_space_model`] must have updated at the current state).
-    pub fn update(&mut self, model: &Model, data: &mut Data) -> Result<TaskConditioning> {
+    /// [`crate::dynamics::update_joint_space_model`] must have updated at the current state):
+    /// J and J̇q̇ of the task from the body and frame poses and the RNEA velocities, then
+    /// Λ⁻¹, Λ, A⁻¹Jᵀ, J̄, μ and p. Reads `data` only.
+    pub fn update(&mut self, model: &Model, data: &Data) -> Result<TaskConditioning> {
         self.check(model, data)?;
         self.custom_jacobian = false;
-        let body = model.frame(self.task.frame)?.body;
-        let point = data.frame_poses[self.task.frame.0].translation;
-        fill_point_jacobian(model, data, body, &point);
-        // J = S J0, column by column (both column-major: column c of J0 is j0[6c..6c + 6]).
-        let j0 = data.jacobian.as_slice();
+        let frame = self.task.frame;
+        let body = model.frame(frame)?.body;
+        let point = data.frame_poses[frame.0].translation;
         let selection = &self.task.selection;
-        let out = self.jacobian.as_mut_slice();
-        match selection {
-            TaskSelection::Pose => out.copy_from_slice(j0),
-            TaskSelection::Position | TaskSelection::Orientation => {
-                let offset = if matches!(selection, TaskSelection::Position) {
-                    0
-                } else {
-                    3
-                };
-                for (o, col) in out.chunks_exact_mut(3).zip(j0.chunks_exact(6)) {
-                    o.copy_from_slice(&col[offset..offset + 3]);
+        if let TaskSelection::Pose = selection {
+            // J = J0 (column-major 6 × n, like J0).
+            fill_point_jacobian(
+                model,
+                &data.body_poses,
+                body,
+                &point,
+                self.jacobian.as_mut_slice(),
+            );
+        } else {
+            // J = S J0, column by column (both column-major: column c of J0 is j0[6c..6c + 6]).
+            fill_point_jacobian(
+                model,
+                &data.body_poses,
+                body,
+                &point,
+                self.basic_jacobian.as_mut_slice(),
+            );
+            let j0 = self.basic_jacobian.as_slice();
+            let out = self.jacobian.as_mut_slice();
+            match selection {
+                TaskSelection::Position | TaskSelection::Orientation => {
+                    let offset = if matches!(selection, TaskSelection::Position) {
+                        0
+                    } else {
+                        3
+                    };
+                    for (o, col) in out.chunks_exact_mut(3).zip(j0.chunks_exact(6)) {
+                        o.copy_from_slice(&col[offset..offset + 3]);
+                    }
                 }
-            }
-            TaskSelection::Directions { .. } => {
-                for (o, col) in out.chunks_exact_mut(self.m).zip(j0.chunks_exact(6)) {
-                    for (r, v) in o.iter_mut().enumerate() {
-                        *v = selection.select(r, col);
+                _ => {
+                    for (o, col) in out.chunks_exact_mut(self.m).zip(j0.chunks_exact(6)) {
+                        for (r, v) in o.iter_mut().enumerate() {
+                            *v = selection.select(r, col);
+                        }
                     }
                 }
             }
         }
-        let h0 = frame_bias_acceleration(model, data, self.task.frame, true);
+        let js = &data.joint_space;
+        let h0 = frame_bias_acceleration(
+            model,
+            &data.body_poses,
+            &js.velocities,
+            &js.accelerations,
+            frame,
+            true,
+        );
         for r in 0..self.m {
             self.bias_acceleration[r] = selection.select(r, h0.as_slice());
         }
@@ -228,26 +260,19 @@ impl TaskDynamics {
         let (m, n) = (self.m, self.n);
         // The solves with the factor A = Lᵀ D L run on the rows of Y = L⁻ᵀ Jᵀ (n × m), i.e.
         // on the columns of J: row k of Y is an m-vector (padded to 6), so that every step of
-        // the sparse solves is one fixed-size axpy. L_ij is at ltdl[j n + i].
-        let l = data.ltdl.as_slice();
+        // the sparse solves is one fixed-size axpy.
+        let factor = &data.joint_space.ltdl;
         let jacobian = self.jacobian.as_slice();
         for (k, y) in self.half_solve.iter_mut().enumerate() {
             *y = Vector6::zeros();
             y.as_mut_slice()[..m].copy_from_slice(&jacobian[k * m..(k + 1) * m]);
         }
-        // Y = L⁻ᵀ Jᵀ: Lᵀ Y = Jᵀ from the leaves to the base (row k of L is non-zero only at the
-        // ancestors of k).
-        for k in (0..n).rev() {
-            let yk = self.half_solve[k];
-            let support = model.support(k);
-            for &a in &support[..support.len() - 1] {
-                self.half_solve[a].axpy(-l[a * n + k], &yk, 1.0);
-            }
-        }
+        // Y = L⁻ᵀ Jᵀ.
+        factor.solve_lt_rows(model, &mut self.half_solve);
         // W = D⁻¹ Y and Λ⁻¹ = Yᵀ D⁻¹ Y = Σ_k y_k w_kᵀ (eq. 5.1), padded with the identity.
         let mut lambda_inv = Matrix6::zeros();
         for k in 0..n {
-            let w = self.half_solve[k] / l[k * n + k];
+            let w = self.half_solve[k] / factor.diagonal(k);
             lambda_inv.ger(1.0, &self.half_solve[k], &w, 1.0);
             self.solve_rows[k] = w;
         }
@@ -255,15 +280,8 @@ impl TaskDynamics {
             lambda_inv[(i, i)] = 1.0;
         }
         self.inertia_inverse = lambda_inv;
-        // A⁻¹ Jᵀ = L⁻¹ W: L X = W from the base to the leaves.
-        for k in 0..n {
-            let support = model.support(k);
-            let mut x = self.solve_rows[k];
-            for &a in &support[..support.len() - 1] {
-                x.axpy(-l[a * n + k], &self.solve_rows[a], 1.0);
-            }
-            self.solve_rows[k] = x;
-        }
+        // A⁻¹ Jᵀ = L⁻¹ W.
+        factor.solve_l_rows(model, &mut self.solve_rows);
         {
             let out = self.a_inv_jt.as_mut_slice();
             for (k, x) in self.solve_rows.iter().enumerate() {
@@ -274,8 +292,9 @@ impl TaskDynamics {
         }
         self.conditioning = self.invert()?;
         // J̄ = A⁻¹ Jᵀ Λ (eq. 5.6): row k of J̄ is Λ x_k (Λ symmetric); p = J̄ᵀ g (eq. 5.9) and
-        // μ = J̄ᵀ b − Λ J̇q̇ (eq. 5.8), with b = (b + g) − g from `data`.
+        // μ = J̄ᵀ b − Λ J̇q̇ (eq. 5.8), with b = (b + g) − g from the joint-space model.
         let (mut jbar_g, mut jbar_bg) = (Vector6::zeros(), Vector6::zeros());
+        let js = &data.joint_space;
         {
             let out = self.dyn_inverse.as_mut_slice();
             for (k, x) in self.solve_rows.iter().enumerate() {
@@ -283,8 +302,8 @@ impl TaskDynamics {
                 for c in 0..m {
                     out[c * n + k] = row[c];
                 }
-                jbar_g.axpy(data.gravity_torque[k], &row, 1.0);
-                jbar_bg.axpy(data.bias[k], &row, 1.0);
+                jbar_g.axpy(js.gravity_torque[k], &row, 1.0);
+                jbar_bg.axpy(js.nonlinear_effects[k], &row, 1.0);
             }
         }
         for c in 0..m {
@@ -292,8 +311,8 @@ impl TaskDynamics {
             for k in 0..m {
                 lh += self.inertia[(c, k)] * self.bias_acceleration[k];
             }
-            self.gravity[c] = jbar_g[c];
-            self.coriolis[c] = (jbar_bg[c] - jbar_g[c]) - lh;
+            self.gravity_force[c] = jbar_g[c];
+            self.coriolis_centrifugal_force[c] = (jbar_bg[c] - jbar_g[c]) - lh;
         }
         Ok(self.conditioning)
     }
@@ -491,14 +510,16 @@ impl TaskDynamics {
         &self.dyn_inverse
     }
 
-    /// μ = J̄ᵀ b − Λ J̇ q̇, centrifugal and Coriolis forces in operational space (eq. 5.8, 4.9).
-    pub fn coriolis_centrifugal(&self) -> &DVector<f64> {
-        &self.coriolis
+    /// μ = J̄ᵀ b − Λ J̇ q̇, the centrifugal and Coriolis forces in operational space (eq. 5.8,
+    /// 4.9); the joint-space b(q, q̇) is [`crate::dynamics::coriolis_centrifugal`].
+    pub fn coriolis_centrifugal_force(&self) -> &DVector<f64> {
+        &self.coriolis_centrifugal_force
     }
 
-    /// p = J̄ᵀ g, gravity forces in operational space (eq. 5.9, 4.10).
-    pub fn gravity(&self) -> &DVector<f64> {
-        &self.gravity
+    /// p = J̄ᵀ g, the gravity forces in operational space (eq. 5.9, 4.10); the joint-space g(q)
+    /// is [`crate::dynamics::gravity_torques`].
+    pub fn gravity_force(&self) -> &DVector<f64> {
+        &self.gravity_force
     }
 
     /// Conditioning of the last inversion.
@@ -508,13 +529,7 @@ impl TaskDynamics {
 
     /// Eigenvalues of Λ⁻¹ in increasing order (diagnostic: computes an eigen-decomposition).
     pub fn inertia_inverse_eigenvalues(&self, out: &mut [f64]) -> Result<()> {
-        if out.len() != self.m {
-            return Err(OscError::DimensionMismatch {
-                argument: "out",
-                expected: self.m,
-                actual: out.len(),
-            });
-        }
+        check_len("out", out, self.m)?;
         let eig = self.inertia_inverse.symmetric_eigen();
         let mut k = 0;
         for i in 0..6 {
@@ -533,7 +548,7 @@ impl TaskDynamics {
         check_vector("f_star", f_star, self.m)?;
         check_len("out", out, self.m)?;
         for (r, o) in out.iter_mut().enumerate() {
-            let mut s = self.coriolis[r] + self.gravity[r];
+            let mut s = self.coriolis_centrifugal_force[r] + self.gravity_force[r];
             for k in 0..self.m {
                 s += self.inertia[(r, k)] * f_star[k];
             }
@@ -578,7 +593,7 @@ impl TaskDynamics {
 
     /// The dynamically consistent null-space projector Nᵀ = I − Jᵀ J̄ᵀ (eq. 5.11), n × n.
     pub fn null_space_projector(&self, out: &mut DMatrix<f64>) -> Result<()> {
-        crate::error::check_output_shape(out, self.n, self.n)?;
+        check_output_shape(out, self.n, self.n)?;
         for r in 0..self.n {
             for c in 0..self.n {
                 let mut s = if r == c { 1.0 } else { 0.0 };
@@ -654,15 +669,4 @@ fn linear_fractions(task: &Task) -> [f64; 6] {
             .clamp(0.0, 1.0);
     }
     out
-}
-
-fn check_len(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
-    if out.len() != expected {
-        return Err(OscError::DimensionMismatch {
-            argument,
-            expected,
-            actual: out.len(),
-        });
-    }
-    Ok(())
 }

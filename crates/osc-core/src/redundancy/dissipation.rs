@@ -12,7 +12,7 @@
 
 use nalgebra::DMatrix;
 
-use crate::error::{check_output_shape, check_vector};
+use crate::error::{check_len, check_output_shape, check_vector};
 use crate::operational::TaskDynamics;
 use crate::{Data, Model, OscError, Result};
 
@@ -40,7 +40,7 @@ pub fn dissipative_torque(
         task.inertia(),
     );
     // out = −k_vq A q̇.
-    let a = &data.mass_matrix;
+    let a = &data.joint_space.mass_matrix;
     for (r, o) in out.iter_mut().enumerate() {
         let mut s = 0.0;
         for c in 0..n {
@@ -138,7 +138,7 @@ pub fn dissipation_matrix(
         }
         for r in 0..n {
             let jt_lambda_j: f64 = (0..m).map(|k| j[(k, r)] * lambda_j[k]).sum();
-            out[(r, c)] = (k_v - k_vq) * jt_lambda_j + k_vq * data.mass_matrix[(r, c)];
+            out[(r, c)] = (k_v - k_vq) * jt_lambda_j + k_vq * data.joint_space.mass_matrix[(r, c)];
         }
     }
     Ok(())
@@ -162,15 +162,4 @@ fn check_common(
     check_vector("k_v", &[k_v], 1)?;
     check_vector("k_vq", &[k_vq], 1)?;
     Ok(n)
-}
-
-fn check_len(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
-    if out.len() != expected {
-        return Err(OscError::DimensionMismatch {
-            argument,
-            expected,
-            actual: out.len(),
-        });
-    }
-    Ok(())
 }

@@ -55,10 +55,9 @@
 //! [`TaskDynamics::update_with_jacobian`] for Λ_k|prec, A⁻¹ J_k|precᵀ and J̄_k|prec, F_k, and
 //! Γ += J_k|precᵀ F_k, q̈_acc += A⁻¹ J_k|precᵀ F_k; finally P_Lᵀ Γ0 = N_Lᵀ ⋯ N_1ᵀ Γ0.
 
-use nalgebra::{DMatrix, DVector};
+use nalgebra::{DMatrix, DVector, Matrix6xX};
 
-use crate::dynamics::ltdl::{solve_d, solve_l, solve_lt};
-use crate::error::check_vector;
+use crate::error::{check_len, check_vector};
 use crate::kinematics::jacobian::fill_point_jacobian;
 use crate::kinematics::jacobian_dot::frame_bias_acceleration;
 use crate::operational::{InversionPolicy, Task, TaskConditioning, TaskDynamics};
@@ -126,6 +125,8 @@ pub struct TaskHierarchy {
     acceleration: DVector<f64>,
     /// Scratch for P_Lᵀ Γ0.
     projected_torque: Vec<f64>,
+    /// Scratch for J0 of a level's frame (6 × n).
+    basic_jacobian: Matrix6xX<f64>,
 }
 
 impl TaskHierarchy {
@@ -164,6 +165,7 @@ impl TaskHierarchy {
             levels,
             acceleration: DVector::zeros(n),
             projected_torque: vec![0.0; n],
+            basic_jacobian: Matrix6xX::zeros(n),
         })
     }
 
@@ -259,8 +261,7 @@ impl TaskHierarchy {
     /// [`posture_torque`] or a [`super::null_space_torque`]).
     ///
     /// `data` must hold the joint-space model at the current state
-    /// ([`crate::dynamics::update_joint_space_model`]); `data.jacobian` is overwritten. No
-    /// allocation.
+    /// ([`crate::dynamics::update_joint_space_model`]); it is only read. No allocation.
     pub fn compute(
         &mut self,
         model: &Model,
@@ -290,28 +291,25 @@ impl TaskHierarchy {
         if let Some(g0) = gamma0 {
             check_vector("gamma0", g0, n)?;
         }
-        if out.len() != n {
-            return Err(OscError::DimensionMismatch {
-                argument: "out",
-                expected: n,
-                actual: out.len(),
-            });
-        }
+        check_len("out", out, n)?;
 
         // q̈_acc = A⁻¹(−b − g).
-        for (a, b) in self.acceleration.iter_mut().zip(data.bias.iter()) {
+        let factor = &data.joint_space.ltdl;
+        for (a, b) in self
+            .acceleration
+            .iter_mut()
+            .zip(data.joint_space.nonlinear_effects.iter())
+        {
             *a = -b;
         }
-        solve_lt(model, data, &mut self.acceleration);
-        solve_d(data, &mut self.acceleration);
-        solve_l(model, data, &mut self.acceleration);
+        factor.solve_in_place(model, &mut self.acceleration);
         out.fill(0.0);
 
         for (k, f_star) in f_stars.iter().enumerate() {
             let (higher, rest) = self.levels.split_at_mut(k);
             let level = &mut rest[0];
             let m = level.m;
-            fill_task_jacobian(model, data, level)?;
+            fill_task_jacobian(model, data, level, &mut self.basic_jacobian)?;
             // J_k|prec = J_k N_1 N_2|1 ⋯ N_{k−1}|prec.
             level.projected.copy_from(&level.jacobian);
             for h in higher.iter().filter(|h| h.active) {
@@ -329,11 +327,11 @@ impl TaskHierarchy {
                     level.half_solve[(c, r)] = level.jacobian[(r, c)];
                 }
             }
-            solve_lt(model, data, &mut level.half_solve);
+            factor.solve_lt_in_place(model, &mut level.half_solve);
             let mut raw_trace = 0.0;
             for r in 0..m {
                 for c in 0..n {
-                    raw_trace += level.half_solve[(c, r)].powi(2) / data.ltdl[(c, c)];
+                    raw_trace += level.half_solve[(c, r)].powi(2) / factor.diagonal(c);
                 }
             }
             let lambda_inv = level.dynamics.inertia_inverse();
@@ -427,16 +425,11 @@ pub fn posture_torque(
     model.check_data(data)?;
     let n = model.dof();
     check_vector("posture_acceleration", posture_acceleration, n)?;
-    if out.len() != n {
-        return Err(OscError::DimensionMismatch {
-            argument: "out",
-            expected: n,
-            actual: out.len(),
-        });
-    }
+    check_len("out", out, n)?;
+    let js = &data.joint_space;
     for (r, o) in out.iter_mut().enumerate() {
-        let row = data.mass_matrix.row(r);
-        *o = data.bias[r]
+        let row = js.mass_matrix.row(r);
+        *o = js.nonlinear_effects[r]
             + row
                 .iter()
                 .zip(posture_acceleration)
@@ -447,22 +440,41 @@ pub fn posture_torque(
 }
 
 /// J_k = S J0 and J̇_k q̇ of the level's task from the kinematics in `data` (as
-/// [`TaskDynamics::update`] does; the accelerations in `data` come from the RNEA pass with
-/// base acceleration −g, which is removed).
-fn fill_task_jacobian(model: &Model, data: &mut Data, level: &mut Level) -> Result<()> {
+/// [`TaskDynamics::update`] does; the accelerations of the joint-space model come from the RNEA
+/// pass with base acceleration −g, which is removed), with J0 in `basic_jacobian`.
+fn fill_task_jacobian(
+    model: &Model,
+    data: &Data,
+    level: &mut Level,
+    basic_jacobian: &mut Matrix6xX<f64>,
+) -> Result<()> {
     let frame = level.task.frame;
     let body = model.frame(frame)?.body;
     let point = data.frame_poses[frame.0].translation;
-    fill_point_jacobian(model, data, body, &point);
+    fill_point_jacobian(
+        model,
+        &data.body_poses,
+        body,
+        &point,
+        basic_jacobian.as_mut_slice(),
+    );
     let selection = &level.task.selection;
     let mut col6 = [0.0; 6];
     for c in 0..model.dof() {
-        col6.copy_from_slice(data.jacobian.column(c).as_slice());
+        col6.copy_from_slice(basic_jacobian.column(c).as_slice());
         for r in 0..level.m {
             level.jacobian[(r, c)] = selection.select(r, &col6);
         }
     }
-    let h0 = frame_bias_acceleration(model, data, frame, true);
+    let js = &data.joint_space;
+    let h0 = frame_bias_acceleration(
+        model,
+        &data.body_poses,
+        &js.velocities,
+        &js.accelerations,
+        frame,
+        true,
+    );
     for r in 0..level.m {
         level.bias_acceleration[r] = selection.select(r, h0.as_slice());
     }

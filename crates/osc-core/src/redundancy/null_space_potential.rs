@@ -7,7 +7,7 @@
 //! weighting by A makes the null-space part of q̈ the projected joint-space command,
 //! N q̈ = N A⁻¹ Nᵀ Γ0 + … = −N(∇V0 + k_vq q̇) + …, because N A⁻¹ Nᵀ = N A⁻¹.
 
-use crate::error::check_vector;
+use crate::error::{check_len, check_vector};
 use crate::{Data, Model, OscError, Result};
 
 /// A potential V0(q) on joint space whose negative gradient drives null-space motion.
@@ -277,9 +277,9 @@ impl NullSpacePotential for PotentialSum {
 ///
 /// `data` must hold the joint-space model at `q`
 /// ([`crate::dynamics::update_joint_space_model`]). The product A v is applied in place
-/// through the sparse factor A = LᵀDL in `data.ltdl` (which that function keeps together with
-/// `data.mass_matrix`): v = ∇V0 + k_vq q̇ is formed in `out`, then `out` ← −Lᵀ(D(L v)), in
-/// O(n · depth) operations and without allocating. k_vq ≥ 0.
+/// through the sparse factor A = LᵀDL of the joint-space model (as
+/// [`crate::dynamics::mass_matrix_product`]): v = ∇V0 + k_vq q̇ is formed in `out`, then
+/// `out` ← −Lᵀ(D(L v)), in O(n · depth) operations and without allocating. k_vq ≥ 0.
 pub fn null_space_torque(
     model: &Model,
     data: &Data,
@@ -293,13 +293,7 @@ pub fn null_space_torque(
     let n = model.dof();
     check_vector("q", q, n)?;
     check_vector("qd", qd, n)?;
-    if out.len() != n {
-        return Err(OscError::DimensionMismatch {
-            argument: "out",
-            expected: n,
-            actual: out.len(),
-        });
-    }
+    check_len("out", out, n)?;
     if let Some(d) = potential.dof()
         && d != n
     {
@@ -319,40 +313,9 @@ pub fn null_space_torque(
     for (o, v) in out.iter_mut().zip(qd) {
         *o += k_vq * v;
     }
-    mass_matrix_product_in_place(model, data, out);
+    data.joint_space.ltdl.multiply_in_place(model, out);
     for o in out.iter_mut() {
         *o = -*o;
     }
     Ok(())
-}
-
-/// x ← A x = Lᵀ D L x with the branch-induced factor of `data.ltdl` (row i of L non-zero only
-/// at the ancestors of i, which have smaller indices).
-fn mass_matrix_product_in_place(model: &Model, data: &Data, x: &mut [f64]) {
-    let h = &data.ltdl;
-    let n = model.dof();
-    // y = L x, from the leaves down: (L x)_i uses x_j of ancestors j < i, not yet overwritten.
-    for i in (0..n).rev() {
-        let mut acc = x[i];
-        let mut j = model.parents[i];
-        while let Some(jj) = j {
-            acc += h[(i, jj)] * x[jj];
-            j = model.parents[jj];
-        }
-        x[i] = acc;
-    }
-    // y ← D y.
-    for (i, xi) in x.iter_mut().enumerate() {
-        *xi *= h[(i, i)];
-    }
-    // y ← Lᵀ y, scattering each entry to its ancestors from the base up: x_i still holds y_i
-    // when visited, since only its descendants (larger indices, visited later) add to it.
-    for i in 0..n {
-        let xi = x[i];
-        let mut j = model.parents[i];
-        while let Some(jj) = j {
-            x[jj] += h[(i, jj)] * xi;
-            j = model.parents[jj];
-        }
-    }
 }

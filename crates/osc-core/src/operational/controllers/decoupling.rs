@@ -5,7 +5,7 @@
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6xX, Vector3, Vector6};
 
 use crate::dynamics::update_joint_space_model;
-use crate::error::check_vector;
+use crate::error::{check_len, check_vector};
 use crate::kinematics::{forward_kinematics, frame_jacobian_from_kinematics};
 use crate::operational::{InversionPolicy, Task, TaskConditioning, TaskDynamics, TaskSelection};
 use crate::{Data, FrameId, Model, OscError, Result};
@@ -120,18 +120,6 @@ pub(super) fn check_cycle(
     check_vector("q", q, n)?;
     check_vector("qd", qd, n)?;
     check_len("out", out, n)
-}
-
-/// Checks the length of an output slice.
-pub(super) fn check_len(argument: &'static str, out: &[f64], expected: usize) -> Result<()> {
-    if out.len() != expected {
-        return Err(OscError::DimensionMismatch {
-            argument,
-            expected,
-            actual: out.len(),
-        });
-    }
-    Ok(())
 }
 
 /// Forward kinematics at q on (`model`, `data`), the basic Jacobian J0 of `frame` copied into
@@ -427,7 +415,7 @@ impl DynamicDecoupling {
         };
         update_joint_space_model(m, d, q, qd)?;
         let conditioning = self.dynamics.update(m, d)?;
-        self.mass_matrix.copy_from(&d.mass_matrix);
+        self.mass_matrix.copy_from(&d.joint_space.mass_matrix);
         self.model_ready = true;
         Ok(conditioning)
     }
@@ -562,8 +550,8 @@ impl DynamicDecoupling {
             });
         }
         let lambda = self.dynamics.inertia();
-        let mu = coriolis.unwrap_or(self.dynamics.coriolis_centrifugal().as_slice());
-        let p = self.dynamics.gravity();
+        let mu = coriolis.unwrap_or(self.dynamics.coriolis_centrifugal_force().as_slice());
+        let p = self.dynamics.gravity_force();
         for r in 0..m {
             let mut f: f64 = (0..m).map(|k| lambda[(r, k)] * f_star[k]).sum();
             if self.coriolis_compensation {

@@ -62,7 +62,7 @@ pub use sign_continuity::EulerParameterTracker;
 
 use nalgebra::{DMatrix, Matrix3, Matrix4x3, SMatrix, Vector3};
 
-use crate::error::{check_finite, check_output_shape, check_vector};
+use crate::error::{check_finite, check_len_at_least, check_output_shape, check_vector};
 use crate::{OscError, Result};
 
 /// Largest admissible entry of |SᵀS − I| (and of |det S − 1|) for a matrix accepted as a
@@ -306,13 +306,7 @@ pub fn orientation_coordinates(
     out: &mut [f64],
 ) -> Result<usize> {
     let m = rep.dim();
-    if out.len() < m {
-        return Err(OscError::DimensionMismatch {
-            argument: "out",
-            expected: m,
-            actual: out.len(),
-        });
-    }
+    check_len_at_least("out", out, m)?;
     check_finite("r", r.as_slice())?;
     match rep {
         OrientationRepresentation::DirectionCosines => {
