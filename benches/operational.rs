@@ -137,7 +137,7 @@ impl Workspace {
     /// `update_joint_space_model` + `TaskDynamics::update`.
     fn full(&mut self, b: &Bench, k: usize) {
         update_joint_space_model(&b.model, &mut self.data, &b.q[k], &b.qd[k]).unwrap();
-        self.td.update(&b.model, &mut self.data).unwrap();
+        self.td.update(&b.model, &self.data).unwrap();
     }
 
     /// CRBA + LᵀDL + FK and J0 + `update_with_jacobian`.

@@ -8,11 +8,17 @@ mod counting_allocator;
 
 use osc::Model;
 use osc::dynamics::{
-    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics,
+    coriolis_centrifugal, forward_dynamics, gravity_torques, inverse_dynamics, kinetic_energy,
     kinetic_energy_gradient, kinetic_energy_gradient_from_kinematics, ltdl_factor, ltdl_solve,
-    ltdl_solve_columns, mass_matrix, nonlinear_effects,
+    ltdl_solve_columns, ltdl_solve_l_columns, ltdl_solve_lt_columns, mass_matrix,
+    mass_matrix_product, nonlinear_effects, potential_energy, update_joint_space_model,
 };
-use osc::kinematics::{forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot, frame_pose};
+use osc::kinematics::{
+    com_jacobians, forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot,
+    frame_jacobian_from_kinematics, frame_pose, point_jacobian,
+};
+use osc::operational::{Task, TaskDynamics, TaskSelection, recursive_inverse_inertia};
+use osc::redundancy::{PosturePotential, TaskHierarchy, null_space_torque, posture_torque};
 
 use counting_allocator::{CountingAllocator, allocations_during};
 
@@ -52,6 +58,16 @@ fn per_cycle_algorithms_do_not_allocate() {
         let qdd: Vec<f64> = (0..n).map(|i| 0.1 * i as f64).collect();
         let mut rhs = qdd.clone();
         let mut block = nalgebra::DMatrix::<f64>::from_element(n, 6, 1.0);
+        let mut product = vec![0.0; n];
+        let frame_name = model.frames().last().unwrap().name.clone();
+        let pose_task = Task::new(&model, &frame_name, TaskSelection::Pose).unwrap();
+        let position_task = Task::new(&model, &frame_name, TaskSelection::Position).unwrap();
+        let mut pose_dynamics = TaskDynamics::new(&model, pose_task).unwrap();
+        let mut position_dynamics = TaskDynamics::new(&model, position_task).unwrap();
+        let mut hierarchy = TaskHierarchy::new(&model, &[position_task, pose_task]).unwrap();
+        let potential = PosturePotential::uniform(&vec![0.0; n], 2.0).unwrap();
+        let mut torque = vec![0.0; n];
+        let mut gamma0 = vec![0.0; n];
         let mut run = |data: &mut osc::Data| {
             forward_kinematics(&model, data, &q).unwrap();
             frame_pose(&model, data, &q, frame).unwrap();
@@ -68,6 +84,37 @@ fn per_cycle_algorithms_do_not_allocate() {
             ltdl_factor(&model, data).unwrap();
             ltdl_solve(&model, data, &mut rhs).unwrap();
             ltdl_solve_columns(&model, data, &mut block).unwrap();
+            ltdl_solve_lt_columns(&model, data, &mut block).unwrap();
+            ltdl_solve_l_columns(&model, data, &mut block).unwrap();
+            mass_matrix_product(&model, data, &qd, &mut product).unwrap();
+            kinetic_energy(&model, data, &q, &qd).unwrap();
+            potential_energy(&model, data, &q).unwrap();
+            point_jacobian(
+                &model,
+                data,
+                &q,
+                Some(n - 1),
+                &nalgebra::Vector3::new(0.1, 0.0, 0.0),
+            )
+            .unwrap();
+            com_jacobians(&model, data, &q, n - 1).unwrap();
+            recursive_inverse_inertia(&model, data, &q, frame).unwrap();
+            // The operational-space cycle.
+            update_joint_space_model(&model, data, &q, &qd).unwrap();
+            frame_jacobian_from_kinematics(&model, data, frame);
+            pose_dynamics.update(&model, data).unwrap();
+            position_dynamics.update(&model, data).unwrap();
+            posture_torque(&model, data, &qdd, &mut gamma0).unwrap();
+            null_space_torque(&model, data, &potential, 1.0, &q, &qd, &mut gamma0).unwrap();
+            hierarchy
+                .compute(
+                    &model,
+                    data,
+                    &[&[0.1, 0.2, 0.3], &[0.0; 6]],
+                    Some(&gamma0),
+                    &mut torque,
+                )
+                .unwrap();
         };
         run(&mut data); // warm up: nothing is lazily allocated, but be fair
         let count = allocations_during(|| run(&mut data));

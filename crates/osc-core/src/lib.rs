@@ -17,6 +17,52 @@
 //!   §5.1.3, and prioritized task hierarchies with dynamically consistent projection.
 //!
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
+//!
+//! # Conventions
+//!
+//! **Where results go.** One rule decides how a function hands back what it computes:
+//!
+//! * A joint-space quantity sized by the model has a field of [`Data`] named after the
+//!   function, and the function returns a reference to it (valid until the next call that
+//!   writes that field): [`dynamics::inverse_dynamics`] → `data.tau`,
+//!   [`dynamics::coriolis_centrifugal`] → `data.coriolis_centrifugal`,
+//!   [`dynamics::nonlinear_effects`] → `data.nonlinear_effects`, [`dynamics::gravity_torques`]
+//!   → `data.gravity_torque`, [`dynamics::kinetic_energy_gradient()`] →
+//!   `data.kinetic_energy_gradient`, [`dynamics::forward_dynamics`] → `data.qdd`,
+//!   [`dynamics::mass_matrix`] → `data.joint_space.mass_matrix`, the Jacobian functions →
+//!   `data.jacobian`. No function writes a field that another function reports (see [`Data`]
+//!   for the writers of every field, and which fields form the joint-space model that
+//!   operational-space control reads).
+//! * A small fixed-size result is returned by value: poses ([`kinematics::frame_pose`]), J̇q̇
+//!   ([`kinematics::frame_jacobian_dot_qdot`]), Λ0⁻¹ by recursion, energies.
+//! * Anything else — results whose size depends on more than the model (a task dimension, a
+//!   representation, velocity products), or that must not replace the model's own (the sum
+//!   form of A) — goes into an output the caller allocates once, the last argument `out`
+//!   (`&mut [f64]` for vectors, `&mut DMatrix<f64>` for matrices), checked for its shape.
+//! * Solves work in place (`x` ← A⁻¹ x).
+//! * Objects that own their buffers ([`operational::TaskDynamics`], the task hierarchy, the
+//!   controllers) expose their results through getters returning references.
+//!
+//! **Names with one meaning.**
+//!
+//! * *gravity*: g(q), the joint torques of gravity (eq. 3.22): [`dynamics::gravity_torques`],
+//!   `gravity_torque`, `gravity_compensation`. The operational-space p = J̄ᵀ g is a *force*:
+//!   [`operational::TaskDynamics::gravity_force`]. The gravity field itself is an
+//!   *acceleration*: [`Model::gravity_acceleration`] (g0).
+//! * *coriolis_centrifugal*: b(q, q̇) of eq. 3.14 (joint torques); *nonlinear_effects*:
+//!   b + g; the operational-space μ is [`operational::TaskDynamics::coriolis_centrifugal_force`].
+//! * *…_coefficients*: a matrix that depends on q only and multiplies a vector of velocity
+//!   products — [`dynamics::coriolis_coefficients`] (B of eq. 3.17, n × n(n−1)/2),
+//!   [`dynamics::centrifugal_coefficients`] (C of eq. 3.18, n × n),
+//!   [`dynamics::coriolis_centrifugal_coefficients`] (B of eq. 4.13, n × n(n+1)/2); the
+//!   *coriolis_matrix* [`dynamics::coriolis_matrix`] is C(q, q̇), with b = C(q, q̇) q̇ and
+//!   Ȧ − 2C skew-symmetric.
+//! * *mass_matrix*: A(q), the joint-space kinetic energy matrix; *inertia* (of a task): Λ, and
+//!   *inertia_inverse*: Λ⁻¹.
+//! * *jacobian*: in [`Data`], the basic Jacobian J0 (6 × n, rows [v; ω] in the base frame); of a
+//!   task, J = S J0.
+//! * *force* is operational (F, μ, p), *torque* is joint space (Γ, g, Γ0).
+//! * State arguments are `q`, `qd` (q̇), `qdd` (q̈) and `tau` (Γ) everywhere.
 
 pub mod control;
 pub mod dynamics;

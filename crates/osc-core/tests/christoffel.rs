@@ -11,9 +11,9 @@ use std::f64::consts::PI;
 
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 use osc_core::dynamics::christoffel::{
-    ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols, coriolis_matrix,
-    coriolis_coefficients, coriolis_centrifugal_coefficients, coriolis_pair_count, velocity_product_count,
-    velocity_products, velocity_products_full, velocity_squares,
+    ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols,
+    coriolis_centrifugal_coefficients, coriolis_coefficients, coriolis_matrix, coriolis_pair_count,
+    velocity_product_count, velocity_products, velocity_products_full, velocity_squares,
 };
 use osc_core::dynamics::mass_matrix_derivative::{
     MassMatrixDerivativeWorkspace, mass_matrix_derivatives, mass_matrix_time_derivative,
@@ -185,7 +185,8 @@ fn rp_model(p: &Rp) -> Model {
         link2,
     )
     .unwrap();
-    b.set_gravity(Vector3::new(0.0, -p.g0, 0.0)).unwrap();
+    b.set_gravity_acceleration(Vector3::new(0.0, -p.g0, 0.0))
+        .unwrap();
     b.build().unwrap()
 }
 

@@ -1,4 +1,6 @@
-//! Tests of `osc_core::kinematics::generalized_inverse` (§2.2 and §3.1.1–3.1.2 of the notes).
+//! Tests of `osc_core::kinematics::generalized_inverse`, `resolved_rate`, `inverse_kinematics`
+//! and `mobility` (§2.1.1, §2.2 and §3.1.1–3.1.2 of the notes), and of the rotation vector they
+//! use.
 //!
 //! References: the closed forms of Example 4 (§2.2.4, checked by hand below), the four Penrose
 //! conditions, Theorem 1 on matrices whose range is known by construction, nalgebra's dense
@@ -9,9 +11,11 @@ mod support;
 use approx::assert_relative_eq;
 use nalgebra::{DMatrix, DVector, Matrix2, Matrix3, Vector3};
 use osc_core::kinematics::generalized_inverse::*;
-use osc_core::kinematics::{frame_jacobian, frame_pose};
+use osc_core::kinematics::inverse_kinematics::*;
+use osc_core::kinematics::resolved_rate::*;
+use osc_core::kinematics::{frame_jacobian, frame_pose, mobility};
 use osc_core::model::{JointKind, ModelBuilder};
-use osc_core::spatial::Transform;
+use osc_core::spatial::{Transform, rotation_vector};
 use osc_core::{FrameId, Model, OscError};
 use support::bodies::rod;
 use support::counting_allocator::{CountingAllocator, allocations_after_warm_up};
@@ -861,7 +865,9 @@ fn damped_step_refuses_a_null_space_motion() {
 /// Pose error between two transforms: (‖Δp‖, rotation angle).
 fn pose_error(a: &Transform, b: &Transform) -> (f64, f64) {
     let dp = (a.translation - b.translation).norm();
-    let dr = rotation_vector(&(a.rotation * b.rotation.transpose())).norm();
+    let dr = rotation_vector(&(a.rotation * b.rotation.transpose()))
+        .unwrap()
+        .norm();
     (dp, dr)
 }
 
@@ -987,15 +993,18 @@ fn rotation_vector_inverts_rodrigues() {
         .normalize();
         let angle = rng.uniform(0.0, std::f64::consts::PI);
         let r = Transform::rotation_about(&axis, angle);
-        assert_relative_eq!(rotation_vector(&r), axis * angle, epsilon = 1e-9);
+        assert_relative_eq!(rotation_vector(&r).unwrap(), axis * angle, epsilon = 1e-9);
     }
     let r = Transform::rotation_about(&Vector3::z(), std::f64::consts::PI);
     assert_relative_eq!(
-        rotation_vector(&r).norm(),
+        rotation_vector(&r).unwrap().norm(),
         std::f64::consts::PI,
         epsilon = 1e-12
     );
-    assert_relative_eq!(rotation_vector(&Matrix3::identity()), Vector3::zeros());
+    assert_relative_eq!(
+        rotation_vector(&Matrix3::identity()).unwrap(),
+        Vector3::zeros()
+    );
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -314,7 +314,7 @@ fn gravity_is_rnea_at_rest_and_the_gradient_of_the_potential() {
             let m = r
                 .model
                 .clone()
-                .with_gravity(Vector3::from(gravity))
+                .with_gravity_acceleration(Vector3::from(gravity))
                 .unwrap();
             let n = m.dof();
             let mut data = m.create_data();

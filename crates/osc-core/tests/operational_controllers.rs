@@ -410,9 +410,10 @@ fn perturbed_acceleration(s: f64, coriolis: bool) -> (Vec<f64>, Vec<f64>) {
     let mut plant = TaskDynamics::new(&model, pose_task(&model)).unwrap();
     let mut pdata = model.create_data();
     osc_core::dynamics::update_joint_space_model(&model, &mut pdata, &q, &qd).unwrap();
-    plant.update(&model, &mut pdata).unwrap();
+    plant.update(&model, &pdata).unwrap();
     let f = DVector::from_column_slice(decoupling.force());
-    let predicted = plant.inertia_inverse() * (f - plant.coriolis_centrifugal_force() - plant.gravity_force());
+    let predicted =
+        plant.inertia_inverse() * (f - plant.coriolis_centrifugal_force() - plant.gravity_force());
     let gap = max_abs_diff(predicted.as_slice(), xdd.as_slice());
     assert!(gap < 1e-8, "eq. 4.22 vs ABA: {gap}");
     (xdd.as_slice().to_vec(), f_star.to_vec())

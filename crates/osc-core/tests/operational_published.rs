@@ -79,7 +79,7 @@ fn corke_task_inertia(q: &[f64]) -> DMatrix<f64> {
         .unwrap();
     let mut data = model.create_data();
     update_joint_space_model(&model, &mut data, q, &[0.0; 6]).unwrap();
-    let cond = td.update(&model, &mut data).unwrap();
+    let cond = td.update(&model, &data).unwrap();
     assert!(!cond.regularized);
     td.inertia().into_owned()
 }

@@ -11,6 +11,7 @@ use nalgebra::{Matrix3, Quaternion, Rotation3, Unit, UnitQuaternion, Vector3};
 use osc_core::OscError;
 use osc_core::operational::orientation_error::*;
 use osc_core::spatial::representation::{DirectionCosines, EulerParameters};
+use osc_core::spatial::rotation_vector;
 use proptest::prelude::*;
 
 // ---------------------------------------------------------------------------------------------

@@ -106,7 +106,7 @@ fn recursion_equals_the_ltdl_route_of_task_dynamics_on_the_bundled_arms() {
                 .collect();
             let qd = vec![0.0; n];
             osc_core::dynamics::update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-            dynamics.update(&model, &mut data).unwrap();
+            dynamics.update(&model, &data).unwrap();
             let ltdl = Matrix6::from_fn(|r, c| dynamics.inertia_inverse()[(r, c)]);
             let recursive = recursive_inverse_inertia(&model, &mut data, &q, frame_id).unwrap();
             let e = (recursive - ltdl).amax() / ltdl.amax();

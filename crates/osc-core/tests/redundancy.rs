@@ -334,7 +334,7 @@ fn null_space_torque_is_dynamically_consistent_only_with_jbar() {
         ];
         let qd = rng.vector(3, 1.0);
         update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-        td.update(&model, &mut data).unwrap();
+        td.update(&model, &data).unwrap();
         let f_star = rng.vector(2, 1.0);
         let mut force = [0.0; 2];
         td.decoupling_force(&f_star, &mut force).unwrap();
@@ -541,7 +541,7 @@ fn dissipation_matrix_is_positive_definite_exactly_when_both_gains_are_positive(
             let q = random_configuration(&model, &mut rng, 0.15);
             let qd = rng.vector(n, 1.0);
             update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-            assert!(!td.update(&model, &mut data).unwrap().regularized);
+            assert!(!td.update(&model, &data).unwrap().regularized);
             let mut d = DMatrix::zeros(n, n);
             let gains = [-1.0, 0.0, 0.5, 3.0];
             for &k_v in &gains {
@@ -597,7 +597,7 @@ fn combined_dissipation_brings_null_space_motion_of_the_panda_to_rest() {
     // q̇0 = N q̇_rand: pure null-space velocity, J q̇0 = 0.
     let mut rng = SplitMix64(17);
     update_joint_space_model(&model, &mut data, &q0, &[0.0; 7]).unwrap();
-    td.update(&model, &mut data).unwrap();
+    td.update(&model, &data).unwrap();
     let x0 = data.frame_poses[task.frame.0].translation;
     let jbar = td.dynamically_consistent_inverse().clone();
     let j = td.jacobian().clone();
@@ -677,7 +677,7 @@ fn null_space_and_dissipative_torques_do_not_allocate() {
         Task::new(&model, "flange", TaskSelection::Pose).unwrap(),
     )
     .unwrap();
-    td.update(&model, &mut data).unwrap();
+    td.update(&model, &data).unwrap();
     let v = PotentialSum::new()
         .with(PosturePotential::uniform(&[0.0; 7], 2.0).unwrap())
         .unwrap()

@@ -94,7 +94,7 @@ fn relv(a: &DVector<f64>, b: &DVector<f64>, floor: f64) -> f64 {
 /// position of `ee` restricted to x and y.
 fn planar_3r() -> (Model, Task) {
     let model = load_model_file("planar_3r.urdf")
-        .with_gravity(Vector3::new(0.0, -9.81, 0.0))
+        .with_gravity_acceleration(Vector3::new(0.0, -9.81, 0.0))
         .unwrap();
     let task = Task::new(&model, "ee", xy_directions()).unwrap();
     (model, task)
@@ -227,7 +227,7 @@ fn dense(model: &Model, task: &Task, q: &[f64]) -> Dense {
 fn update(model: &Model, td: &mut TaskDynamics, q: &[f64], qd: &[f64]) {
     let mut data = model.create_data();
     update_joint_space_model(model, &mut data, q, qd).unwrap();
-    let cond = td.update(model, &mut data).unwrap();
+    let cond = td.update(model, &data).unwrap();
     assert!(
         !cond.regularized,
         "regular state treated as singular: {cond:?}"
@@ -594,7 +594,7 @@ fn projected_equation_of_motion_holds_for_arbitrary_forces_and_null_space_torque
         let mut tau = vec![0.0; n];
         for (q, qd) in regular_states(&model, &task, 25, 53) {
             update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-            td.update(&model, &mut data).unwrap();
+            td.update(&model, &data).unwrap();
             let f = rng.vector(m, 20.0);
             let gamma0 = rng.vector(n, 20.0);
             td.joint_torque(&f, &mut tau).unwrap();
@@ -634,7 +634,7 @@ fn decoupling_force_gives_unit_mass_task_dynamics() {
         let mut tau = vec![0.0; n];
         for (q, qd) in regular_states(&model, &task, 25, 59) {
             update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-            td.update(&model, &mut data).unwrap();
+            td.update(&model, &data).unwrap();
             let f_star = rng.vector(m, 5.0);
             let gamma0 = rng.vector(n, 20.0);
             td.decoupling_force(&f_star, &mut f).unwrap();
@@ -688,7 +688,7 @@ fn coriolis_matches_christoffel_form_and_gravity_matches_dense_reference() {
         let mut mu_christoffel = DVector::zeros(m);
         for (q, qd) in regular_states(&model, &task, 15, 61) {
             update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-            td.update(&model, &mut data).unwrap();
+            td.update(&model, &data).unwrap();
             let mu = td.coriolis_centrifugal_force().clone();
             let p = td.gravity_force().clone();
             let ctx = format!("{name} q = {q:?}");
@@ -712,10 +712,11 @@ fn coriolis_matches_christoffel_form_and_gravity_matches_dense_reference() {
             );
             let qd2: Vec<f64> = qd.iter().map(|v| 2.0 * v).collect();
             update_joint_space_model(&model, &mut data, &q, &qd2).unwrap();
-            td.update(&model, &mut data).unwrap();
+            td.update(&model, &data).unwrap();
             worst.check(
                 "μ(2q̇) − 4μ(q̇)",
-                (td.coriolis_centrifugal_force() - &mu * 4.0).amax() / (4.0 * mu_scale.max(mu.amax())),
+                (td.coriolis_centrifugal_force() - &mu * 4.0).amax()
+                    / (4.0 * mu_scale.max(mu.amax())),
                 1e-11,
                 &ctx,
             );
@@ -739,11 +740,11 @@ fn coriolis_vanishes_at_rest_and_gravity_vanishes_without_gravity() {
     let mut data = model.create_data();
     let q = [0.3, 1.1, -0.7];
     update_joint_space_model(&model, &mut data, &q, &[0.0; 3]).unwrap();
-    td.update(&model, &mut data).unwrap();
+    td.update(&model, &data).unwrap();
     assert!(td.coriolis_centrifugal_force().amax() < 1e-14);
     assert!(td.gravity_force().amax() < 1e-12, "{}", td.gravity_force());
     update_joint_space_model(&model, &mut data, &q, &[1.0, -2.0, 0.5]).unwrap();
-    td.update(&model, &mut data).unwrap();
+    td.update(&model, &data).unwrap();
     assert!(td.coriolis_centrifugal_force().amax() > 1e-2);
 }
 
@@ -770,7 +771,7 @@ fn task_inertia_is_independent_of_the_representation() {
         let mut data = model.create_data();
         for (q, qd) in regular_states(&model, &task, 15, 67) {
             update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-            td.update(&model, &mut data).unwrap();
+            td.update(&model, &data).unwrap();
             let lambda0: Matrix6<f64> = td.inertia().fixed_view::<6, 6>(0, 0).into_owned();
             let lambda0_d = DMatrix::from_column_slice(6, 6, lambda0.as_slice());
             let pose = data.frame_poses[task.frame.0];
@@ -853,7 +854,10 @@ fn all_finite(td: &TaskDynamics) -> bool {
             .dynamically_consistent_inverse()
             .iter()
             .all(|v| v.is_finite())
-        && td.coriolis_centrifugal_force().iter().all(|v| v.is_finite())
+        && td
+            .coriolis_centrifugal_force()
+            .iter()
+            .all(|v| v.is_finite())
         && td.gravity_force().iter().all(|v| v.is_finite())
 }
 
@@ -897,7 +901,7 @@ fn singular_configurations_are_regularised_or_reported() {
         assert!(ratio < 1e-12, "{name}: not singular (σ ratio {ratio:e})");
 
         let mut damped = TaskDynamics::new(model, task).unwrap();
-        let cond = damped.update(model, &mut data).unwrap();
+        let cond = damped.update(model, &data).unwrap();
         eprintln!("{name}: damped conditioning {cond:?}");
         assert!(cond.regularized, "{name}: {cond:?}");
         assert!(all_finite(&damped), "{name}: non-finite damped model");
@@ -926,7 +930,7 @@ fn singular_configurations_are_regularised_or_reported() {
             .unwrap()
             .with_policy(InversionPolicy::Exact)
             .unwrap();
-        match exact.update(model, &mut data) {
+        match exact.update(model, &data) {
             Err(OscError::SingularMatrix { .. }) => {}
             other => panic!(
                 "{name}: exact policy gave {other:?}, max |Λ| = {:e}",
@@ -953,7 +957,7 @@ fn damped_inertia_converges_to_the_exact_one_near_the_singularity() {
             .unwrap()
             .with_policy(InversionPolicy::Exact)
             .unwrap();
-        exact.update(&model, &mut data).unwrap();
+        exact.update(&model, &data).unwrap();
         let reference = dense(&model, &task, &q).lambda;
         let ctx = format!("q5 = {q5}");
         worst.check(
@@ -970,7 +974,7 @@ fn damped_inertia_converges_to_the_exact_one_near_the_singularity() {
                 .unwrap()
                 .with_policy(InversionPolicy::Damped { threshold })
                 .unwrap();
-            let cond = damped.update(&model, &mut data).unwrap();
+            let cond = damped.update(&model, &data).unwrap();
             let error = rel(&lambda_of(&damped), &lambda_of(&exact), 0.0);
             errors.push((threshold, cond.regularized, error));
             assert!(
@@ -1036,7 +1040,7 @@ fn damped_inertia_is_the_damped_least_squares_inverse() {
                 .unwrap()
                 .with_policy(InversionPolicy::Damped { threshold })
                 .unwrap();
-            let cond = td.update(model, &mut data).unwrap();
+            let cond = td.update(model, &data).unwrap();
             let sigma0 = threshold * sigma_max;
             let eps2 = (sigma0 * sigma0 - sigma_min * sigma_min).max(0.0);
             let ctx = format!("q = {q:?}, threshold {threshold}, {cond:?}");
@@ -1103,7 +1107,7 @@ fn damped_inertia_is_continuous_across_the_policy_switch() {
     while q5 > 1e-5 {
         let q = [0.3, -0.5, 0.8, 0.4, q5, -0.2];
         update_joint_space_model(&model, &mut data, &q, &[0.1; 6]).unwrap();
-        let cond = td.update(&model, &mut data).unwrap();
+        let cond = td.update(&model, &data).unwrap();
         let largest = lambda_of(&td).symmetric_eigen().eigenvalues.max();
         if let Some((last, regularized)) = previous {
             let ratio = largest / last;
@@ -1178,7 +1182,7 @@ fn conditioning_estimate_bounds_the_reciprocal_condition_number() {
         let mut data = model.create_data();
         for (q, qd) in regular_states(&model, &task, 20, 83) {
             update_joint_space_model(&model, &mut data, &q, &qd).unwrap();
-            let cond = td.update(&model, &mut data).unwrap();
+            let cond = td.update(&model, &data).unwrap();
             check(name, &td, cond);
         }
     }
@@ -1196,7 +1200,7 @@ fn conditioning_estimate_bounds_the_reciprocal_condition_number() {
             &[0.1; 6],
         )
         .unwrap();
-        let cond = td.update(&model, &mut data).unwrap();
+        let cond = td.update(&model, &data).unwrap();
         paths[usize::from(cond.regularized)] += 1;
         check("PUMA q5 sweep", &td, cond);
     }
@@ -1228,7 +1232,7 @@ fn a_control_cycle_does_not_allocate() {
             let qd = &states[0].1;
             let count = allocations_after_warm_up(|| {
                 update_joint_space_model(&model, &mut data, q, qd).unwrap();
-                td.update(&model, &mut data).unwrap();
+                td.update(&model, &data).unwrap();
                 td.decoupling_force(&f_star, &mut f).unwrap();
                 td.joint_torque(&f, &mut tau).unwrap();
                 td.add_null_space_torque(&gamma0, &mut tau).unwrap();
@@ -1268,7 +1272,7 @@ fn bad_input_is_reported_with_typed_errors() {
         Err(OscError::NonFinite { index: 2, .. })
     ));
     update_joint_space_model(&puma, &mut data, &q, &qd).unwrap();
-    td.update(&puma, &mut data).unwrap();
+    td.update(&puma, &data).unwrap();
 
     // Per-cycle outputs and inputs of the wrong length or with NaN.
     let mut f = [0.0; 3];
@@ -1319,12 +1323,12 @@ fn bad_input_is_reported_with_typed_errors() {
     let panda = load_model_file("panda.urdf");
     let mut panda_data = panda.create_data();
     assert!(matches!(
-        td.update(&puma, &mut panda_data),
+        td.update(&puma, &panda_data),
         Err(OscError::WorkspaceMismatch { .. })
     ));
     update_joint_space_model(&panda, &mut panda_data, &[0.1; 7], &[0.0; 7]).unwrap();
     assert!(matches!(
-        td.update(&panda, &mut panda_data),
+        td.update(&panda, &panda_data),
         Err(OscError::WorkspaceMismatch { .. })
     ));
     // Same dof, fewer frames: the Panda's `hand_tcp` does not exist by that id without the hand.
@@ -1335,7 +1339,7 @@ fn bad_input_is_reported_with_typed_errors() {
     let mut nohand_data = nohand.create_data();
     update_joint_space_model(&nohand, &mut nohand_data, &[0.1; 7], &[0.0; 7]).unwrap();
     assert!(matches!(
-        td_tcp.update(&nohand, &mut nohand_data),
+        td_tcp.update(&nohand, &nohand_data),
         Err(OscError::IndexOutOfRange { .. })
     ));
     assert!(matches!(
@@ -1516,7 +1520,7 @@ fn inversion_is_invariant_to_units_and_to_row_scales() {
         let mut data = metres.create_data();
         update_joint_space_model(&metres, &mut data, q, &qd).unwrap();
         let mut td = TaskDynamics::new(&metres, task).unwrap();
-        let cond = td.update(&metres, &mut data).unwrap();
+        let cond = td.update(&metres, &data).unwrap();
         let lambda = lambda_of(&td);
         regularized += usize::from(cond.regularized);
         // Λ is as sensitive to the rounding of Λ⁻¹ as cond(S) on the exact path and 1/ε
@@ -1530,7 +1534,7 @@ fn inversion_is_invariant_to_units_and_to_row_scales() {
             let mut data_u = scaled.create_data();
             update_joint_space_model(scaled, &mut data_u, q, &qd).unwrap();
             let mut td_u = TaskDynamics::new(scaled, scaled_task).unwrap();
-            let cond_u = td_u.update(scaled, &mut data_u).unwrap();
+            let cond_u = td_u.update(scaled, &data_u).unwrap();
             let ctx = format!("q = {q:?}: SI {cond:?}, {name} {cond_u:?}");
             assert_eq!(cond.regularized, cond_u.regularized, "{ctx}");
             worst.check(
@@ -1572,7 +1576,7 @@ fn default_policy_leaves_ordinary_ur5_poses_exact_and_damps_the_wrist_singularit
     let poses = ordinary_ur5_poses(&model, task.frame, 20, 71);
     for q in &poses {
         update_joint_space_model(&model, &mut data, q, &[0.0; 6]).unwrap();
-        let cond = td.update(&model, &mut data).unwrap();
+        let cond = td.update(&model, &data).unwrap();
         let ctx = format!("q = {q:?}: {cond:?}");
         assert!(!cond.regularized, "ordinary pose damped: {ctx}");
         smallest_estimate = smallest_estimate.min(cond.reciprocal_condition_estimate);
@@ -1601,7 +1605,7 @@ fn default_policy_leaves_ordinary_ur5_poses_exact_and_damps_the_wrist_singularit
         [2.0, -0.6, -1.5, -0.9, 0.0, 0.4],
     ] {
         update_joint_space_model(&model, &mut data, &arm, &[0.0; 6]).unwrap();
-        let cond = td.update(&model, &mut data).unwrap();
+        let cond = td.update(&model, &data).unwrap();
         assert!(
             cond.regularized,
             "wrist singularity at {arm:?} not damped: {cond:?}"
@@ -1630,11 +1634,11 @@ fn rounding_level_task_rows_stay_singular() {
     let mut data = model.create_data();
     let mut td = TaskDynamics::new(&model, task).unwrap();
     update_joint_space_model(&model, &mut data, &[0.0; 3], &[0.0; 3]).unwrap();
-    let cond = td.update(&model, &mut data).unwrap();
+    let cond = td.update(&model, &data).unwrap();
     assert!(cond.regularized, "{cond:?}");
     let along_x = lambda_of(&td);
     update_joint_space_model(&model, &mut data, &[PI / 2.0, 0.0, 0.0], &[0.0; 3]).unwrap();
-    let cond = td.update(&model, &mut data).unwrap();
+    let cond = td.update(&model, &data).unwrap();
     let noise = td.jacobian().row(1).amax() / td.jacobian().row(0).amax();
     assert!(
         noise > 0.0 && noise < 1e-15,
@@ -1681,7 +1685,7 @@ fn near_singularities_along_a_task_axis_are_damped_without_amplification() {
     let mut largest = |q5: f64| {
         update_joint_space_model(&model, &mut data, &[0.0, 0.0, 0.0, 0.0, q5, 0.0], &[0.0; 6])
             .unwrap();
-        let cond = td.update(&model, &mut data).unwrap();
+        let cond = td.update(&model, &data).unwrap();
         (lambda_of(&td).amax(), cond)
     };
     let (reference, _) = largest(1e-2);
@@ -1698,7 +1702,7 @@ fn near_singularities_along_a_task_axis_are_damped_without_amplification() {
     let mut td = TaskDynamics::new(&model, task).unwrap();
     for q1 in [1e-4, 1e-2, 0.7] {
         update_joint_space_model(&model, &mut data, &[q1, 0.0, 0.0], &[0.0; 3]).unwrap();
-        let cond = td.update(&model, &mut data).unwrap();
+        let cond = td.update(&model, &data).unwrap();
         let along_arm = DVector::from_column_slice(&[q1.cos(), q1.sin()]);
         let achieved = td.inertia_inverse().into_owned() * lambda_of(&td) * along_arm;
         assert!(

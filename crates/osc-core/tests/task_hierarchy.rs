@@ -125,7 +125,7 @@ fn level_one_is_exact_whatever_the_lower_levels_command() {
         update_joint_space_model(&panda.model, &mut panda.data, &q, &qd).unwrap();
         let f1 = rng.vector(3, 2.0);
         // Level 1 is the plain task: F1 = Λ1 F1* + μ1 + p1.
-        plain.update(&panda.model, &mut panda.data).unwrap();
+        plain.update(&panda.model, &panda.data).unwrap();
         let mut f1_plain = [0.0; 3];
         plain.decoupling_force(&f1, &mut f1_plain).unwrap();
         let mut first_tau: Option<Vec<f64>> = None;
@@ -396,7 +396,7 @@ fn position_then_orientation_equals_the_single_pose_task() {
             &[f_star[..3].to_vec(), f_star[3..].to_vec()],
             None,
         );
-        pose.update(&panda.model, &mut panda.data).unwrap();
+        pose.update(&panda.model, &panda.data).unwrap();
         let mut force = [0.0; 6];
         pose.decoupling_force(&f_star, &mut force).unwrap();
         let mut expected = vec![0.0; 7];
@@ -436,7 +436,7 @@ fn one_task_and_a_posture_equal_the_plain_null_space_form() {
             std::slice::from_ref(&f_star),
             Some(&gamma0),
         );
-        plain.update(&panda.model, &mut panda.data).unwrap();
+        plain.update(&panda.model, &panda.data).unwrap();
         let mut force = [0.0; 3];
         plain.decoupling_force(&f_star, &mut force).unwrap();
         let mut expected = vec![0.0; 7];

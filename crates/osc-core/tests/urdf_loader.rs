@@ -656,7 +656,9 @@ fn limit_rules() {
     assert_eq!(lim[2], (0.0, 0.0, 5.0, 1.0));
     assert_eq!(lim[3], (-inf, inf, 7.0, inf));
     assert_eq!(lim[4], (-1.5, 0.5, inf, 3.0));
-    assert!(Model::from_urdf_str(&xml).unwrap().gravity() == Vector3::new(0.0, 0.0, -9.81));
+    assert!(
+        Model::from_urdf_str(&xml).unwrap().gravity_acceleration() == Vector3::new(0.0, 0.0, -9.81)
+    );
 }
 
 #[test]

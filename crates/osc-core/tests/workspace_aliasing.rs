@@ -12,9 +12,10 @@
 mod support;
 
 use nalgebra::{DMatrix, Matrix6xX, Vector3, Vector6};
+use osc_core::Model;
 use osc_core::dynamics::christoffel::{
-    ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols, coriolis_coefficients,
-    coriolis_matrix,
+    ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols,
+    coriolis_centrifugal_coefficients, coriolis_coefficients, coriolis_matrix,
 };
 use osc_core::dynamics::{
     MassMatrixDerivativeWorkspace, coriolis_centrifugal, forward_dynamics, gravity_torques,
@@ -31,10 +32,7 @@ use osc_core::operational::christoffel_bias::{
     ChristoffelBiasWorkspace, task_coriolis_coefficients,
 };
 use osc_core::operational::{Task, TaskDynamics, TaskSelection, recursive_inverse_inertia};
-use osc_core::redundancy::{
-    PosturePotential, TaskHierarchy, null_space_torque, posture_torque,
-};
-use osc_core::Model;
+use osc_core::redundancy::{PosturePotential, TaskHierarchy, null_space_torque, posture_torque};
 use support::model_files::load_model_file;
 
 /// Everything the consumers of the joint-space model computed, as owned numbers.
@@ -128,7 +126,16 @@ fn consumers(case: &Case, data: &mut osc_core::Data) -> Consumers {
     posture_torque(model, data, &state(n, -0.4, 0.2), &mut posture).unwrap();
     let potential = PosturePotential::uniform(&vec![0.1; n], 4.0).unwrap();
     let mut null_space = vec![0.0; n];
-    null_space_torque(model, data, &potential, 2.0, &case.q, &case.qd, &mut null_space).unwrap();
+    null_space_torque(
+        model,
+        data,
+        &potential,
+        2.0,
+        &case.q,
+        &case.qd,
+        &mut null_space,
+    )
+    .unwrap();
     let mut solve = state(n, 1.0, 0.5);
     ltdl_solve(model, data, &mut solve).unwrap();
     let mut product = vec![0.0; n];
@@ -176,6 +183,8 @@ fn interleave(case: &Case, data: &mut osc_core::Data) {
     let mut c = DMatrix::zeros(n, n);
     centrifugal_coefficients(model, data, &mut christoffel, q2, &mut c).unwrap();
     coriolis_matrix(model, data, &mut christoffel, q2, qd2, &mut c).unwrap();
+    let mut full = DMatrix::zeros(n, n * (n + 1) / 2);
+    coriolis_centrifugal_coefficients(model, data, &mut christoffel, q2, &mut full).unwrap();
     recursive_inverse_inertia(model, data, q2, frame).unwrap();
 
     // Kinematics at the model's q (other velocities), and the read-only factor operations.
@@ -222,7 +231,10 @@ fn check(file: &str, frames: &[&str]) {
             "{file}: task {k} changed by the interleaved calls (largest difference {worst:e})"
         );
     }
-    assert_eq!(got, expected, "{file}: a consumer of the joint-space model changed");
+    assert_eq!(
+        got, expected,
+        "{file}: a consumer of the joint-space model changed"
+    );
     // And a consumer run changes nothing either (it only reads the model).
     let again = consumers(&case, &mut data);
     assert_eq!(again, expected, "{file}: consumers are not repeatable");

@@ -5,9 +5,9 @@ use nalgebra::DMatrix;
 use osc_core::dynamics::christoffel::{coriolis_pair_count, velocity_product_count};
 use osc_core::dynamics::{
     ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols, coriolis_centrifugal,
-    coriolis_matrix, coriolis_coefficients, coriolis_centrifugal_coefficients, forward_dynamics, gravity_torques,
-    inverse_dynamics, kinetic_energy, ltdl_factor, ltdl_solve_columns, mass_matrix,
-    nonlinear_effects, potential_energy,
+    coriolis_centrifugal_coefficients, coriolis_coefficients, coriolis_matrix, forward_dynamics,
+    gravity_torques, inverse_dynamics, kinetic_energy, ltdl_factor, ltdl_solve_columns,
+    mass_matrix, nonlinear_effects, potential_energy,
 };
 use pyo3::prelude::*;
 

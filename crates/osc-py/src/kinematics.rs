@@ -3,12 +3,11 @@
 //! Jacobian J = E J0 (eq. 2.16), inverse kinematics.
 
 use nalgebra::{DMatrix, Matrix6xX};
-use osc_core::kinematics::generalized_inverse::{
-    InverseKinematicsOptions, RateInverse, ResolvedRateWorkspace, inverse_kinematics,
-};
 use osc_core::kinematics::geometric_model::{
     MAX_COORDINATES, coordinate_count, geometric_model, representation_jacobian,
 };
+use osc_core::kinematics::inverse_kinematics::{InverseKinematicsOptions, inverse_kinematics};
+use osc_core::kinematics::resolved_rate::{RateInverse, ResolvedRateWorkspace};
 use osc_core::kinematics::{
     forward_kinematics, frame_jacobian, frame_jacobian_dot_qdot, frame_pose, point_jacobian,
 };

@@ -183,7 +183,7 @@ pub(crate) fn with_optional_gravity(
     gravity: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Model> {
     match gravity_arg(gravity)? {
-        Some(g) => model.with_gravity(g).py(),
+        Some(g) => model.with_gravity_acceleration(g).py(),
         None => Ok(model),
     }
 }
@@ -317,7 +317,9 @@ impl PyModel {
     /// A copy of the model with another gravity vector (3).
     fn with_gravity(&self, gravity: &Bound<'_, PyAny>) -> PyResult<Self> {
         let g = arrays::vector3(gravity, "gravity")?;
-        Ok(Self::new(self.model.clone().with_gravity(g).py()?))
+        Ok(Self::new(
+            self.model.clone().with_gravity_acceleration(g).py()?,
+        ))
     }
 
     /// A copy of the model with every link's mass, first moment and rotational inertia
@@ -487,19 +489,24 @@ impl PyModel {
     /// confused with the method `gravity(q)`, the joint torques g(q).
     #[getter(gravity_vector)]
     fn get_gravity_vector<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        arrays::output_vector(py, "gravity_vector", self.model.gravity().as_slice(), None)
+        arrays::output_vector(
+            py,
+            "gravity_vector",
+            self.model.gravity_acceleration().as_slice(),
+            None,
+        )
     }
 
     #[setter(gravity_vector)]
     fn set_gravity_vector(&mut self, gravity: &Bound<'_, PyAny>) -> PyResult<()> {
         let g = arrays::vector3(gravity, "gravity")?;
-        let model = self.model.clone().with_gravity(g).py()?;
+        let model = self.model.clone().with_gravity_acceleration(g).py()?;
         self.replace(model);
         Ok(())
     }
 
     fn __repr__(&self) -> String {
-        let g = self.model.gravity();
+        let g = self.model.gravity_acceleration();
         format!(
             "osc.Model(name={:?}, dof={}, frames={}, total_mass={:.4}, gravity=[{}, {}, {}])",
             self.model.name(),

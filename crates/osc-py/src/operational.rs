@@ -183,7 +183,12 @@ impl PyModel {
     ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
         let (td, _) = self.update_task(q, Some(qd), frame, task, singularity_threshold)?;
         Ok((
-            arrays::output_vector(py, "task_bias", td.coriolis_centrifugal_force().as_slice(), None)?,
+            arrays::output_vector(
+                py,
+                "task_bias",
+                td.coriolis_centrifugal_force().as_slice(),
+                None,
+            )?,
             arrays::output_vector(py, "task_bias", td.gravity_force().as_slice(), None)?,
         ))
     }
@@ -280,7 +285,12 @@ impl PyModel {
         )?;
         d.set_item(
             "coriolis",
-            arrays::output_vector(py, "coriolis", td.coriolis_centrifugal_force().as_slice(), None)?,
+            arrays::output_vector(
+                py,
+                "coriolis",
+                td.coriolis_centrifugal_force().as_slice(),
+                None,
+            )?,
         )?;
         d.set_item(
             "gravity",

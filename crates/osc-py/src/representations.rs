@@ -4,7 +4,6 @@
 //! (eq. 4.62-4.68) and the selection matrices Ω, Ω̄ (eq. 4.39-4.40).
 
 use nalgebra::{DMatrix, SVector, Vector4};
-use osc_core::operational::orientation_error::rotation_vector as core_rotation_vector;
 use osc_core::operational::reference::{
     angular_motion_from_direction_cosines, angular_motion_from_euler_parameters,
     direction_cosine_rates, euler_parameter_rates,
@@ -15,6 +14,7 @@ use osc_core::spatial::representation::{
     orientation_from_coordinates, position_coordinates, position_from_coordinates,
     representation_left_inverse, representation_matrix as core_representation_matrix,
 };
+use osc_core::spatial::rotation_vector as core_rotation_vector;
 use osc_core::spatial::{Transform, skew as core_skew};
 use pyo3::prelude::*;
 

@@ -67,7 +67,7 @@ impl Servo for Decoupling {
         const KD_NULL: f64 = 2.0;
         let (q, qd) = (r.q.as_slice(), r.qd.as_slice());
         update_joint_space_model(&self.model, &mut self.data, q, qd)?;
-        self.td.update(&self.model, &mut self.data)?;
+        self.td.update(&self.model, &self.data)?;
         let pose = &self.data.frame_poses[self.td.task().frame.0];
         let dp = pose.translation - self.goal_position;
         let dphi = orientation_error(&pose.rotation, &self.goal_orientation)?;

@@ -196,8 +196,9 @@ impl MechanicalSystem for ArmDynamics<'_> {
     }
 
     fn kinetic_energy_gradient(&mut self, qd: &[f64], out: &mut [f64]) -> Result<()> {
-        // Every evaluation at the configuration (CRBA, FK, the contact's Jacobian, g) leaves
-        // the joint transforms at q: they are not recomputed for each iteration.
+        // `set_configuration` left the joint transforms of the kinematic state at q (CRBA or FK)
+        // and nothing since moves them (the contact's Jacobian is at q, g uses scratch): they
+        // are not recomputed for each iteration.
         let gradient = kinetic_energy_gradient_from_kinematics(self.model, self.data, qd)?;
         out.copy_from_slice(gradient.as_slice());
         Ok(())

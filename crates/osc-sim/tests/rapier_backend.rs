@@ -152,7 +152,7 @@ fn one_substep_from_rest_is_h_times_aba_acceleration() {
                 } else {
                     model
                         .clone()
-                        .with_gravity(nalgebra::Vector3::zeros())
+                        .with_gravity_acceleration(nalgebra::Vector3::zeros())
                         .unwrap()
                 };
                 let mut plant = RapierPlant::new(&m, h, 1).unwrap();

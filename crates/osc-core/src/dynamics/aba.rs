@@ -106,7 +106,7 @@ fn aba(
         }
     }
     // Pass 3: accelerations, from the base to the leaves (a_0 = −g).
-    let a0 = SpatialMotion::new(Vector3::zeros(), -model.gravity);
+    let a0 = SpatialMotion::new(Vector3::zeros(), -model.gravity_acceleration);
     for i in 0..n {
         let joint = &model.joints[i];
         let x = &data.joint_transforms[i];

@@ -46,7 +46,7 @@ pub fn potential_energy(model: &Model, data: &mut Data, q: &[f64]) -> Result<f64
             let pose = &s.body_poses[i];
             let inertia = &model.inertias[i];
             let h_world = pose.rotation * inertia.first_moment + pose.translation * inertia.mass;
-            -h_world.dot(&model.gravity)
+            -h_world.dot(&model.gravity_acceleration)
         })
         .sum())
 }

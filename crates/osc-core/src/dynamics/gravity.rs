@@ -52,7 +52,7 @@ pub(crate) fn gravity(
     moments: &mut [Vector3<f64>],
     out: &mut DVector<f64>,
 ) {
-    let g0 = model.gravity;
+    let g0 = model.gravity_acceleration;
     for i in 0..model.dof() {
         let pose = &poses[i];
         let mass = model.inertias[i].mass;

@@ -57,7 +57,7 @@ impl LtdlFactor {
         let h = &mut self.packed;
         for k in (0..n).rev() {
             let pivot = h[(k, k)];
-            if !(pivot > 0.0) || !pivot.is_finite() {
+            if !(pivot > 0.0 && pivot.is_finite()) {
                 return Err(OscError::SingularMatrix {
                     what: "joint-space inertia A(q) (LᵀDL pivot)",
                 });
@@ -111,10 +111,7 @@ impl LtdlFactor {
 
     /// X ← D⁻¹ X for every column (no checks).
     #[inline]
-    fn solve_d_in_place<C: Dim, S: StorageMut<f64, Dyn, C>>(
-        &self,
-        x: &mut Matrix<f64, Dyn, C, S>,
-    ) {
+    fn solve_d_in_place<C: Dim, S: StorageMut<f64, Dyn, C>>(&self, x: &mut Matrix<f64, Dyn, C, S>) {
         for c in 0..x.ncols() {
             for i in 0..x.nrows() {
                 x[(i, c)] /= self.packed[(i, i)];

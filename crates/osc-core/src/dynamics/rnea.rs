@@ -116,7 +116,7 @@ pub(crate) fn rnea(
     out: &mut DVector<f64>,
 ) {
     let a0 = if with_gravity {
-        SpatialMotion::new(nalgebra::Vector3::zeros(), -model.gravity)
+        SpatialMotion::new(nalgebra::Vector3::zeros(), -model.gravity_acceleration)
     } else {
         SpatialMotion::zeros()
     };

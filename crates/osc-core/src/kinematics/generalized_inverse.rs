@@ -1,16 +1,17 @@
-//! §2.2 and §3.1.1–3.1.2 of the notes: solving δx = J δq (eq. 2.31, 3.1).
+//! §2.2 of the notes: the matrix algebra of δx = J δq (eq. 2.31, 3.1) for any m × n matrix J.
 //!
-//! * [`singular_values`], [`rank`], [`mobility`]: the rank of J and the end-effector mobility
-//!   rank J0 (§2.1.1).
+//! * [`singular_values`], [`rank`]: the rank of J (for the end-effector mobility rank J0 of
+//!   §2.1.1 see [`crate::kinematics::mobility()`]).
 //! * [`is_consistent`]: Theorem 1, rank J = rank (J | δx) (eq. 2.34).
 //! * [`pseudo_inverse`] (Moore–Penrose, any rank, by SVD), [`right_pseudo_inverse`]
 //!   (Jᵀ(JJᵀ)⁻¹ by Cholesky, full row rank) and [`damped_pseudo_inverse`]
 //!   (Jᵀ(JJᵀ + λ²I)⁻¹, the regularised fallback).
 //! * [`null_space_projector`] I − J#J and [`general_solution`]
 //!   δq = J#δx + (I − J#J)δq0 (eq. 2.46, 3.3).
-//! * [`resolved_motion_rate_step`]: Whitney's resolved motion-rate step on the basic Jacobian
-//!   J0 of a frame (eq. 3.2 when J0 is square, eq. 3.3 otherwise), and [`inverse_kinematics`],
-//!   which iterates it to solve G(q) = x_d.
+//!
+//! Their use on the basic Jacobian of a frame is elsewhere: the resolved motion-rate step in
+//! [`crate::kinematics::resolved_rate`], iterative inverse kinematics in
+//! [`crate::kinematics::inverse_kinematics`](mod@crate::kinematics::inverse_kinematics).
 //!
 //! Matrices are dynamically sized. Inputs are anything that converts into a [`DMatrixView`]
 //! (`&DMatrix<f64>`, `&Matrix6xX<f64>`, `&j.rows(0, 2)`, …); outputs go into matrices and slices
@@ -27,15 +28,10 @@ use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use faer::linalg::cholesky::llt;
 use faer::linalg::svd::{self, ComputeSvdVectors};
 use faer::{MatMut, MatRef, Par};
-use nalgebra::{
-    DMatrix, DMatrixView, DVectorView, DVectorViewMut, Matrix3, Matrix6, Rotation3, UnitQuaternion,
-    Vector3, Vector6,
-};
+use nalgebra::{DMatrix, DMatrixView, DVectorView, DVectorViewMut};
 
-use super::{frame_jacobian, frame_pose};
-use crate::error::{check_finite, check_len, check_vector};
-use crate::spatial::Transform;
-use crate::{Data, FrameId, Model, OscError, Result};
+use crate::error::{check_len, check_vector};
+use crate::{OscError, Result};
 
 /// Default relative rank tolerance: singular values σ_i ≤ 1e-10 · σ_max count as zero.
 pub const DEFAULT_RANK_TOLERANCE: f64 = 1e-10;
@@ -186,22 +182,6 @@ pub fn rank<'a>(
         &ws.singular_values,
         threshold(&ws.singular_values, tol),
     ))
-}
-
-/// End-effector mobility at q: the rank of the basic Jacobian J0(q) of frame `frame`
-/// (§2.1.1). `ws` must be sized (6, n). The Jacobian is left in `data.jacobian`.
-///
-/// Errors: as [`frame_jacobian`] and [`rank`].
-pub fn mobility(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    frame: FrameId,
-    tol: f64,
-    ws: &mut GeneralizedInverseWorkspace,
-) -> Result<usize> {
-    let j0 = frame_jacobian(model, data, q, frame)?;
-    rank(j0, tol, ws)
 }
 
 /// Theorem 1 (eq. 2.34): δx = J δq has a solution if and only if rank J = rank (J | δx).
@@ -402,427 +382,6 @@ pub fn general_solution<'a, 'b>(
     Ok(())
 }
 
-/// How [`resolved_motion_rate_step`] inverts the basic Jacobian J0 (6 × n).
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum RateInverse {
-    /// The notes' scheme: δq = J0⁻¹ δx0 when n = 6 (eq. 3.2, LU with full pivoting, an error at
-    /// singular configurations), δq = J0⁺ δx0 + (I − J0⁺J0) δq0 otherwise (eq. 3.3, SVD with the
-    /// relative rank tolerance `tolerance`).
-    Exact { tolerance: f64 },
-    /// Eq. 3.3 with the rank-truncated Moore–Penrose J0⁺ for every n, square included: the step
-    /// keeps going through singular configurations (it then ignores the lost directions).
-    PseudoInverse { tolerance: f64 },
-    /// Damped least squares δq = J0ᵀ(J0J0ᵀ + λ²I)⁻¹ δx0 (see [`damped_pseudo_inverse`]); no
-    /// null-space term, since I − J^λ J0 is not a projector onto N(J0).
-    Damped { lambda: f64 },
-}
-
-impl Default for RateInverse {
-    fn default() -> Self {
-        RateInverse::Exact {
-            tolerance: DEFAULT_RANK_TOLERANCE,
-        }
-    }
-}
-
-/// Preallocated storage of [`resolved_motion_rate_step`] and [`inverse_kinematics`] for an
-/// n-dof model.
-#[derive(Debug)]
-pub struct ResolvedRateWorkspace {
-    dof: usize,
-    buffers: RateBuffers,
-    /// The step δq, length n (used by [`inverse_kinematics`]).
-    step: Vec<f64>,
-    /// The null-space motion δq0, length n (used by [`inverse_kinematics`]).
-    null_motion: Vec<f64>,
-}
-
-/// The matrices of one resolved-rate step.
-#[derive(Debug)]
-struct RateBuffers {
-    inverse: GeneralizedInverseWorkspace,
-    /// J0⁺ (or J^λ), n × 6.
-    j_sharp: DMatrix<f64>,
-    /// I − J0⁺J0, n × n.
-    projector: DMatrix<f64>,
-}
-
-impl ResolvedRateWorkspace {
-    /// A workspace for `model` (allocates; call once).
-    pub fn new(model: &Model) -> Self {
-        let n = model.dof();
-        Self {
-            dof: n,
-            buffers: RateBuffers {
-                inverse: GeneralizedInverseWorkspace::new(6, n),
-                j_sharp: DMatrix::zeros(n, 6),
-                projector: DMatrix::zeros(n, n),
-            },
-            step: vec![0.0; n],
-            null_motion: vec![0.0; n],
-        }
-    }
-
-    /// The generalized inverse J0# (n × 6) used by the last step (not updated by the square
-    /// [`RateInverse::Exact`] path, which solves with an LU factorisation instead).
-    pub fn last_inverse(&self) -> &DMatrix<f64> {
-        &self.buffers.j_sharp
-    }
-
-    fn check(&self, model: &Model) -> Result<()> {
-        if self.dof != model.dof() {
-            return Err(OscError::WorkspaceMismatch {
-                model_dof: model.dof(),
-                data_dof: self.dof,
-            });
-        }
-        Ok(())
-    }
-}
-
-/// One resolved motion-rate step (Whitney; §3.1.1–3.1.2): the joint displacement δq that moves
-/// frame `frame` by δx0 = (δp; δΦ) from configuration q, written to `dq`. δp is the displacement
-/// of the frame origin and δΦ a small rotation (rotation vector), both in the base frame R0 —
-/// the basic variational model δx0 = J0(q) δq (eq. 2.15).
-///
-/// * n = 6 with [`RateInverse::Exact`]: δq = J0⁻¹ δx0 (eq. 3.2); `dq0` is irrelevant (the null
-///   space is {0}).
-/// * otherwise, [`RateInverse::Exact`] / [`RateInverse::PseudoInverse`]: the general solution
-///   δq = J0⁺ δx0 + (I − J0⁺J0) δq0 (eq. 3.3) with the Moore–Penrose J0⁺, `dq0` = None meaning
-///   δq0 = 0. When δx0 is not consistent with J0 (Theorem 1) this is the least-squares step.
-/// * [`RateInverse::Damped`]: δq = J0ᵀ(J0J0ᵀ + λ²I)⁻¹ δx0; `dq0` must be None.
-///
-/// Returns the rank of J0 used (6 for the square exact path; the damped path computes no rank
-/// and returns min(6, n)). The Jacobian is left in `data.jacobian`. No allocation.
-///
-/// Errors: [`OscError::SingularMatrix`] on the square exact path at a singular configuration (an
-/// LU pivot below `tolerance` times the largest), [`OscError::InvalidArgument`] for `dq0` with
-/// the damped inverse or a bad tolerance / λ, [`OscError::DimensionMismatch`],
-/// [`OscError::NonFinite`], [`OscError::WorkspaceMismatch`], and as [`frame_jacobian`].
-#[allow(clippy::too_many_arguments)]
-pub fn resolved_motion_rate_step(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    frame: FrameId,
-    dx0: &[f64],
-    dq0: Option<&[f64]>,
-    method: RateInverse,
-    ws: &mut ResolvedRateWorkspace,
-    dq: &mut [f64],
-) -> Result<usize> {
-    ws.check(model)?;
-    rate_step(model, data, q, frame, dx0, dq0, method, &mut ws.buffers, dq)
-}
-
-/// [`resolved_motion_rate_step`] on the step buffers.
-#[allow(clippy::too_many_arguments)]
-fn rate_step(
-    model: &Model,
-    data: &mut Data,
-    q: &[f64],
-    frame: FrameId,
-    dx0: &[f64],
-    dq0: Option<&[f64]>,
-    method: RateInverse,
-    ws: &mut RateBuffers,
-    dq: &mut [f64],
-) -> Result<usize> {
-    let n = model.dof();
-    check_vector("dx0", dx0, 6)?;
-    if let Some(d) = dq0 {
-        check_vector("dq0", d, n)?;
-    }
-    if dq.len() != n {
-        return Err(OscError::DimensionMismatch {
-            argument: "dq",
-            expected: n,
-            actual: dq.len(),
-        });
-    }
-    let j0 = frame_jacobian(model, data, q, frame)?;
-    match method {
-        RateInverse::Exact { tolerance } if n == 6 => {
-            check_tolerance(tolerance)?;
-            solve_square(j0, dx0, tolerance, dq)?;
-            Ok(6)
-        }
-        RateInverse::Exact { tolerance } | RateInverse::PseudoInverse { tolerance } => {
-            let r = pseudo_inverse(j0, tolerance, &mut ws.j_sharp, &mut ws.inverse)?;
-            match dq0 {
-                Some(d) => {
-                    null_space_projector(j0, &ws.j_sharp, &mut ws.projector)?;
-                    general_solution(&ws.j_sharp, &ws.projector, dx0, d, dq)?;
-                }
-                None => {
-                    DVectorViewMut::from_slice(dq, n).gemv(
-                        1.0,
-                        &ws.j_sharp,
-                        &DVectorView::from_slice(dx0, 6),
-                        0.0,
-                    );
-                }
-            }
-            Ok(r)
-        }
-        RateInverse::Damped { lambda } => {
-            if dq0.is_some() {
-                return Err(OscError::InvalidArgument {
-                    argument: "dq0",
-                    reason: "the damped least-squares inverse has no null-space projector; pass \
-                             None or use RateInverse::PseudoInverse"
-                        .into(),
-                });
-            }
-            damped_pseudo_inverse(j0, lambda, &mut ws.j_sharp, &mut ws.inverse)?;
-            DVectorViewMut::from_slice(dq, n).gemv(
-                1.0,
-                &ws.j_sharp,
-                &DVectorView::from_slice(dx0, 6),
-                0.0,
-            );
-            Ok(n.min(6))
-        }
-    }
-}
-
-/// δq = J0⁻¹ δx0 (eq. 3.2) for a 6 × 6 J0, by LU with full pivoting on the stack.
-fn solve_square(
-    j0: &nalgebra::Matrix6xX<f64>,
-    dx0: &[f64],
-    tolerance: f64,
-    dq: &mut [f64],
-) -> Result<()> {
-    let a = Matrix6::from_column_slice(j0.as_slice());
-    let lu = a.full_piv_lu();
-    let u = lu.u();
-    let largest = u.diagonal().amax();
-    let smallest = u
-        .diagonal()
-        .iter()
-        .fold(f64::INFINITY, |m, v| m.min(v.abs()));
-    if !largest.is_finite() || largest <= 0.0 || smallest <= tolerance * largest {
-        return Err(OscError::SingularMatrix {
-            what: "basic Jacobian J0 (singular configuration)",
-        });
-    }
-    let x = lu
-        .solve(&Vector6::from_column_slice(dx0))
-        .ok_or(OscError::SingularMatrix {
-            what: "basic Jacobian J0 (singular configuration)",
-        })?;
-    dq.copy_from_slice(x.as_slice());
-    Ok(())
-}
-
-/// Settings of [`inverse_kinematics`].
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InverseKinematicsOptions {
-    /// Largest number of resolved-rate steps.
-    pub max_iterations: usize,
-    /// Convergence: ‖p_d − p‖ ≤ this (model length unit).
-    pub position_tolerance: f64,
-    /// Convergence: the angle of R_d Rᵀ ≤ this (rad).
-    pub orientation_tolerance: f64,
-    /// The position error fed to one step is shortened to this length (keeps every step in the
-    /// range where the linear model δx0 = J0 δq holds).
-    pub max_linear_step: f64,
-    /// The rotation error fed to one step is shortened to this angle (rad).
-    pub max_angular_step: f64,
-    /// Every step δq is scaled down so that max_i |δq_i| ≤ this (rad or length unit); bounds
-    /// the motion near singular configurations.
-    pub max_joint_step: f64,
-    /// How J0 is inverted at every step.
-    pub inverse: RateInverse,
-    /// Gain k of the null-space motion δq0 = k (q_posture − q) when a posture is given.
-    pub null_space_gain: f64,
-}
-
-impl Default for InverseKinematicsOptions {
-    fn default() -> Self {
-        Self {
-            max_iterations: 200,
-            position_tolerance: 1e-10,
-            orientation_tolerance: 1e-10,
-            max_linear_step: 0.1,
-            max_angular_step: 0.3,
-            max_joint_step: 0.3,
-            inverse: RateInverse::PseudoInverse { tolerance: 1e-6 },
-            null_space_gain: 0.1,
-        }
-    }
-}
-
-/// What [`inverse_kinematics`] reached.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct InverseKinematicsSolution {
-    /// Resolved-rate steps taken.
-    pub iterations: usize,
-    /// Final ‖p_d − p‖.
-    pub position_error: f64,
-    /// Final rotation angle between the target and the reached orientation (rad).
-    pub orientation_error: f64,
-}
-
-/// Iterative inverse kinematics: solves G(q) = x_d for the pose `target` of frame `frame` (in
-/// the base frame) by repeated [`resolved_motion_rate_step`]s (§3.1.1), starting from the
-/// configuration in `q` and leaving the solution there.
-///
-/// Each iteration computes the pose error δx0 = (p_d − p; δΦ), with δΦ the rotation vector of
-/// R_d Rᵀ (so that exp(δΦ̂) R = R_d), shortens it to `max_linear_step` / `max_angular_step`,
-/// takes one step and scales it to `max_joint_step`. With `posture` = Some(q_p) and a redundant
-/// arm (n > 6, or a rank-deficient J0), the null-space motion δq0 = k (q_p − q) of eq. 3.3
-/// pulls the arm towards q_p without disturbing the end effector (ignored with the damped
-/// inverse and on the square exact path).
-///
-/// For an arm that cannot produce every spatial motion (e.g. a planar arm) the target must be
-/// compatible with its mobility, or the iteration does not converge. Joint limits are not
-/// enforced.
-///
-/// No allocation.
-///
-/// Errors: [`OscError::NoConvergence`] (with the last ‖(δp; δΦ)‖ as residual) when the
-/// tolerances are not met within `max_iterations` — the target is out of reach, or the start
-/// is too far for the chosen step sizes; `q` then holds the last iterate.
-/// [`OscError::InvalidArgument`] for bad options, and the errors of
-/// [`resolved_motion_rate_step`] (e.g. [`OscError::SingularMatrix`] on the square exact path).
-#[allow(clippy::too_many_arguments)]
-pub fn inverse_kinematics(
-    model: &Model,
-    data: &mut Data,
-    frame: FrameId,
-    target: &Transform,
-    q: &mut [f64],
-    posture: Option<&[f64]>,
-    options: &InverseKinematicsOptions,
-    ws: &mut ResolvedRateWorkspace,
-) -> Result<InverseKinematicsSolution> {
-    ws.check(model)?;
-    check_options(options)?;
-    check_finite("target rotation", target.rotation.as_slice())?;
-    check_finite("target translation", target.translation.as_slice())?;
-    check_vector("q", q, model.dof())?;
-    if let Some(p) = posture {
-        check_vector("posture", p, model.dof())?;
-    }
-    let use_null_space = posture.is_some()
-        && !matches!(options.inverse, RateInverse::Damped { .. })
-        && !(model.dof() == 6 && matches!(options.inverse, RateInverse::Exact { .. }));
-    let mut iterations = 0;
-    loop {
-        let pose = frame_pose(model, data, q, frame)?;
-        let dp = target.translation - pose.translation;
-        let dphi = rotation_vector(&(target.rotation * pose.rotation.transpose()));
-        let (ep, er) = (dp.norm(), dphi.norm());
-        if ep <= options.position_tolerance && er <= options.orientation_tolerance {
-            return Ok(InverseKinematicsSolution {
-                iterations,
-                position_error: ep,
-                orientation_error: er,
-            });
-        }
-        if iterations == options.max_iterations {
-            return Err(OscError::NoConvergence {
-                what: "inverse kinematics",
-                iterations,
-                residual: (ep * ep + er * er).sqrt(),
-            });
-        }
-        let dp = shorten(dp, options.max_linear_step);
-        let dphi = shorten(dphi, options.max_angular_step);
-        let dx0 = [dp.x, dp.y, dp.z, dphi.x, dphi.y, dphi.z];
-        let dq0 = match posture {
-            Some(p) if use_null_space => {
-                for ((d, pi), qi) in ws.null_motion.iter_mut().zip(p).zip(q.iter()) {
-                    *d = options.null_space_gain * (pi - qi);
-                }
-                Some(ws.null_motion.as_slice())
-            }
-            _ => None,
-        };
-        rate_step(
-            model,
-            data,
-            q,
-            frame,
-            &dx0,
-            dq0,
-            options.inverse,
-            &mut ws.buffers,
-            &mut ws.step,
-        )?;
-        let largest = ws.step.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
-        let scale = if largest > options.max_joint_step {
-            options.max_joint_step / largest
-        } else {
-            1.0
-        };
-        for (qi, d) in q.iter_mut().zip(&ws.step) {
-            *qi += scale * d;
-        }
-        iterations += 1;
-    }
-}
-
-/// The rotation vector θ w (θ ∈ [0, π]) of the rotation matrix `r`: exp(ŵ θ) = r. Computed
-/// through the Euler parameters (λ0, λ) of `r` (robust at θ = π): θ = 2 atan2(‖λ‖, |λ0|).
-pub fn rotation_vector(r: &Matrix3<f64>) -> Vector3<f64> {
-    let q = UnitQuaternion::from_rotation_matrix(&Rotation3::from_matrix_unchecked(*r));
-    let (mut w, mut v) = (q.w, q.imag());
-    if w < 0.0 {
-        w = -w;
-        v = -v;
-    }
-    let s = v.norm();
-    if s == 0.0 {
-        return Vector3::zeros();
-    }
-    v * (2.0 * s.atan2(w) / s)
-}
-
-/// `v` shortened to length `max` if it is longer.
-#[inline]
-fn shorten(v: Vector3<f64>, max: f64) -> Vector3<f64> {
-    let n = v.norm();
-    if n > max { v * (max / n) } else { v }
-}
-
-fn check_options(o: &InverseKinematicsOptions) -> Result<()> {
-    let positive = [
-        ("position_tolerance", o.position_tolerance),
-        ("orientation_tolerance", o.orientation_tolerance),
-        ("max_linear_step", o.max_linear_step),
-        ("max_angular_step", o.max_angular_step),
-        ("max_joint_step", o.max_joint_step),
-    ];
-    for (argument, value) in positive {
-        if !value.is_finite() || value <= 0.0 {
-            return Err(OscError::InvalidArgument {
-                argument,
-                reason: format!("must be finite and > 0, got {value}"),
-            });
-        }
-    }
-    if !o.null_space_gain.is_finite() || o.null_space_gain < 0.0 {
-        return Err(OscError::InvalidArgument {
-            argument: "null_space_gain",
-            reason: format!("must be finite and ≥ 0, got {}", o.null_space_gain),
-        });
-    }
-    match o.inverse {
-        RateInverse::Exact { tolerance } | RateInverse::PseudoInverse { tolerance } => {
-            check_tolerance(tolerance)
-        }
-        RateInverse::Damped { lambda } if !lambda.is_finite() || lambda < 0.0 => {
-            Err(OscError::InvalidArgument {
-                argument: "lambda",
-                reason: format!("the damping factor must be finite and ≥ 0, got {lambda}"),
-            })
-        }
-        RateInverse::Damped { .. } => Ok(()),
-    }
-}
-
 /// JJᵀ into `gram` (m × m) as a sum of outer products of the columns of J (no transpose formed).
 fn gram_into(j: &DMatrixView<'_, f64>, gram: &mut DMatrix<f64>) {
     gram.fill(0.0);
@@ -899,7 +458,7 @@ fn count_above(singular_values: &[f64], threshold: f64) -> usize {
     singular_values.iter().filter(|&&s| s > threshold).count()
 }
 
-fn check_tolerance(tol: f64) -> Result<()> {
+pub(super) fn check_tolerance(tol: f64) -> Result<()> {
     if !(0.0..1.0).contains(&tol) {
         return Err(OscError::InvalidArgument {
             argument: "tol",

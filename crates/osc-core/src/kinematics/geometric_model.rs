@@ -202,7 +202,6 @@ pub fn basic_displacement(
     Ok(())
 }
 
-
 fn check_basic_jacobian(j0: &DMatrixView<'_, f64>) -> Result<()> {
     if j0.nrows() != 6 {
         return Err(OscError::DimensionMismatch {

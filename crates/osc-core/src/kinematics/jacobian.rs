@@ -56,21 +56,27 @@ pub fn point_jacobian<'d>(
     model.check_data(data)?;
     check_vector("q", q, model.dof())?;
     check_finite("point", point.as_slice())?;
-    if let Some(b) = body {
-        if b >= model.dof() {
-            return Err(OscError::IndexOutOfRange {
-                kind: "body",
-                index: b,
-                len: model.dof(),
-            });
-        }
+    if let Some(b) = body
+        && b >= model.dof()
+    {
+        return Err(OscError::IndexOutOfRange {
+            kind: "body",
+            index: b,
+            len: model.dof(),
+        });
     }
     update_body_poses(model, data, q);
     let p = match body {
         Some(b) => data.body_poses[b].transform_point(point),
         None => *point,
     };
-    fill_point_jacobian(model, &data.body_poses, body, &p, data.jacobian.as_mut_slice());
+    fill_point_jacobian(
+        model,
+        &data.body_poses,
+        body,
+        &p,
+        data.jacobian.as_mut_slice(),
+    );
     Ok(&data.jacobian)
 }
 

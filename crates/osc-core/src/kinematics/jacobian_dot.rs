@@ -71,7 +71,7 @@ pub(crate) fn frame_bias_acceleration(
     let r = &f.placement.translation;
     let mut a_linear = a.linear;
     if includes_gravity {
-        a_linear += rot.tr_mul(&model.gravity);
+        a_linear += rot.tr_mul(&model.gravity_acceleration);
     }
     let v_point = v.linear + v.angular.cross(r);
     let a_point = a_linear + a.angular.cross(r) + v.angular.cross(&v_point);

@@ -8,7 +8,8 @@ use crate::{Data, FrameId, Model, OscError, Result};
 ///
 /// Column (j, k) of H is ∂J_j/∂q_k + ∂J_k/∂q_j for j < k and ∂J_j/∂q_j for j = k, where J_j is
 /// column j of J0, because J̇ q̇ = Σ_j Σ_k (∂J_j/∂q_k) q̇_j q̇_k. `scratch` holds n matrices of
-/// 6 × n (the ∂J/∂q_k); `out` is 6 × n(n+1)/2.
+/// 6 × n (the ∂J/∂q_k); `out` is 6 × n(n+1)/2. Updates the kinematic state's
+/// `data.joint_transforms` and `data.body_poses` at q.
 pub fn frame_jacobian_hessian(
     model: &Model,
     data: &mut Data,

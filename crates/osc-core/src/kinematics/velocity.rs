@@ -1,6 +1,6 @@
+use crate::Model;
 use crate::model::Joint;
 use crate::spatial::{SpatialMotion, Transform};
-use crate::Model;
 
 /// The forward pass shared by RNEA, ∂T/∂q, the kinetic energy and J̇q̇: body spatial velocities
 /// v_i and accelerations a_i in body coordinates,

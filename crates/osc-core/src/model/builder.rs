@@ -1,6 +1,6 @@
 use nalgebra::Vector3;
 
-use super::{DEFAULT_GRAVITY, Frame, Joint, JointAxis, JointKind, JointLimits, Model};
+use super::{DEFAULT_GRAVITY_ACCELERATION, Frame, Joint, JointAxis, JointKind, JointLimits, Model};
 use crate::spatial::{SpatialInertia, Transform};
 use crate::{OscError, Result};
 
@@ -27,7 +27,7 @@ pub struct ModelBuilder {
     parents: Vec<Option<usize>>,
     inertias: Vec<SpatialInertia>,
     frames: Vec<Frame>,
-    gravity: Vector3<f64>,
+    gravity_acceleration: Vector3<f64>,
 }
 
 impl ModelBuilder {
@@ -39,7 +39,7 @@ impl ModelBuilder {
             parents: Vec::new(),
             inertias: Vec::new(),
             frames: Vec::new(),
-            gravity: DEFAULT_GRAVITY,
+            gravity_acceleration: DEFAULT_GRAVITY_ACCELERATION,
         }
     }
 
@@ -179,12 +179,14 @@ impl ModelBuilder {
         Ok(())
     }
 
-    /// Sets the gravity vector.
-    pub fn set_gravity(&mut self, gravity: Vector3<f64>) -> Result<()> {
+    /// Sets the gravity acceleration g0 (base frame, m/s²).
+    pub fn set_gravity_acceleration(&mut self, gravity: Vector3<f64>) -> Result<()> {
         if gravity.iter().any(|v| !v.is_finite()) {
-            return Err(OscError::InvalidModel("non-finite gravity".into()));
+            return Err(OscError::InvalidModel(
+                "non-finite gravity acceleration".into(),
+            ));
         }
-        self.gravity = gravity;
+        self.gravity_acceleration = gravity;
         Ok(())
     }
 
@@ -223,7 +225,7 @@ impl ModelBuilder {
             parents: self.parents,
             inertias: self.inertias,
             frames: self.frames,
-            gravity: self.gravity,
+            gravity_acceleration: self.gravity_acceleration,
             supports,
         })
     }

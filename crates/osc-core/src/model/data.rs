@@ -37,7 +37,7 @@ use crate::spatial::{SpatialForce, SpatialInertia, SpatialMotion, Transform};
 /// | `coriolis_centrifugal` | b(q, q̇) (eq. 3.14) | [`crate::dynamics::coriolis_centrifugal`] |
 /// | `nonlinear_effects` | b(q, q̇) + g(q) | [`crate::dynamics::nonlinear_effects`] |
 /// | `gravity_torque` | g(q) (eq. 3.22) | [`crate::dynamics::gravity_torques`] |
-/// | `kinetic_energy_gradient` | ∂T/∂q | [`crate::dynamics::kinetic_energy_gradient`] and `…_from_kinematics` |
+/// | `kinetic_energy_gradient` | ∂T/∂q | [`crate::dynamics::kinetic_energy_gradient()`] and `…_from_kinematics` |
 /// | `qdd` | q̈ = A⁻¹(Γ − b − g) | [`crate::dynamics::forward_dynamics`] |
 /// | `jacobian` | J0 (6 × n, [v; ω]) | [`crate::kinematics::frame_jacobian`], `frame_jacobian_from_kinematics`, `point_jacobian`, `com_jacobians` |
 ///
@@ -66,7 +66,7 @@ pub struct Data {
     pub nonlinear_effects: DVector<f64>,
     /// g(q) of [`crate::dynamics::gravity_torques`].
     pub gravity_torque: DVector<f64>,
-    /// ∂T/∂q of [`crate::dynamics::kinetic_energy_gradient`].
+    /// ∂T/∂q of [`crate::dynamics::kinetic_energy_gradient()`].
     pub kinetic_energy_gradient: DVector<f64>,
     /// q̈ of [`crate::dynamics::forward_dynamics`].
     pub qdd: DVector<f64>,

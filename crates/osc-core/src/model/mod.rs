@@ -24,8 +24,9 @@ use nalgebra::Vector3;
 use crate::spatial::{SpatialInertia, Transform};
 use crate::{OscError, Result};
 
-/// Standard gravity used by default: (0, 0, −9.81) m/s², as in Pinocchio and Corke's toolbox.
-pub const DEFAULT_GRAVITY: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
+/// The gravity acceleration g0 used by default: (0, 0, −9.81) m/s², as in Pinocchio and
+/// Corke's toolbox.
+pub const DEFAULT_GRAVITY_ACCELERATION: Vector3<f64> = Vector3::new(0.0, 0.0, -9.81);
 
 /// Index of a named frame of a [`Model`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
@@ -54,7 +55,7 @@ pub struct Model {
     pub(crate) parents: Vec<Option<usize>>,
     pub(crate) inertias: Vec<SpatialInertia>,
     pub(crate) frames: Vec<Frame>,
-    pub(crate) gravity: Vector3<f64>,
+    pub(crate) gravity_acceleration: Vector3<f64>,
     /// `supports[i]`: bodies on the path from the base to body i, in increasing order, i included.
     pub(crate) supports: Vec<Vec<usize>>,
 }
@@ -143,16 +144,18 @@ impl Model {
 
     /// Gravity acceleration vector in the base frame.
     #[inline]
-    pub fn gravity(&self) -> Vector3<f64> {
-        self.gravity
+    pub fn gravity_acceleration(&self) -> Vector3<f64> {
+        self.gravity_acceleration
     }
 
-    /// A copy of this model with another gravity vector.
-    pub fn with_gravity(mut self, gravity: Vector3<f64>) -> Result<Self> {
+    /// A copy of this model with another gravity acceleration g0 (base frame, m/s²).
+    pub fn with_gravity_acceleration(mut self, gravity: Vector3<f64>) -> Result<Self> {
         if gravity.iter().any(|v| !v.is_finite()) {
-            return Err(OscError::InvalidModel("non-finite gravity".into()));
+            return Err(OscError::InvalidModel(
+                "non-finite gravity acceleration".into(),
+            ));
         }
-        self.gravity = gravity;
+        self.gravity_acceleration = gravity;
         Ok(self)
     }
 

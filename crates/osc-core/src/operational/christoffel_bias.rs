@@ -36,7 +36,9 @@ impl ChristoffelBiasWorkspace {
 /// The coefficient matrix M_μ = J̄ᵀ B − Λ H (m × n(n+1)/2) with μ = M_μ [q̇q̇] (eq. 4.17, with
 /// J̄ᵀ in place of J⁻ᵀ so that it holds for redundant arms too, §5.1): B of eq. 4.13 and H of
 /// eq. 4.16. These are the configuration-dependent coefficients of μ that the two-rate scheme of
-/// §4.4.5 refreshes at the low rate. `task` must be up to date at `q`.
+/// §4.4.5 refreshes at the low rate. `task` must be up to date at `q`. Updates the kinematic
+/// state of `data` at q (joint transforms and body poses, through the Jacobian derivatives); the
+/// joint-space model is left alone.
 pub fn task_coriolis_coefficients(
     model: &Model,
     data: &mut Data,

@@ -46,6 +46,7 @@ use crate::spatial::representation::{
     DirectionCosines, EULER_PARAMETERS_NORMALITY_TOLERANCE, EulerParameters, ROTATION_TOLERANCE,
     check_rotation,
 };
+use crate::spatial::rotation_vector_unchecked;
 use crate::{OscError, Result};
 
 /// Checks that `lambda` is finite and unit within [`EULER_PARAMETERS_NORMALITY_TOLERANCE`]
@@ -71,40 +72,14 @@ pub(crate) fn unit_euler_parameters(
 /// R = exp(θ û^) R_d, i.e. θ û = log(R R_dᵀ), in the base frame.
 ///
 /// This is the reference that eq. 4.60 and eq. 4.61 approximate to first order (see the
-/// [module documentation](self)). It is computed through the Euler parameters of R R_dᵀ
-/// ([`EulerParameters::from_rotation`], Table 1.1, robust for every angle including π):
-/// with (λ0, λ_v) = (cos θ/2, û sin θ/2), λ0 ≥ 0, θ = 2 atan2(|λ_v|, λ0) and
-/// θ û = θ λ_v / |λ_v|. At θ = π exactly both ±π û are correct; one of them is returned.
+/// [module documentation](self)): [`crate::spatial::rotation_vector`] of R R_dᵀ.
 ///
 /// Errors: [`OscError::NonFinite`], [`OscError::InvalidArgument`] if `r` or `r_d` is not a
 /// rotation matrix within [`ROTATION_TOLERANCE`].
 pub fn orientation_error(r: &Matrix3<f64>, r_d: &Matrix3<f64>) -> Result<Vector3<f64>> {
     check_rotation("r", r, ROTATION_TOLERANCE)?;
     check_rotation("r_d", r_d, ROTATION_TOLERANCE)?;
-    Ok(rotation_vector_of(&(r * r_d.transpose())))
-}
-
-/// The rotation vector θ û (θ ∈ [0, π]) of the rotation matrix `q`: the inverse of the
-/// exponential map, exp(θ û^) = q.
-///
-/// Errors: [`OscError::NonFinite`], [`OscError::InvalidArgument`] if `q` is not a rotation
-/// matrix within [`ROTATION_TOLERANCE`].
-pub fn rotation_vector(q: &Matrix3<f64>) -> Result<Vector3<f64>> {
-    check_rotation("q", q, ROTATION_TOLERANCE)?;
-    Ok(rotation_vector_of(q))
-}
-
-/// [`rotation_vector`] without the checks (`q` finite and orthonormal).
-fn rotation_vector_of(q: &Matrix3<f64>) -> Vector3<f64> {
-    // `from_rotation` only fails on non-finite input, which the callers have excluded.
-    let lambda = EulerParameters::from_rotation(q).unwrap_or(EulerParameters::IDENTITY);
-    let v = lambda.vector_part();
-    let n = v.norm();
-    if n == 0.0 {
-        return Vector3::zeros();
-    }
-    // atan2 is accurate for every θ ∈ [0, π]; dividing by n does not cancel.
-    v * (2.0 * n.atan2(lambda.l0) / n)
+    Ok(rotation_vector_unchecked(&(r * r_d.transpose())))
 }
 
 /// δΦ from direction cosines, eq. 4.60:

@@ -168,7 +168,7 @@ impl RapierPlant {
         }
         let n = model.dof();
         let mut world = PhysicsWorld::new();
-        world.gravity = vector_to_rapier(&model.gravity());
+        world.gravity = vector_to_rapier(&model.gravity_acceleration());
         match options.torque_refresh {
             TorqueRefresh::PerStep => {
                 world.integration_parameters.dt = options.dt;

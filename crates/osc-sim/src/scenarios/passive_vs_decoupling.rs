@@ -152,7 +152,7 @@ fn largest_block_inertias(model: &Model, frame: &str, q: &[f64]) -> Result<(f64,
     let mut data = model.create_data();
     update_joint_space_model(model, &mut data, q, &vec![0.0; model.dof()])?;
     let mut td = TaskDynamics::new(model, Task::new(model, frame, TaskSelection::Pose)?)?;
-    td.update(model, &mut data)?;
+    td.update(model, &data)?;
     let lambda = td.inertia();
     let largest = |r: usize| {
         let block: Matrix3<f64> = lambda.fixed_view::<3, 3>(r, r).into_owned();
