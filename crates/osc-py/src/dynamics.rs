@@ -7,10 +7,10 @@
 use nalgebra::DMatrix;
 use osc_core::dynamics::christoffel::{coriolis_pair_count, velocity_product_count};
 use osc_core::dynamics::{
-    ChristoffelWorkspace, centrifugal_matrix_c, christoffel_symbols, coriolis_centrifugal,
-    coriolis_matrix, coriolis_matrix_b, coriolis_matrix_full, forward_dynamics, gravity_torques,
-    inverse_dynamics, kinetic_energy, ltdl_factor, ltdl_solve_columns, mass_matrix,
-    nonlinear_effects, potential_energy,
+    ChristoffelWorkspace, centrifugal_coefficients, christoffel_symbols, coriolis_centrifugal,
+    coriolis_centrifugal_coefficients, coriolis_coefficients, coriolis_matrix, forward_dynamics,
+    gravity_torques, inverse_dynamics, kinetic_energy, ltdl_factor, ltdl_solve_columns,
+    mass_matrix, nonlinear_effects, potential_energy,
 };
 use pyo3::prelude::*;
 
@@ -178,8 +178,8 @@ impl PyModel {
         let mut c = DMatrix::zeros(n, n);
         let (data, ch, q) = ws.christoffel_parts(model);
         py.detach(|| {
-            coriolis_matrix_b(model, data, ch, q, &mut b)?;
-            centrifugal_matrix_c(model, data, ch, q, &mut c)
+            coriolis_coefficients(model, data, ch, q, &mut b)?;
+            centrifugal_coefficients(model, data, ch, q, &mut c)
         })
         .py()?;
         Ok((
@@ -201,7 +201,7 @@ impl PyModel {
         let n = model.dof();
         let mut b = DMatrix::zeros(n, velocity_product_count(n));
         let (data, ch, q) = ws.christoffel_parts(model);
-        py.detach(|| coriolis_matrix_full(model, data, ch, q, &mut b))
+        py.detach(|| coriolis_centrifugal_coefficients(model, data, ch, q, &mut b))
             .py()?;
         arrays::output_dmatrix(py, "coriolis_matrix_full", &b, None)
     }

@@ -355,7 +355,9 @@ pub(crate) fn with_optional_gravity_acceleration(
     gravity_acceleration: Option<&Bound<'_, PyAny>>,
 ) -> PyResult<Model> {
     match gravity_acceleration {
-        Some(g0) => model.with_gravity(gravity_acceleration_arg(g0)?).py(),
+        Some(g0) => model
+            .with_gravity_acceleration(gravity_acceleration_arg(g0)?)
+            .py(),
         None => Ok(model),
     }
 }
@@ -502,7 +504,7 @@ impl PyModel {
     /// `(0, -9.81, 0)` for the notes' RP manipulator, `(0, 0, 0)` without gravity).
     fn with_gravity_acceleration(&self, gravity_acceleration: &Bound<'_, PyAny>) -> PyResult<Self> {
         let g0 = gravity_acceleration_arg(gravity_acceleration)?;
-        Ok(self.derived(self.model.clone().with_gravity(g0).py()?))
+        Ok(self.derived(self.model.clone().with_gravity_acceleration(g0).py()?))
     }
 
     /// A copy of the model whose operational-space calls (`task_inertia`,
@@ -692,7 +694,7 @@ impl PyModel {
         arrays::output_vector(
             py,
             "gravity_acceleration",
-            self.model.gravity().as_slice(),
+            self.model.gravity_acceleration().as_slice(),
             None,
         )
     }
@@ -706,7 +708,7 @@ impl PyModel {
     }
 
     fn __repr__(&self) -> String {
-        let g = self.model.gravity();
+        let g = self.model.gravity_acceleration();
         let threshold = match args::policy_threshold(self.policy) {
             Some(t) => format!("{t:e}"),
             None => "None".to_owned(),

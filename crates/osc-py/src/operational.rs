@@ -202,8 +202,13 @@ impl PyModel {
         self.update_task(py, &mut ws, q, Some(qd), frame, task, singularity_threshold)?;
         let td = ws.task_dynamics();
         Ok((
-            arrays::output_vector(py, "task_bias", td.coriolis_centrifugal().as_slice(), None)?,
-            arrays::output_vector(py, "task_bias", td.gravity().as_slice(), None)?,
+            arrays::output_vector(
+                py,
+                "task_bias",
+                td.coriolis_centrifugal_force().as_slice(),
+                None,
+            )?,
+            arrays::output_vector(py, "task_bias", td.gravity_force().as_slice(), None)?,
         ))
     }
 
@@ -318,13 +323,13 @@ impl PyModel {
             arrays::output_vector(
                 py,
                 "coriolis_centrifugal_force",
-                td.coriolis_centrifugal().as_slice(),
+                td.coriolis_centrifugal_force().as_slice(),
                 None,
             )?,
         )?;
         d.set_item(
             "gravity_force",
-            arrays::output_vector(py, "gravity_force", td.gravity().as_slice(), None)?,
+            arrays::output_vector(py, "gravity_force", td.gravity_force().as_slice(), None)?,
         )?;
         d.set_item("null_space_projector", projector_output(py, td, None)?)?;
         d.set_item("conditioning", conditioning_dict(py, &conditioning)?)?;

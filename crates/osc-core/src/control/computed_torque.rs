@@ -172,10 +172,10 @@ impl ComputedTorque {
         nonlinear_effects(m, d, input.q, input.qd)?;
         let n = self.n;
         let mut tau = DVectorViewMut::from_slice(out, n);
-        tau.copy_from(&d.bias);
+        tau.copy_from(&d.nonlinear_effects);
         tau.gemv(
             1.0,
-            &d.mass_matrix,
+            &d.joint_space.mass_matrix,
             &DVectorView::from_slice(self.command.as_slice(), n),
             1.0,
         );

@@ -55,11 +55,10 @@
 //! [`TaskDynamics::update_with_jacobian`] for Λ_k|prec, A⁻¹ J_k|precᵀ and J̄_k|prec, F_k, and
 //! Γ += J_k|precᵀ F_k, q̈_acc += A⁻¹ J_k|precᵀ F_k; finally P_Lᵀ Γ0 = N_Lᵀ ⋯ N_1ᵀ Γ0.
 
-use nalgebra::{DMatrix, DVector, Vector6};
+use nalgebra::{DMatrix, DVector, Matrix6xX, Vector6};
 
 use super::PostureTask;
 use crate::controller::{ControlInput, Controller};
-use crate::dynamics::ltdl::{solve_d, solve_l, solve_lt};
 use crate::dynamics::update_joint_space_model;
 use crate::error::{check_len, check_vector};
 use crate::kinematics::jacobian::fill_point_jacobian;
@@ -135,6 +134,8 @@ pub struct TaskHierarchy {
     acceleration: DVector<f64>,
     /// Scratch for P_Lᵀ Γ0.
     projected_torque: Vec<f64>,
+    /// Scratch for J0 of a level's frame (6 × n).
+    basic_jacobian: Matrix6xX<f64>,
 }
 
 impl TaskHierarchy {
@@ -175,6 +176,7 @@ impl TaskHierarchy {
             projected_torque: vec![0.0; n],
             posture: None,
             posture_torque: vec![0.0; n],
+            basic_jacobian: Matrix6xX::zeros(n),
         })
     }
 
@@ -305,12 +307,11 @@ impl TaskHierarchy {
     /// [`posture_torque`] or a [`super::null_space_torque`]).
     ///
     /// `data` must hold the joint-space model at the current state
-    /// ([`crate::dynamics::update_joint_space_model`]); `data.jacobian` is overwritten. No
-    /// allocation.
+    /// ([`crate::dynamics::update_joint_space_model`]); it is only read. No allocation.
     pub fn torque_from_joint_space_model(
         &mut self,
         model: &Model,
-        data: &mut Data,
+        data: &Data,
         f_stars: &[&[f64]],
         gamma0: Option<&[f64]>,
         out: &mut [f64],
@@ -333,7 +334,7 @@ impl TaskHierarchy {
     fn project<'f>(
         &mut self,
         model: &Model,
-        data: &mut Data,
+        data: &Data,
         f_star_of: impl Fn(usize) -> &'f [f64],
         gamma0: Option<&[f64]>,
         out: &mut [f64],
@@ -356,12 +357,15 @@ impl TaskHierarchy {
         check_len("out", out, n)?;
 
         // q̈_acc = A⁻¹(−b − g).
-        for (a, b) in self.acceleration.iter_mut().zip(data.bias.iter()) {
+        let factor = &data.joint_space.ltdl;
+        for (a, b) in self
+            .acceleration
+            .iter_mut()
+            .zip(data.joint_space.nonlinear_effects.iter())
+        {
             *a = -b;
         }
-        solve_lt(model, data, &mut self.acceleration);
-        solve_d(data, &mut self.acceleration);
-        solve_l(model, data, &mut self.acceleration);
+        factor.solve_in_place(model, &mut self.acceleration);
         out.fill(0.0);
 
         for k in 0..self.levels.len() {
@@ -369,7 +373,7 @@ impl TaskHierarchy {
             let level = &mut rest[0];
             let m = level.m;
             let f_star = &f_star_of(k)[..m];
-            fill_task_jacobian(model, data, level)?;
+            fill_task_jacobian(model, data, level, &mut self.basic_jacobian)?;
             // J_k|prec = J_k N_1 N_2|1 ⋯ N_{k−1}|prec.
             level.projected.copy_from(&level.jacobian);
             for h in higher.iter().filter(|h| h.active) {
@@ -387,11 +391,11 @@ impl TaskHierarchy {
                     level.half_solve[(c, r)] = level.jacobian[(r, c)];
                 }
             }
-            solve_lt(model, data, &mut level.half_solve);
+            factor.solve_lt_in_place(model, &mut level.half_solve);
             let mut raw_trace = 0.0;
             for r in 0..m {
                 for c in 0..n {
-                    raw_trace += level.half_solve[(c, r)].powi(2) / data.ltdl[(c, c)];
+                    raw_trace += level.half_solve[(c, r)].powi(2) / factor.diagonal(c);
                 }
             }
             let lambda_inv = level.dynamics.inertia_inverse();
@@ -486,9 +490,10 @@ pub fn posture_torque(
     let n = model.dof();
     check_vector("posture_acceleration", posture_acceleration, n)?;
     check_len("out", out, n)?;
+    let js = &data.joint_space;
     for (r, o) in out.iter_mut().enumerate() {
-        let row = data.mass_matrix.row(r);
-        *o = data.bias[r]
+        let row = js.mass_matrix.row(r);
+        *o = js.nonlinear_effects[r]
             + row
                 .iter()
                 .zip(posture_acceleration)
@@ -499,22 +504,41 @@ pub fn posture_torque(
 }
 
 /// J_k = S J0 and J̇_k q̇ of the level's task from the kinematics in `data` (as
-/// [`TaskDynamics::update`] does; the accelerations in `data` come from the RNEA pass with
-/// base acceleration −g, which is removed).
-fn fill_task_jacobian(model: &Model, data: &mut Data, level: &mut Level) -> Result<()> {
+/// [`TaskDynamics::update`] does; the accelerations of the joint-space model come from the RNEA
+/// pass with base acceleration −g, which is removed), with J0 in `basic_jacobian`.
+fn fill_task_jacobian(
+    model: &Model,
+    data: &Data,
+    level: &mut Level,
+    basic_jacobian: &mut Matrix6xX<f64>,
+) -> Result<()> {
     let frame = level.task.frame;
     let body = model.frame(frame)?.body;
     let point = data.frame_poses[frame.0].translation;
-    fill_point_jacobian(model, data, body, &point);
+    fill_point_jacobian(
+        model,
+        &data.body_poses,
+        body,
+        &point,
+        basic_jacobian.as_mut_slice(),
+    );
     let selection = &level.task.selection;
     let mut col6 = [0.0; 6];
     for c in 0..model.dof() {
-        col6.copy_from_slice(data.jacobian.column(c).as_slice());
+        col6.copy_from_slice(basic_jacobian.column(c).as_slice());
         for r in 0..level.m {
             level.jacobian[(r, c)] = selection.select(r, &col6);
         }
     }
-    let h0 = frame_bias_acceleration(model, data, frame, true);
+    let js = &data.joint_space;
+    let h0 = frame_bias_acceleration(
+        model,
+        &data.body_poses,
+        &js.velocities,
+        &js.accelerations,
+        frame,
+        true,
+    );
     for r in 0..level.m {
         level.bias_acceleration[r] = selection.select(r, h0.as_slice());
     }

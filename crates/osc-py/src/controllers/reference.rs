@@ -267,7 +267,11 @@ impl ReferenceKind for MotionForceKind {
         Ok(MotionForceReference {
             motion: pose_reference(entry, &TaskSelection::Pose)?,
             desired_force: arrays::vector6(
-                &required(entry, "desired_force", "the force to apply, 6: force; moment")?,
+                &required(
+                    entry,
+                    "desired_force",
+                    "the force to apply, 6: force; moment",
+                )?,
                 "desired_force",
             )?,
         })

@@ -452,7 +452,7 @@ impl DynamicDecoupling {
         let (m, d) = EstimateModel::select(&mut self.estimate, model, data);
         update_joint_space_model(m, d, q, qd)?;
         let conditioning = self.dynamics.update(m, d)?;
-        self.mass_matrix.copy_from(&d.mass_matrix);
+        self.mass_matrix.copy_from(&d.joint_space.mass_matrix);
         self.model_ready = true;
         Ok(conditioning)
     }
@@ -572,8 +572,8 @@ impl DynamicDecoupling {
             });
         }
         let lambda = self.dynamics.inertia();
-        let mu = coriolis.unwrap_or(self.dynamics.coriolis_centrifugal().as_slice());
-        let p = self.dynamics.gravity();
+        let mu = coriolis.unwrap_or(self.dynamics.coriolis_centrifugal_force().as_slice());
+        let p = self.dynamics.gravity_force();
         for r in 0..m {
             let mut f: f64 = (0..m).map(|k| lambda[(r, k)] * f_star[k]).sum();
             if self.coriolis_compensation {
