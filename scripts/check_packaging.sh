@@ -19,10 +19,7 @@ DIRS=(models crates/osc-core crates/osc-sim .)
 # Library files that still read the repository at run time or in a doc test. Each entry is
 # to be removed when the file is switched to osc-models; a listed file that no longer matches
 # fails the check, so that the list only shrinks.
-KNOWN=(
-    crates/osc-sim/src/scenarios/mod.rs
-    crates/osc-core/src/redundancy/hierarchy.rs
-)
+KNOWN=()
 PACKAGES=()
 for c in "${CRATES[@]}"; do PACKAGES+=(-p "$c"); done
 

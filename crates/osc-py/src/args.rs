@@ -4,7 +4,7 @@
 use std::borrow::Cow;
 
 use nalgebra::Vector6;
-use osc_core::Model;
+use osc_core::{FrameId, Model};
 use osc_core::operational::controllers::OrientationErrorKind;
 use osc_core::operational::{InversionPolicy, TaskSelection};
 use osc_core::spatial::representation::{OrientationRepresentation, PositionRepresentation};
@@ -17,8 +17,7 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyString};
 
 use crate::arrays;
-use crate::errors::{osc_error, sim_error};
-use crate::model::resolve_frame;
+use crate::errors::{IntoPyResult, osc_error, sim_error};
 
 /// The text of a `str` argument.
 pub(crate) fn text<'a>(obj: &'a Bound<'_, PyAny>, name: &str) -> PyResult<Cow<'a, str>> {
@@ -334,4 +333,26 @@ pub(crate) fn force_torque_sensor_arg(
         seed: seed_arg(seed)?,
     };
     ForceTorqueSensor::new(model, name, parameters).map_err(sim_error)
+}
+
+/// The frame of `model` named by `frame`: a `str` name or an `int` index.
+pub(crate) fn resolve_frame(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<FrameId> {
+    if let Ok(name) = frame.cast::<PyString>() {
+        return model.frame_id(&name.to_cow()?).py();
+    }
+    if !frame.is_instance_of::<pyo3::types::PyBool>()
+        && let Ok(index) = frame.extract::<usize>()
+    {
+        let id = FrameId(index);
+        model.frame(id).py()?;
+        return Ok(id);
+    }
+    Err(osc_error(format!(
+        "`frame` must be a frame name (str) or index (int), got {}",
+        frame
+            .get_type()
+            .name()
+            .map(|n| n.to_string())
+            .unwrap_or_default()
+    )))
 }

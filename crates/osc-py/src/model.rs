@@ -22,7 +22,7 @@ use osc_core::{Data, FrameId, Model};
 use pyo3::prelude::*;
 use pyo3::types::PyString;
 
-use crate::args;
+use crate::args::{self, resolve_frame};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
 
@@ -318,28 +318,6 @@ impl PyModel {
 #[inline]
 pub(crate) fn detach_if<T: Send>(py: Python<'_>, release: bool, f: impl FnOnce() -> T + Send) -> T {
     if release { py.detach(f) } else { f() }
-}
-
-/// The frame of `model` named by `frame`: a `str` name or an `int` index.
-pub(crate) fn resolve_frame(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult<FrameId> {
-    if let Ok(name) = frame.cast::<PyString>() {
-        return model.frame_id(&name.to_cow()?).py();
-    }
-    if !frame.is_instance_of::<pyo3::types::PyBool>()
-        && let Ok(index) = frame.extract::<usize>()
-    {
-        let id = FrameId(index);
-        model.frame(id).py()?;
-        return Ok(id);
-    }
-    Err(osc_error(format!(
-        "`frame` must be a frame name (str) or index (int), got {}",
-        frame
-            .get_type()
-            .name()
-            .map(|n| n.to_string())
-            .unwrap_or_default()
-    )))
 }
 
 /// A gravity acceleration argument g0 (3, base frame).

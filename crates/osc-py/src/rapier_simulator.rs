@@ -24,7 +24,8 @@ use crate::args::{
 };
 use crate::arrays;
 use crate::errors::{IntoSimResult, osc_error, sim_error};
-use crate::model::{PyModel, resolve_frame};
+use crate::args::resolve_frame;
+use crate::model::PyModel;
 use crate::reports::{contact_dict, readings_dict};
 use crate::run::{RunArgs, RunPlant, run_plant};
 

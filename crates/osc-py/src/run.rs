@@ -25,7 +25,7 @@ use crate::arrays;
 use crate::controllers::reference::{ReferenceKind, from_dict, sample_of};
 use crate::controllers::{LoopController, LoopVisitor, visit_controller};
 use crate::errors::{IntoSimResult, osc_error};
-use crate::model::resolve_frame;
+use crate::args::resolve_frame;
 use crate::reports::{readings_dict, recorder_dict};
 
 /// The arguments of a `run` call, as given by Python.

@@ -18,7 +18,7 @@ use pyo3::types::PyDict;
 use crate::args::{force_torque_sensor_arg, real, seed_arg};
 use crate::arrays;
 use crate::errors::{osc_error, sim_error};
-use crate::model::resolve_frame;
+use crate::args::resolve_frame;
 use crate::reports::{contact_dict, readings_dict};
 use crate::simulator::PySimulator;
 

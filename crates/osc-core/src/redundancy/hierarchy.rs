@@ -101,8 +101,7 @@ struct Level {
 /// use osc_core::redundancy::{TaskHierarchy, posture_torque};
 /// use osc_core::Model;
 ///
-/// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/panda.urdf");
-/// let model = Model::from_urdf_file(path)?;
+/// let model = Model::from_urdf_str(osc_models::PANDA)?;
 /// let mut data = model.create_data();
 /// let position = Task::new(&model, "flange", TaskSelection::Position)?;
 /// let orientation = Task::new(&model, "flange", TaskSelection::Orientation)?;

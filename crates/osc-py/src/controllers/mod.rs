@@ -105,7 +105,8 @@ use pyo3::types::PyDict;
 use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
-use crate::model::{PyModel, resolve_frame};
+use crate::args::resolve_frame;
+use crate::model::PyModel;
 
 /// Registers the controller classes in the module.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {

@@ -15,7 +15,8 @@ use super::{ControlledArm, LoopController, array, decoupling_layer, gains, task_
 use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
-use crate::model::{PyModel, resolve_frame};
+use crate::args::resolve_frame;
+use crate::model::PyModel;
 use crate::representations::axes_arg;
 
 /// Unified motion and force control of the end-effector frame (§4.4.4), on the full 6-dof
