@@ -14,7 +14,7 @@
 //!   `mass_matrix` (CRBA) + `ltdl_factor` + `frame_jacobian` (FK + J0) +
 //!   `TaskDynamics::update_with_jacobian` (Λ⁻¹, Λ and, unavoidably, J̄, μ, p from the stale
 //!   b and g, which is a few dozen flops).
-//! * `dyn_consistent_inverse`: the same two pipelines, reading J̄ = A⁻¹ Jᵀ Λ (eq. 5.6).
+//! * `dynamically_consistent_inverse`: the same two pipelines, reading J̄ = A⁻¹ Jᵀ Λ (eq. 5.6).
 //! * `inverse_inertia`: Λ0⁻¹ = J0 A⁻¹ J0ᵀ alone from q, two ways: `_recursive`, the O(n)
 //!   force-propagator recursion (`recursive_inverse_inertia`: FK, articulated inertias, one
 //!   pass along the path), and `_ltdl`, the cheapest LᵀDL route (CRBA, `ltdl_factor`, FK and
@@ -268,7 +268,7 @@ fn benches(c: &mut Criterion) {
     group(
         c,
         &robots,
-        "dyn_consistent_inverse",
+        "dynamically_consistent_inverse",
         &[
             ("", |b, ws, k| {
                 ws.full(b, k);

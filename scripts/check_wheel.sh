@@ -6,7 +6,7 @@
 #   2. for CPython 3.9 and 3.13 (pyenv's, or $OSC_WHEEL_PYTHONS: a space-separated list of
 #      interpreters; an absent version is skipped and said so): a fresh venv gets the wheel,
 #      pytest and matplotlib, and the pytest suite runs from a temporary directory holding only
-#      the tests and their data (tests, examples/python, models), so `import osc` is the
+#      the tests and their data (tests, examples/python, models, README.md), so `import osc` is the
 #      installed wheel and never crates/osc-py/python;
 #   3. every function of osc.scenarios runs with its defaults (both force-control plants), each
 #      reported with its outcome.
@@ -49,6 +49,7 @@ cp -r examples/python "$work/tree/examples/python"
 mkdir -p "$work/tree/models"
 cp models/*.urdf "$work/tree/models/"
 cp -r models/reference "$work/tree/models/reference"
+cp README.md "$work/tree/README.md"
 find "$work/tree" -name __pycache__ -prune -exec rm -rf {} +
 
 if [[ -n ${OSC_WHEEL_PYTHONS:-} ]]; then

@@ -4,10 +4,10 @@
 use std::borrow::Cow;
 
 use nalgebra::Vector6;
-use osc_core::{FrameId, Model};
 use osc_core::operational::controllers::OrientationErrorKind;
 use osc_core::operational::{InversionPolicy, TaskSelection};
 use osc_core::spatial::representation::{OrientationRepresentation, PositionRepresentation};
+use osc_core::{FrameId, Model};
 use osc_sim::Integrator;
 use osc_sim::actuation::Actuation;
 use osc_sim::progress::ProgressMode;

@@ -19,12 +19,12 @@ use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict};
 use rapier3d_f64::prelude::ColliderHandle;
 
+use crate::args::resolve_frame;
 use crate::args::{
     self, actuation_arg, force_torque_sensor_arg, positive, progress_arg, real, type_name,
 };
 use crate::arrays;
 use crate::errors::{IntoSimResult, osc_error, sim_error};
-use crate::args::resolve_frame;
 use crate::model::PyModel;
 use crate::reports::{contact_dict, readings_dict};
 use crate::run::{RunArgs, RunPlant, run_plant};

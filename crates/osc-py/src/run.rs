@@ -21,11 +21,11 @@ use osc_sim::{ControlLoop, Plant, Recorder, SimError};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args::resolve_frame;
 use crate::arrays;
 use crate::controllers::reference::{ReferenceKind, from_dict, sample_of};
 use crate::controllers::{LoopController, LoopVisitor, visit_controller};
 use crate::errors::{IntoSimResult, osc_error};
-use crate::args::resolve_frame;
 use crate::reports::{readings_dict, recorder_dict};
 
 /// The arguments of a `run` call, as given by Python.

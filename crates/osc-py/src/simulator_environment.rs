@@ -15,10 +15,10 @@ use osc_sim::sensors::EncoderModel;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args::resolve_frame;
 use crate::args::{force_torque_sensor_arg, real, seed_arg};
 use crate::arrays;
 use crate::errors::{osc_error, sim_error};
-use crate::args::resolve_frame;
 use crate::reports::{contact_dict, readings_dict};
 use crate::simulator::PySimulator;
 

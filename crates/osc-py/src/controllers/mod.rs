@@ -102,10 +102,10 @@ use osc_core::{Data, Model};
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
+use crate::args::resolve_frame;
 use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
-use crate::args::resolve_frame;
 use crate::model::PyModel;
 
 /// Registers the controller classes in the module.

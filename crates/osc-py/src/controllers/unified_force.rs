@@ -12,10 +12,10 @@ use pyo3::prelude::*;
 
 use super::reference::{MotionForceKind, from_arguments};
 use super::{ControlledArm, LoopController, array, decoupling_layer, gains, task_arg};
+use crate::args::resolve_frame;
 use crate::args::{self, SingularityThreshold};
 use crate::arrays;
 use crate::errors::{IntoPyResult, osc_error};
-use crate::args::resolve_frame;
 use crate::model::PyModel;
 use crate::representations::axes_arg;
 
