@@ -103,7 +103,7 @@ fn compute(
     let refs: Vec<&[f64]> = f_stars.iter().map(|f| f.as_slice()).collect();
     let mut tau = vec![0.0; 7];
     hierarchy
-        .torque_from_joint_space_model(&panda.model, &mut panda.data, &refs, gamma0, &mut tau)
+        .torque_from_joint_space_model(&panda.model, &panda.data, &refs, gamma0, &mut tau)
         .unwrap();
     tau
 }
@@ -317,7 +317,7 @@ fn a_level_with_no_motion_left_is_dropped() {
         let refs: [&[f64]; 2] = [&[0.0; 3], &[1.0; 3]];
         let e = exact.torque_from_joint_space_model(
             &panda.model,
-            &mut panda.data,
+            &panda.data,
             &refs,
             None,
             &mut [0.0; 7],
@@ -532,10 +532,10 @@ fn hierarchy_rejects_bad_input() {
     );
     assert!(hierarchy.force(2).is_err());
     let other = load_model_file("planar_3r.urdf");
-    let mut other_data = other.create_data();
+    let other_data = other.create_data();
     let e = hierarchy.torque_from_joint_space_model(
         &other,
-        &mut other_data,
+        &other_data,
         &[&f, &f],
         None,
         &mut [0.0; 3],

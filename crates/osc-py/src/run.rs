@@ -28,6 +28,10 @@ use crate::controllers::{LoopController, LoopVisitor, visit_controller};
 use crate::errors::{IntoSimResult, osc_error};
 use crate::reports::{readings_dict, recorder_dict};
 
+/// What a run hands back: the recorded series (or the error that ended the run) and the loop,
+/// whose controller the Python object takes back.
+type Executed<'py, C, S> = (PyResult<Bound<'py, PyDict>>, ControlLoop<C, S>);
+
 /// The arguments of a `run` call, as given by Python.
 pub(crate) struct RunArgs<'a, 'py> {
     pub(crate) duration: f64,
@@ -144,7 +148,7 @@ impl<'a, 'b, 'py, P: Plant + Send> Run<'a, 'b, 'py, P> {
         mut control: ControlLoop<C, S>,
         default_frame: Option<FrameId>,
         detach: bool,
-    ) -> PyResult<(PyResult<Bound<'py, PyDict>>, ControlLoop<C, S>)>
+    ) -> PyResult<Executed<'py, C, S>>
     where
         C: Controller + Send,
         C::System: Send,

@@ -23,6 +23,13 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     Ok(())
 }
 
+/// `[("name", report.name as a Python object), …]`: the named fields of a report as metrics.
+macro_rules! fields {
+    ($py:expr, $r:expr, [$($f:ident),* $(,)?]) => {
+        [$((stringify!($f), $r.$f.into_pyobject($py)?.into_any())),*]
+    };
+}
+
 /// The report of a scenario as a dict: its metrics, `summary` (the one-line metric), `csv`
 /// (the CSV text of its runs) and `runs` (label → series dict, see `Simulator.run`).
 fn report_dict<'py, R: ScenarioReport>(
@@ -114,20 +121,15 @@ fn scenario_dynamic_consistency<'py>(
     report_dict(
         py,
         &r,
-        &[
-            (
-                "pseudo_inverse_drift",
-                r.pseudo_inverse_drift.into_pyobject(py)?.into_any(),
-            ),
-            (
-                "dynamically_consistent_drift",
-                r.dynamically_consistent_drift.into_pyobject(py)?.into_any(),
-            ),
-            (
-                "null_space_amplitude",
-                r.null_space_amplitude.into_pyobject(py)?.into_any(),
-            ),
-        ],
+        &fields!(
+            py,
+            r,
+            [
+                pseudo_inverse_drift,
+                dynamically_consistent_drift,
+                null_space_amplitude
+            ]
+        ),
     )
 }
 
@@ -155,17 +157,18 @@ fn scenario_goal_position<'py>(
     report_dict(
         py,
         &r,
-        &[
-            (
-                "max_line_deviation",
-                r.max_line_deviation.into_pyobject(py)?.into_any(),
-            ),
-            ("peak_speed", r.peak_speed.into_pyobject(py)?.into_any()),
-            ("v_max", r.v_max.into_pyobject(py)?.into_any()),
-            ("distance", r.distance.into_pyobject(py)?.into_any()),
-            ("final_error", r.final_error.into_pyobject(py)?.into_any()),
-            ("cruise_time", r.cruise_time.into_pyobject(py)?.into_any()),
-        ],
+        &fields!(
+            py,
+            r,
+            [
+                max_line_deviation,
+                peak_speed,
+                v_max,
+                distance,
+                final_error,
+                cruise_time
+            ]
+        ),
     )
 }
 
@@ -246,29 +249,18 @@ fn scenario_force_control<'py>(
     report_dict(
         py,
         &r,
-        &[
-            (
-                "max_force_error",
-                r.max_force_error.into_pyobject(py)?.into_any(),
-            ),
-            (
-                "rms_force_error",
-                r.rms_force_error.into_pyobject(py)?.into_any(),
-            ),
-            (
-                "max_tangential_error",
-                r.max_tangential_error.into_pyobject(py)?.into_any(),
-            ),
-            (
-                "rms_tangential_error",
-                r.rms_tangential_error.into_pyobject(py)?.into_any(),
-            ),
-            ("contact_time", r.contact_time.into_pyobject(py)?.into_any()),
-            (
-                "desired_force",
-                r.desired_force.into_pyobject(py)?.into_any(),
-            ),
-        ],
+        &fields!(
+            py,
+            r,
+            [
+                max_force_error,
+                rms_force_error,
+                max_tangential_error,
+                rms_tangential_error,
+                contact_time,
+                desired_force
+            ]
+        ),
     )
 }
 

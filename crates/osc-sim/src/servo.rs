@@ -347,7 +347,7 @@ where
         summary.steps += 1;
         meter.update(plant.time() - t_start);
     }
-    if let Some(rec) = recorder.as_deref_mut()
+    if let Some(rec) = recorder
         && steps.is_multiple_of(rec.decimation() as u64)
     {
         record_row(rec, plant, &control.controller)?;

@@ -5,6 +5,7 @@ use nalgebra::DVector;
 use crate::error::check_vector;
 use crate::kinematics::forward::joint_transforms_into;
 use crate::kinematics::{forward_velocities, joint_force_component};
+use crate::model::Scratch;
 use crate::spatial::{SpatialForce, SpatialMotion, Transform};
 use crate::{Data, Model, Result};
 
@@ -20,18 +21,7 @@ pub fn inverse_dynamics<'d>(
     check_inputs(model, data, q, qd)?;
     check_vector("qdd", qdd, model.dof())?;
     let Data { scratch, tau, .. } = data;
-    joint_transforms_into(model, q, &mut scratch.joint_transforms);
-    rnea(
-        model,
-        &scratch.joint_transforms,
-        &mut scratch.velocities,
-        &mut scratch.accelerations,
-        &mut scratch.forces,
-        qd,
-        Some(qdd),
-        true,
-        tau,
-    );
+    rnea_at(model, scratch, q, qd, Some(qdd), true, tau);
     Ok(&data.tau)
 }
 
@@ -48,18 +38,7 @@ pub fn nonlinear_effects<'d>(
         nonlinear_effects,
         ..
     } = data;
-    joint_transforms_into(model, q, &mut scratch.joint_transforms);
-    rnea(
-        model,
-        &scratch.joint_transforms,
-        &mut scratch.velocities,
-        &mut scratch.accelerations,
-        &mut scratch.forces,
-        qd,
-        None,
-        true,
-        nonlinear_effects,
-    );
+    rnea_at(model, scratch, q, qd, None, true, nonlinear_effects);
     Ok(&data.nonlinear_effects)
 }
 
@@ -77,6 +56,20 @@ pub fn coriolis_centrifugal<'d>(
         coriolis_centrifugal,
         ..
     } = data;
+    rnea_at(model, scratch, q, qd, None, false, coriolis_centrifugal);
+    Ok(&data.coriolis_centrifugal)
+}
+
+/// The joint transforms at q and the RNEA into `out`, in the private buffers of `scratch`.
+fn rnea_at(
+    model: &Model,
+    scratch: &mut Scratch,
+    q: &[f64],
+    qd: &[f64],
+    qdd: Option<&[f64]>,
+    with_gravity: bool,
+    out: &mut DVector<f64>,
+) {
     joint_transforms_into(model, q, &mut scratch.joint_transforms);
     rnea(
         model,
@@ -85,11 +78,10 @@ pub fn coriolis_centrifugal<'d>(
         &mut scratch.accelerations,
         &mut scratch.forces,
         qd,
-        None,
-        false,
-        coriolis_centrifugal,
+        qdd,
+        with_gravity,
+        out,
     );
-    Ok(&data.coriolis_centrifugal)
 }
 
 fn check_inputs(model: &Model, data: &Data, q: &[f64], qd: &[f64]) -> Result<()> {

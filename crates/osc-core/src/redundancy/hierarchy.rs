@@ -191,14 +191,8 @@ impl TaskHierarchy {
     ///
     /// Errors: [`OscError::DimensionMismatch`] for a posture of another number of joints.
     pub fn set_posture(&mut self, posture: Option<PostureTask>) -> Result<()> {
-        if let Some(p) = &posture
-            && p.dof() != self.n
-        {
-            return Err(OscError::DimensionMismatch {
-                argument: "posture (joints)",
-                expected: self.n,
-                actual: p.dof(),
-            });
+        if let Some(p) = &posture {
+            p.check_dof(self.n)?;
         }
         self.posture = posture;
         Ok(())

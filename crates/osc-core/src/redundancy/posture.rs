@@ -69,6 +69,20 @@ impl PostureTask {
         self.acceleration.len()
     }
 
+    /// Checks that the posture is for an arm of `n` joints.
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] otherwise.
+    pub fn check_dof(&self, n: usize) -> Result<()> {
+        if self.dof() != n {
+            return Err(OscError::DimensionMismatch {
+                argument: "posture (joints)",
+                expected: n,
+                actual: self.dof(),
+            });
+        }
+        Ok(())
+    }
+
     /// The posture potential.
     pub fn posture(&self) -> &PosturePotential {
         &self.posture

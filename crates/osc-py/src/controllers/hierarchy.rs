@@ -145,7 +145,7 @@ impl PyTaskHierarchy {
         self.controller
             .torque_from_joint_space_model(
                 &p.model,
-                &mut p.data,
+                &p.data,
                 &levels,
                 Some(&self.gamma0),
                 &mut p.tau,
