@@ -58,7 +58,7 @@ def numpy_osc_step(m, frame, q, qd, x_d, r_d, q0, kp=100.0, kv=20.0):
     would write on top of a dynamics library without an operational-space layer)."""
     a = m.mass_matrix(q)
     h = m.nonlinear_effects(q, qd)
-    g = m.gravity(q)
+    g = m.gravity_torques(q)
     t = m.frame_pose(q, frame)
     j = m.jacobian(q, frame)
     jdqd = m.jacobian_dot_qdot(q, qd, frame)
@@ -111,7 +111,7 @@ def main():
             lambda s: m.forward_dynamics(s[0], s[1], s[2], out=o_n), pin.get("aba"), target("aba"))
         add("jacobian (frame, 6 × n)", robot, lambda s: m.jacobian(s[0], frame), data,
             lambda s: m.jacobian(s[0], frame, out=o_6n), pin.get("jacobian"), target("jacobian"))
-        add("gravity", robot, lambda s: m.gravity(s[0]), data, lambda s: m.gravity(s[0], out=o_n))
+        add("gravity_torques", robot, lambda s: m.gravity_torques(s[0]), data, lambda s: m.gravity_torques(s[0], out=o_n))
         add("task_inertia (Λ0)", robot, lambda s: m.task_inertia(s[0], frame), data,
             lambda s: m.task_inertia(s[0], frame, out=np.empty((6, 6))))
 

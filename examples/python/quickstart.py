@@ -19,7 +19,7 @@ def main() -> None:
     a = puma.mass_matrix(q)
     print("A(q):\n", a)
     print("b(q, q̇):", puma.coriolis_centrifugal(q, qd))
-    print("g(q):  ", puma.gravity(q))
+    print("g(q):  ", puma.gravity_torques(q))
     j0 = puma.jacobian(q, "flange")
     print("J0(q) of the flange, rows [v; ω]:\n", j0)
     lam = puma.task_inertia(q, "flange")

@@ -56,7 +56,9 @@
 //! * *…_coefficients*: a matrix that depends on q only and multiplies a vector of velocity
 //!   products — [`dynamics::coriolis_coefficients`] (B of eq. 3.17, n × n(n−1)/2),
 //!   [`dynamics::centrifugal_coefficients`] (C of eq. 3.18, n × n),
-//!   [`dynamics::coriolis_centrifugal_coefficients`] (B of eq. 4.13, n × n(n+1)/2); the
+//!   [`dynamics::coriolis_centrifugal_coefficients`] (B of eq. 4.13, n × n(n+1)/2), and in
+//!   operational space [`operational::christoffel_force::coriolis_centrifugal_force_coefficients`]
+//!   (M_μ of eq. 4.17, m × n(n+1)/2, μ = M_μ[q̇q̇]); the
 //!   *coriolis_matrix* [`dynamics::coriolis_matrix`] is C(q, q̇), with b = C(q, q̇) q̇ and
 //!   Ȧ − 2C skew-symmetric.
 //! * *mass_matrix*: A(q), the joint-space kinetic energy matrix; *inertia* (of a task): Λ, and

@@ -25,8 +25,9 @@ use osc_core::dynamics::{
     forward_dynamics, gravity_torques, ltdl_solve, mass_matrix, update_joint_space_model,
 };
 use osc_core::kinematics::{frame_jacobian, frame_jacobian_dot_qdot};
-use osc_core::operational::christoffel_bias::{
-    ChristoffelBiasWorkspace, task_coriolis_coefficients, task_coriolis_from_coefficients,
+use osc_core::operational::christoffel_force::{
+    ChristoffelForceWorkspace, coriolis_centrifugal_force_coefficients,
+    coriolis_centrifugal_force_from_coefficients,
 };
 use osc_core::operational::representation_inertia::task_inertia_in_representation;
 use osc_core::operational::{InversionPolicy, Task, TaskConditioning, TaskDynamics, TaskSelection};
@@ -682,7 +683,7 @@ fn coriolis_matches_christoffel_form_and_gravity_matches_dense_reference() {
         let pairs = n * (n + 1) / 2;
         let mut td = TaskDynamics::new(&model, task).unwrap();
         let mut data = model.create_data();
-        let mut ws = ChristoffelBiasWorkspace::new(&model);
+        let mut ws = ChristoffelForceWorkspace::new(&model);
         let mut coefficients = DMatrix::zeros(m, pairs);
         let mut products = vec![0.0; pairs];
         let mut mu_christoffel = DVector::zeros(m);
@@ -692,10 +693,22 @@ fn coriolis_matches_christoffel_form_and_gravity_matches_dense_reference() {
             let mu = td.coriolis_centrifugal_force().clone();
             let p = td.gravity_force().clone();
             let ctx = format!("{name} q = {q:?}");
-            task_coriolis_coefficients(&model, &mut data, &mut ws, &td, &q, &mut coefficients)
-                .unwrap();
-            task_coriolis_from_coefficients(&coefficients, &qd, &mut products, &mut mu_christoffel)
-                .unwrap();
+            coriolis_centrifugal_force_coefficients(
+                &model,
+                &mut data,
+                &mut ws,
+                &td,
+                &q,
+                &mut coefficients,
+            )
+            .unwrap();
+            coriolis_centrifugal_force_from_coefficients(
+                &coefficients,
+                &qd,
+                &mut products,
+                &mut mu_christoffel,
+            )
+            .unwrap();
             let mu_scale = td.inertia().amax() * td.bias_acceleration().amax().max(1e-3);
             worst.check(
                 "μ vs Christoffel form",

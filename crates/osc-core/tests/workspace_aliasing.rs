@@ -28,8 +28,8 @@ use osc_core::kinematics::{
     com_jacobians, frame_jacobian, frame_jacobian_dot_qdot, frame_jacobian_from_kinematics,
     frame_jacobian_hessian, frame_pose, point_jacobian, point_jacobian_derivatives,
 };
-use osc_core::operational::christoffel_bias::{
-    ChristoffelBiasWorkspace, task_coriolis_coefficients,
+use osc_core::operational::christoffel_force::{
+    ChristoffelForceWorkspace, coriolis_centrifugal_force_coefficients,
 };
 use osc_core::operational::{Task, TaskDynamics, TaskSelection, recursive_inverse_inertia};
 use osc_core::redundancy::{PosturePotential, TaskHierarchy, null_space_torque, posture_torque};
@@ -205,9 +205,10 @@ fn interleave(case: &Case, data: &mut osc_core::Data) {
     ltdl_solve_columns(model, data, &mut block).unwrap();
     let mut td = TaskDynamics::new(model, case.tasks[0]).unwrap();
     td.update(model, data).unwrap();
-    let mut ws = ChristoffelBiasWorkspace::new(model);
+    let mut ws = ChristoffelForceWorkspace::new(model);
     let mut coefficients = DMatrix::zeros(td.dim(), n * (n + 1) / 2);
-    task_coriolis_coefficients(model, data, &mut ws, &td, q, &mut coefficients).unwrap();
+    coriolis_centrifugal_force_coefficients(model, data, &mut ws, &td, q, &mut coefficients)
+        .unwrap();
 }
 
 fn check(file: &str, frames: &[&str]) {

@@ -245,16 +245,11 @@ pub(crate) fn seed_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<u64> {
     })
 }
 
-/// The integrator named `name` ("rk4", "semi_implicit_euler" (alias "euler") or
-/// "symplectic_euler").
+/// The integrator named `name`: "rk4", "semi_implicit_euler" or "symplectic_euler" (no
+/// "euler": there are two first-order Euler methods here).
 pub(crate) fn integrator_arg(obj: &Bound<'_, PyAny>) -> PyResult<Integrator> {
     let name = text(obj, "integrator")?;
-    let name = if name == "euler" {
-        "semi_implicit_euler"
-    } else {
-        name.as_ref()
-    };
-    Integrator::from_name(name).ok_or_else(|| {
+    Integrator::from_name(&name).ok_or_else(|| {
         osc_error(format!(
             "`integrator` must be \"rk4\", \"semi_implicit_euler\" or \"symplectic_euler\", \
              got {name:?}"

@@ -172,25 +172,11 @@ fn check_keys(dict: &Bound<'_, PyDict>, kinematic: &[&str], row: usize) -> PyRes
     Ok(())
 }
 
-/// One of two alias keys (`alpha` / `alpha_prev`), not both.
-fn aliased(dict: &Bound<'_, PyDict>, a: &str, b: &str, row: usize) -> PyResult<f64> {
-    match (finite(dict, a, row)?, finite(dict, b, row)?) {
-        (Some(_), Some(_)) => Err(osc_error(format!(
-            "DH row {row}: give `{a}` or `{b}`, not both"
-        ))),
-        (x, y) => Ok(x.or(y).unwrap_or(0.0)),
-    }
-}
-
 fn modified_row(row: &Bound<'_, PyAny>, i: usize, strict: bool) -> PyResult<DhRow> {
     if let Ok(dict) = row.cast::<PyDict>() {
-        check_keys(
-            dict,
-            &["alpha", "alpha_prev", "a", "a_prev", "d", "theta"],
-            i,
-        )?;
-        let alpha = aliased(dict, "alpha", "alpha_prev", i)?;
-        let a = aliased(dict, "a", "a_prev", i)?;
+        check_keys(dict, &["alpha", "a", "d", "theta"], i)?;
+        let alpha = finite(dict, "alpha", i)?.unwrap_or(0.0);
+        let a = finite(dict, "a", i)?.unwrap_or(0.0);
         let d = finite(dict, "d", i)?.unwrap_or(0.0);
         let theta = finite(dict, "theta", i)?.unwrap_or(0.0);
         let c = common(dict, i, strict)?;

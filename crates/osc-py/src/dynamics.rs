@@ -74,7 +74,7 @@ impl PyModel {
     /// The gravity torques g(q) (n, eq. 3.22): the joint torques that hold the arm still
     /// against the gravity acceleration `gravity_acceleration` (g0).
     #[pyo3(signature = (q, *, out = None))]
-    fn gravity<'py>(
+    fn gravity_torques<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
@@ -84,7 +84,7 @@ impl PyModel {
         let ws = &mut *ws;
         ws.read_q(q)?;
         let g = gravity_torques(&self.model, &mut ws.data, &ws.q).py()?;
-        arrays::output_vector(py, "gravity", g.as_slice(), out)
+        arrays::output_vector(py, "gravity_torques", g.as_slice(), out)
     }
 
     /// The centrifugal and Coriolis torques b(q, q̇) (n, eq. 3.14), without gravity (RNEA at
@@ -158,39 +158,46 @@ impl PyModel {
         arrays::output_vector(py, "forward_dynamics", qdd.as_slice(), out)
     }
 
-    /// The Coriolis matrix B(q) (n × n(n−1)/2, eq. 3.17) and the centrifugal matrix C(q)
-    /// (n × n, eq. 3.18) with b(q, q̇) = B(q)[q̇q̇] + C(q)[q̇²] (eq. 3.16):
-    /// B[:, (j,k)] = 2 b_i,jk for j < k in the order 12, 13, …, 1n, 23, …, (n−1)n (eq. 3.20),
-    /// C[i, j] = b_i,jj. O(n⁴); releases the GIL.
-    ///
-    /// Returns:
-    ///     (B, C).
-    fn christoffel_b_c<'py>(
+    /// The Coriolis coefficients B(q) (n × n(n−1)/2, eq. 3.17) of b(q, q̇) = B(q)[q̇q̇] +
+    /// C(q)[q̇²] (eq. 3.16): B[:, (j,k)] = 2 b_i,jk for j < k in the order 12, 13, …, 1n, 23,
+    /// …, (n−1)n (eq. 3.20). O(n⁴); releases the GIL.
+    fn coriolis_coefficients<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
-    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+    ) -> PyResult<Bound<'py, PyAny>> {
         let mut ws = self.workspace();
         ws.read_q(q)?;
         let model = &self.model;
         let n = model.dof();
         let mut b = DMatrix::zeros(n, coriolis_pair_count(n));
+        let (data, ch, q) = ws.christoffel_parts(model);
+        py.detach(|| coriolis_coefficients(model, data, ch, q, &mut b))
+            .py()?;
+        arrays::output_dmatrix(py, "coriolis_coefficients", &b, None)
+    }
+
+    /// The centrifugal coefficients C(q) (n × n, eq. 3.18) of b(q, q̇) = B(q)[q̇q̇] + C(q)[q̇²]
+    /// (eq. 3.16): C[i, j] = b_i,jj. O(n⁴); releases the GIL.
+    fn centrifugal_coefficients<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let mut ws = self.workspace();
+        ws.read_q(q)?;
+        let model = &self.model;
+        let n = model.dof();
         let mut c = DMatrix::zeros(n, n);
         let (data, ch, q) = ws.christoffel_parts(model);
-        py.detach(|| {
-            coriolis_coefficients(model, data, ch, q, &mut b)?;
-            centrifugal_coefficients(model, data, ch, q, &mut c)
-        })
-        .py()?;
-        Ok((
-            arrays::output_dmatrix(py, "christoffel_b_c", &b, None)?,
-            arrays::output_dmatrix(py, "christoffel_b_c", &c, None)?,
-        ))
+        py.detach(|| centrifugal_coefficients(model, data, ch, q, &mut c))
+            .py()?;
+        arrays::output_dmatrix(py, "centrifugal_coefficients", &c, None)
     }
 
     /// The n × n(n+1)/2 matrix B(q) of eq. 4.13 with b = B(q)[q̇q̇] for the products
     /// (q̇_j q̇_k, j ≤ k) in the order 11, 12, …, 1n, 22, …, nn (eq. 4.14). Releases the GIL.
-    fn coriolis_matrix_full<'py>(
+    fn coriolis_centrifugal_coefficients<'py>(
         &self,
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
@@ -203,7 +210,7 @@ impl PyModel {
         let (data, ch, q) = ws.christoffel_parts(model);
         py.detach(|| coriolis_centrifugal_coefficients(model, data, ch, q, &mut b))
             .py()?;
-        arrays::output_dmatrix(py, "coriolis_matrix_full", &b, None)
+        arrays::output_dmatrix(py, "coriolis_centrifugal_coefficients", &b, None)
     }
 
     /// The Christoffel symbols b_i,jk = ½(∂a_ij/∂q_k + ∂a_ik/∂q_j − ∂a_jk/∂q_i) (eq. 3.15) as

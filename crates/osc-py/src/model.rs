@@ -422,11 +422,12 @@ impl PyModel {
     /// `convention="standard"` (Paul, Corke's toolbox), T_(i-1)i = Rz(theta_i) Tz(d_i) Tx(a_i)
     /// Rx(alpha_i). The joint variable adds to theta (revolute) or d (prismatic).
     ///
-    /// Each row is either a tuple of 4 numbers — modified: (alpha_prev, a_prev, d, theta),
-    /// standard: (d, a, alpha, theta), all revolute and massless — or a dict with the keys
+    /// Each row is either a tuple of 4 numbers — modified: (alpha, a, d, theta) with
+    /// alpha = alpha_(i-1) and a = a_(i-1), standard: (d, a, alpha, theta), all revolute and
+    /// massless — or a dict with the keys
     ///
-    /// * kinematics: modified `alpha` (= alpha_(i-1), alias `alpha_prev`), `a` (= a_(i-1),
-    ///   alias `a_prev`), `d`, `theta`; standard `d`, `a`, `alpha`, `theta` (missing: 0);
+    /// * kinematics: modified `alpha` (= alpha_(i-1)), `a` (= a_(i-1)), `d`, `theta`; standard
+    ///   `d`, `a`, `alpha`, `theta` (missing: 0);
     ///   `type`: "revolute" (default) or "prismatic";
     /// * dynamics (default massless): `mass`, `com` (3, in link frame i of the table's
     ///   convention), `inertia` about the COM (3 × 3, or [Ixx, Iyy, Izz, Ixy, Iyz, Ixz]),

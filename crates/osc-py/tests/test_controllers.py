@@ -118,14 +118,14 @@ def test_passive_controller_law(panda):
     dphi = osc.orientation_error(t[:3, :3], goal_r)
     f = np.r_[-kp * (t[:3, 3] - goal_p) - kv * v[:3], -kpr * dphi - kvr * v[3:]]
     np.testing.assert_allclose(c.force, f, atol=1e-12)
-    np.testing.assert_allclose(tau, j.T @ f + panda.gravity(PANDA_Q), atol=1e-10)
+    np.testing.assert_allclose(tau, j.T @ f + panda.gravity_torques(PANDA_Q), atol=1e-10)
     # position task, no gravity compensation, estimate-free
     p = osc.PassiveController(panda, "flange", kp, kv, task="position", gravity_compensation=False)
     np.testing.assert_allclose(p.torque(PANDA_Q, PANDA_QD, goal_p), j[:3].T @ f[:3], atol=1e-12)
     # ĝ of an estimate model
     est = panda.with_scaled_inertias(0.9)
     e = osc.PassiveController(panda, "flange", kp, kv, task="position", estimate=est)
-    np.testing.assert_allclose(e.torque(PANDA_Q, PANDA_QD, goal_p), j[:3].T @ f[:3] + est.gravity(PANDA_Q), atol=1e-10)
+    np.testing.assert_allclose(e.torque(PANDA_Q, PANDA_QD, goal_p), j[:3].T @ f[:3] + est.gravity_torques(PANDA_Q), atol=1e-10)
     with pytest.raises(osc.OscError, match="orientation"):
         c.torque(PANDA_Q, PANDA_QD, goal_p)  # a pose task needs a goal orientation
 
@@ -290,7 +290,7 @@ def test_two_rate_refreshed_every_step_equals_tracking(panda):
     n = 7
     products = np.array([PANDA_QD[i] * PANDA_QD[j] for i in range(n) for j in range(i, n)])
     mu, _ = panda.task_bias(PANDA_Q, PANDA_QD, "flange", singularity_threshold=None)
-    np.testing.assert_allclose(tr.coriolis_coefficients @ products, mu, atol=1e-9)
+    np.testing.assert_allclose(tr.coriolis_centrifugal_force_coefficients @ products, mu, atol=1e-9)
 
 
 def test_two_rate_needs_refresh(panda):

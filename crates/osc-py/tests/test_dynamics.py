@@ -57,8 +57,8 @@ def test_split_of_nonlinear_effects(any_model):
     m, _ = any_model
     q, qd, _ = random_state(m, 3)
     n = m.dof
-    np.testing.assert_allclose(m.nonlinear_effects(q, qd), m.coriolis_centrifugal(q, qd) + m.gravity(q), atol=1e-12)
-    np.testing.assert_allclose(m.gravity(q), m.inverse_dynamics(q, np.zeros(n), np.zeros(n)), atol=1e-12)
+    np.testing.assert_allclose(m.nonlinear_effects(q, qd), m.coriolis_centrifugal(q, qd) + m.gravity_torques(q), atol=1e-12)
+    np.testing.assert_allclose(m.gravity_torques(q), m.inverse_dynamics(q, np.zeros(n), np.zeros(n)), atol=1e-12)
     np.testing.assert_allclose(m.coriolis_centrifugal(q, np.zeros(n)), 0, atol=1e-15)
     # b is quadratic in q̇
     np.testing.assert_allclose(m.coriolis_centrifugal(q, 2 * qd), 4 * m.coriolis_centrifugal(q, qd), atol=1e-11)
@@ -67,7 +67,7 @@ def test_split_of_nonlinear_effects(any_model):
 def test_gravity_is_gradient_of_potential_energy(any_model):
     m, _ = any_model
     q, _, _ = random_state(m, 4)
-    np.testing.assert_allclose(m.gravity(q), fd_gradient(m.potential_energy, q), atol=1e-7)
+    np.testing.assert_allclose(m.gravity_torques(q), fd_gradient(m.potential_energy, q), atol=1e-7)
 
 
 def test_kinetic_energy_is_quadratic_form(any_model):
@@ -96,11 +96,11 @@ def test_christoffel_forms_of_b(any_model):
     sym = m.christoffel_symbols(q)
     np.testing.assert_allclose(np.einsum("ijk,j,k->i", sym, qd, qd), b, atol=1e-10)
     np.testing.assert_allclose(sym, sym.transpose(0, 2, 1), atol=1e-14)
-    B, C = m.christoffel_b_c(q)
+    B, C = m.coriolis_coefficients(q), m.centrifugal_coefficients(q)
     assert B.shape == (n, n * (n - 1) // 2) and C.shape == (n, n)
     pairs = np.array([qd[j] * qd[k] for j in range(n) for k in range(j + 1, n)])
     np.testing.assert_allclose(B @ pairs + C @ qd**2, b, atol=1e-10)
-    full = m.coriolis_matrix_full(q)
+    full = m.coriolis_centrifugal_coefficients(q)
     products = np.array([qd[j] * qd[k] for j in range(n) for k in range(j, n)])
     np.testing.assert_allclose(full @ products, b, atol=1e-10)
     cm = m.coriolis_matrix(q, qd)
@@ -116,7 +116,7 @@ def test_rp_manipulator_b_c_closed_form():
     C = [[0, 0], [−m2 q2, 0]] (m2 = 1.5, models/README.md)."""
     m = osc.models.rp_manipulator()
     q = np.array([0.7, 0.35])
-    B, C = m.christoffel_b_c(q)
+    B, C = m.coriolis_coefficients(q), m.centrifugal_coefficients(q)
     np.testing.assert_allclose(B, [[2 * 1.5 * 0.35], [0]], atol=1e-12)
     np.testing.assert_allclose(C, [[0, 0], [-1.5 * 0.35, 0]], atol=1e-12)
 
@@ -145,7 +145,7 @@ def test_puma_gravity_published(puma_reference):
         (Q1, "rtb_matlab_tests", "gravload_q1"),
         (Q2, "rtb_matlab_tests", "gravload_q2"),
     ]:
-        np.testing.assert_allclose(m.gravity(q), published(puma_reference, group, key), atol=PUBLISHED_ATOL)
+        np.testing.assert_allclose(m.gravity_torques(q), published(puma_reference, group, key), atol=PUBLISHED_ATOL)
 
 
 def test_puma_inertia_torque_published(puma_reference):
@@ -153,7 +153,7 @@ def test_puma_inertia_torque_published(puma_reference):
     m = osc.models.puma560_corke()
     qdd = np.array([1, 2, 3, 1, 2, 3.0])
     expected = published(puma_reference, "rtb_python_tests", "itorque_qn_qdd123123")
-    np.testing.assert_allclose(m.inverse_dynamics(QN, np.zeros(6), qdd) - m.gravity(QN), expected, atol=PUBLISHED_ATOL)
+    np.testing.assert_allclose(m.inverse_dynamics(QN, np.zeros(6), qdd) - m.gravity_torques(QN), expected, atol=PUBLISHED_ATOL)
     expected = published(puma_reference, "rtb_matlab_tests", "itorque_q1_qdd05")
     np.testing.assert_allclose(m.mass_matrix(Q1) @ np.full(6, 0.5), expected, atol=PUBLISHED_ATOL)
 

@@ -103,14 +103,14 @@ def test_gravity_acceleration_and_with_gravity_acceleration():
     m = osc.models.panda()
     q, _, _ = random_state(m, 1)
     np.testing.assert_array_equal(m.gravity_acceleration, [0, 0, -9.81])
-    g1 = m.gravity(q)
+    g1 = m.gravity_torques(q)
     m2 = m.with_gravity_acceleration([0, 0, -2 * 9.81])
     np.testing.assert_array_equal(m2.gravity_acceleration, [0, 0, -2 * 9.81])
-    np.testing.assert_allclose(m2.gravity(q), 2 * g1, rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(m2.gravity_torques(q), 2 * g1, rtol=1e-12, atol=1e-12)
     np.testing.assert_array_equal(m.gravity_acceleration, [0, 0, -9.81])  # unchanged
-    np.testing.assert_array_equal(m.gravity(q), g1)
+    np.testing.assert_array_equal(m.gravity_torques(q), g1)
     zero_g = m.with_gravity_acceleration((0, 0, 0))
-    np.testing.assert_allclose(zero_g.gravity(q), 0, atol=1e-15)
+    np.testing.assert_allclose(zero_g.gravity_torques(q), 0, atol=1e-15)
     with pytest.raises(osc.OscError, match="gravity_acceleration"):
         m.with_gravity_acceleration([0, np.nan, 0])
     with pytest.raises(osc.OscError, match="gravity_acceleration"):
@@ -149,7 +149,7 @@ def test_gravity_acceleration_keyword_of_constructors():
 
 def test_rp_manipulator_gravity_closed_form():
     """g(q) = ∂U/∂q (eq. 3.21-3.22), with gravity along −y0 as in the notes' §3.2 Example 1:
-    gravity() (a backward pass over composite COMs) against the central difference of
+    gravity_torques() (a backward pass over composite COMs) against the central difference of
     potential_energy() (a sum over the link COMs)."""
     from conftest import fd_gradient
 
@@ -157,7 +157,7 @@ def test_rp_manipulator_gravity_closed_form():
     for seed in range(3):
         q, _, _ = random_state(m, seed)
         g_fd = fd_gradient(m.potential_energy, q)
-        np.testing.assert_allclose(m.gravity(q), g_fd, atol=1e-7)
+        np.testing.assert_allclose(m.gravity_torques(q), g_fd, atol=1e-7)
 
 
 def test_copy_is_independent():
@@ -176,7 +176,7 @@ def test_with_scaled_inertias():
     s = m.with_scaled_inertias(1.5)
     arm = np.diag(m.armature)
     np.testing.assert_allclose(s.mass_matrix(q) - arm, 1.5 * (m.mass_matrix(q) - arm), rtol=1e-12)
-    np.testing.assert_allclose(s.gravity(q), 1.5 * m.gravity(q), rtol=1e-12, atol=1e-12)
+    np.testing.assert_allclose(s.gravity_torques(q), 1.5 * m.gravity_torques(q), rtol=1e-12, atol=1e-12)
     per_link = m.with_scaled_inertias(np.ones(7))
     np.testing.assert_array_equal(per_link.mass_matrix(q), m.mass_matrix(q))
     assert math.isclose(s.total_mass, 1.5 * m.total_mass)
@@ -268,7 +268,7 @@ def test_from_dh_rotor_inertia():
     "rows, message",
     [
         ([dict(alpha=0, typo=1)], "unknown key"),
-        ([dict(alpha=0, alpha_prev=0)], "not both"),
+        ([dict(alpha_prev=0)], "unknown key"),  # modified DH: `alpha` is alpha_(i-1), no alias
         ([dict(d=np.nan)], "d"),
         ([dict(mass=-1)], "negative mass"),
         ([dict(mass=1, inertia=[1, 1, 1, 5, 0, 0])], "positive semi-definite"),
@@ -320,6 +320,6 @@ def test_puma_akb_dh_table_matches_urdf(puma_reference):
                 dh.frame_pose(q, f"link{i}"), urdf.frame_pose(q, f"link{i}"), atol=1e-12
             )
         np.testing.assert_allclose(dh.mass_matrix(q), urdf.mass_matrix(q), atol=1e-12)
-        np.testing.assert_allclose(dh.gravity(q), urdf.gravity(q), atol=1e-12)
+        np.testing.assert_allclose(dh.gravity_torques(q), urdf.gravity_torques(q), atol=1e-12)
     with pytest.raises(osc.OscError):
         osc.Model.from_dh(rows, strict=True)  # link 1 and 3 tensors break the triangle rule

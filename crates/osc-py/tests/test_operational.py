@@ -34,7 +34,7 @@ def reference_model(m, q, qd, frame, task):
     lam = np.linalg.inv(lam_inv)
     jbar = a_inv @ j.T @ lam
     b = m.coriolis_centrifugal(q, qd)
-    g = m.gravity(q)
+    g = m.gravity_torques(q)
     mu = jbar.T @ b - lam @ m.jacobian_dot_qdot(q, qd, frame, task=task)
     p = jbar.T @ g
     n_t = np.eye(m.dof) - j.T @ jbar.T

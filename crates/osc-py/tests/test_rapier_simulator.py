@@ -69,7 +69,7 @@ def press_scene(model, desired_force=20.0, radius=0.01):
     def press(readings):
         q, qd = readings["q"], readings["qd"]
         jv = model.jacobian(q, "flange")[:3]
-        return model.gravity(q) + jv.T @ np.array([0.0, 0.0, -desired_force]) - 2.0 * qd
+        return model.gravity_torques(q) + jv.T @ np.array([0.0, 0.0, -desired_force]) - 2.0 * qd
 
     return sim, press
 
@@ -94,7 +94,7 @@ def test_static_press_reads_back_the_commanded_force(puma):
     np.testing.assert_allclose(w[3:], c["force"], atol=1e-6)
     assert np.abs(w[:3]).max() < 1e-5
     # Without a press there is no force: lifting the tool breaks the contact.
-    sim.run(0.2, lambda r: puma.gravity(r["q"]) + puma.jacobian(r["q"], "flange")[:3].T @ [0, 0, 30.0] - 2 * r["qd"])
+    sim.run(0.2, lambda r: puma.gravity_torques(r["q"]) + puma.jacobian(r["q"], "flange")[:3].T @ [0, 0, 30.0] - 2 * r["qd"])
     assert not sim.contact["active"]
     np.testing.assert_array_equal(sim.contact["force"], np.zeros(3))
 

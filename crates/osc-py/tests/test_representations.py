@@ -72,7 +72,7 @@ def test_euler_parameters_round_trip():
     r = R0
     lam = osc.rotation_to_euler_parameters(r)
     assert lam[0] >= 0 and np.linalg.norm(lam) == pytest.approx(1.0)
-    np.testing.assert_allclose(osc.euler_parameters(r), lam)
+    np.testing.assert_allclose(osc.rotation_to_euler_parameters(r), lam)
     np.testing.assert_allclose(osc.euler_parameters_to_rotation(lam), r, atol=1e-14)
     np.testing.assert_allclose(osc.euler_parameters_to_rotation(-lam), r, atol=1e-14)
     # axis-angle: λ = (cos θ/2, sin θ/2 u)

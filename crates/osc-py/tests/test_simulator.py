@@ -172,6 +172,7 @@ def test_gil_is_released_during_run():
         lambda m: osc.Simulator(m, dt=0.0),
         lambda m: osc.Simulator(m, dt=float("nan")),
         lambda m: osc.Simulator(m, integrator="leapfrog"),
+        lambda m: osc.Simulator(m, integrator="euler"),  # ambiguous: two Euler methods, no alias
         lambda m: osc.Simulator(m, integrator=3),
         lambda m: osc.Simulator(m, actuation="magic"),
         lambda m: osc.Simulator(m, servo_period=1.5e-3),
@@ -261,7 +262,7 @@ def _pd_with_gravity(model, q_des, kp=200.0, kv=30.0):
 
     def controller(readings):
         q, qd = readings["q"], readings["qd"]
-        return kp * (q_des - q) - kv * qd + model.gravity(q)
+        return kp * (q_des - q) - kv * qd + model.gravity_torques(q)
 
     return controller
 
@@ -305,7 +306,7 @@ def test_python_controller_sees_the_wrist_wrench():
 
     def controller(readings):
         seen.append(sorted(readings))
-        return model.gravity(readings["q"])
+        return model.gravity_torques(readings["q"])
 
     sim.run(0.01, controller)
     assert seen and all(keys == ["q", "qd", "t", "wrench", "wrench_base", "wrench_rate"] for keys in seen)

@@ -27,7 +27,7 @@ def press(model, q0, tool, force, steps, kd=20.0, gap=0.002, sensor=None):
     for _ in range(steps):
         q, qd = sim.q, sim.qd
         jv = model.jacobian(q, tool)[:3]
-        sim.step(model.gravity(q) + jv.T @ (-force * UP) - kd * qd)
+        sim.step(model.gravity_torques(q) + jv.T @ (-force * UP) - kd * qd)
     return sim
 
 

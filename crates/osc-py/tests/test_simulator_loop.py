@@ -142,7 +142,7 @@ DIAGNOSTIC = {
     "decoupling": lambda c: c.force,
     "goal_position": lambda c: c.commanded_velocity,
     "trajectory_tracking": lambda c: c.position_error,
-    "two_rate": lambda c: c.coriolis_coefficients,
+    "two_rate": lambda c: c.coriolis_centrifugal_force_coefficients,
     "hierarchy": lambda c: np.concatenate(c.forces),
     "computed_torque": lambda c: c.integral,
     "pid": lambda c: c.integral,

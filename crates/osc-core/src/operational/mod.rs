@@ -12,7 +12,7 @@
 //! * [`recursive_inverse_inertia`](mod@recursive_inverse_inertia): Λ0⁻¹ = J0 A⁻¹ J0ᵀ in O(n)
 //!   by a force propagator along the articulated-body recursion, without A (the route to Λ0
 //!   alone, and an independent check of [`TaskDynamics`]).
-//! * [`christoffel_bias`]: μ in the Christoffel form of eq. 4.17, the reference for μ.
+//! * [`christoffel_force`]: μ in the Christoffel form of eq. 4.17, the reference for μ.
 //! * [`controllers`]: passive control (eq. 4.19–4.20), dynamic decoupling (eq. 4.21), goal
 //!   position with velocity saturation (eq. 4.29–4.33), trajectory tracking (eq. 4.34, 4.60–4.68),
 //!   unified motion and force control (eq. 4.48–4.53) and the two-rate scheme of §4.4.5.
@@ -20,7 +20,7 @@
 //!   (eq. 4.35–4.40), the velocity-saturated goal law (eq. 4.29–4.33) and desired ω, ω̇ from
 //!   orientation trajectories (eq. 4.62–4.68).
 
-pub mod christoffel_bias;
+pub mod christoffel_force;
 pub mod controllers;
 pub mod orientation_error;
 pub mod recursive_inverse_inertia;

@@ -26,12 +26,8 @@ from ._native import Model, OscError, __version__  # noqa: F401
 from . import models  # noqa: F401
 from . import scenarios  # noqa: F401
 
-#: Alias of :func:`rotation_to_euler_parameters`.
-euler_parameters = _native.rotation_to_euler_parameters
-
 __all__ = [name for name in dir(_native) if not name.startswith("_")] + [
     "models",
     "scenarios",
-    "euler_parameters",
     "__version__",
 ]

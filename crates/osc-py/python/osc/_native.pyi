@@ -25,7 +25,7 @@ TaskSpec = Union[str, ArrayLike, None]
 PositionRep = str
 #: "direction_cosines" (9), "euler_angles" (ZXZ, 3) or "euler_parameters" (4).
 OrientationRep = str
-#: "rk4", "semi_implicit_euler" (alias "euler") or "symplectic_euler".
+#: "rk4", "semi_implicit_euler" or "symplectic_euler".
 Integrator = str
 #: The damping threshold in (0, 1) on σ_min/σ_max of Λ⁻¹ below which Λ is the damped inverse,
 #: or None for the exact inverse (a singular Λ⁻¹ raises). Omitted (or ``...``): the model's
@@ -84,8 +84,8 @@ class Model:
         strict: bool = False,
     ) -> "Model":
         """A serial chain from a modified (Craig, default) or standard (Paul) DH table; rows
-        are 4-tuples (modified: alpha_prev, a_prev, d, theta; standard: d, a, alpha, theta) or
-        dicts with kinematic keys, ``type``, ``mass``, ``com``, ``inertia``,
+        are 4-tuples (modified: alpha = alpha_(i-1), a = a_(i-1), d, theta; standard: d, a,
+        alpha, theta) or dicts with kinematic keys, ``type``, ``mass``, ``com``, ``inertia``,
         ``rotor_inertia``, ``gear_ratio``, ``lower``, ``upper``, ``velocity``, ``effort``."""
     def copy(self) -> "Model":
         """A copy (seldom needed: models are immutable and thread-safe)."""
@@ -226,7 +226,7 @@ class Model:
         """A(q) (n × n), rotor inertias included (CRBA)."""
     def mass_matrix_inverse(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
         """A(q)⁻¹ (n × n) from the LᵀDL factor."""
-    def gravity(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
+    def gravity_torques(self, q: ArrayLike, *, out: Optional[Array] = None) -> Array:
         """The gravity torques g(q) (n)."""
     def coriolis_centrifugal(
         self, q: ArrayLike, qd: ArrayLike, *, out: Optional[Array] = None
@@ -244,9 +244,11 @@ class Model:
         self, q: ArrayLike, qd: ArrayLike, tau: ArrayLike, *, out: Optional[Array] = None
     ) -> Array:
         """q̈ = A⁻¹(Γ − b − g) (n) (ABA)."""
-    def christoffel_b_c(self, q: ArrayLike) -> Tuple[Array, Array]:
-        """(B (n × n(n−1)/2), C (n × n)) of eq. 3.16-3.18: b = B[q̇q̇] + C[q̇²]. Releases the GIL."""
-    def coriolis_matrix_full(self, q: ArrayLike) -> Array:
+    def coriolis_coefficients(self, q: ArrayLike) -> Array:
+        """B (n × n(n−1)/2) of eq. 3.17: b = B[q̇q̇] + C[q̇²] (eq. 3.16). Releases the GIL."""
+    def centrifugal_coefficients(self, q: ArrayLike) -> Array:
+        """C (n × n) of eq. 3.18: b = B[q̇q̇] + C[q̇²] (eq. 3.16). Releases the GIL."""
+    def coriolis_centrifugal_coefficients(self, q: ArrayLike) -> Array:
         """B (n × n(n+1)/2) of eq. 4.13: b = B[q̇q̇] with products j ≤ k. Releases the GIL."""
     def christoffel_symbols(self, q: ArrayLike) -> Array:
         """b_i,jk as an (n, n, n) array [i, j, k]. Releases the GIL."""
@@ -717,7 +719,7 @@ class TwoRateController(_NullSpacePosture):
         out: Optional[Array] = None,
     ) -> Array: ...
     @property
-    def coriolis_coefficients(self) -> Array: ...
+    def coriolis_centrifugal_force_coefficients(self) -> Array: ...
     @property
     def refresh_period(self) -> Optional[float]: ...
     @property

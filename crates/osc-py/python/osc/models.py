@@ -2,7 +2,7 @@
 
 Every function returns a new :class:`osc.Model`; ``gravity_acceleration`` overrides the
 default gravity acceleration g0 = (0, 0, -9.81) m/s^2 of the base frame (the gravity torques
-g(q) are ``Model.gravity(q)``).
+g(q) are ``Model.gravity_torques(q)``).
 
 >>> import osc
 >>> panda = osc.models.panda()

@@ -196,11 +196,14 @@ impl PyTwoRateController {
     /// The cached M_μ (m × n(n+1)/2) of μ̂ = M_μ[q̇q̇] (eq. 4.17), products in the order
     /// 11, 12, …, 1n, 22, …, nn.
     #[getter]
-    fn coriolis_coefficients<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+    fn coriolis_centrifugal_force_coefficients<'py>(
+        &self,
+        py: Python<'py>,
+    ) -> PyResult<Bound<'py, PyAny>> {
         arrays::output_dmatrix(
             py,
-            "coriolis_coefficients",
-            self.controller.coriolis_coefficients(),
+            "coriolis_centrifugal_force_coefficients",
+            self.controller.coriolis_centrifugal_force_coefficients(),
             None,
         )
     }

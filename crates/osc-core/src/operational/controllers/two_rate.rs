@@ -9,8 +9,9 @@ use super::{OrientationErrorKind, ServoGains};
 use crate::controller::{ControlInput, Controller};
 use crate::error::{check_finite, check_vector};
 use crate::operational::TaskConditioning;
-use crate::operational::christoffel_bias::{
-    ChristoffelBiasWorkspace, task_coriolis_coefficients, task_coriolis_from_coefficients,
+use crate::operational::christoffel_force::{
+    ChristoffelForceWorkspace, coriolis_centrifugal_force_coefficients,
+    coriolis_centrifugal_force_from_coefficients,
 };
 use crate::operational::reference::PoseReference;
 use crate::{Data, Model, OscError, Result};
@@ -24,7 +25,7 @@ use crate::{Data, Model, OscError, Result};
 /// model of the estimate at (q, q̇ = 0), then the configuration-dependent coefficients
 /// J (and J0), Λ̂, J̄ (hence Nᵀ = I − JᵀJ̄ᵀ), p̂, Â, and the coefficient matrix
 /// M_μ = J̄ᵀB − Λ̂H (m × n(n+1)/2) of μ̂ = M_μ[q̇q̇]
-/// ([`task_coriolis_coefficients`]: Christoffel symbols B of eq. 4.13, Jacobian Hessian H of
+/// ([`coriolis_centrifugal_force_coefficients`]: Christoffel symbols B of eq. 4.13, Jacobian Hessian H of
 /// eq. 4.16). O(n⁴) for M_μ.
 ///
 /// **High rate**, [`Controller::torque`] at (q, q̇), exactly:
@@ -54,7 +55,7 @@ pub struct TwoRateController {
     translation: ServoGains,
     rotation: ServoGains,
     orientation_error: OrientationErrorKind,
-    workspace: ChristoffelBiasWorkspace,
+    workspace: ChristoffelForceWorkspace,
     coefficients: DMatrix<f64>,
     products: Vec<f64>,
     coriolis: DVector<f64>,
@@ -91,7 +92,7 @@ impl TwoRateController {
             translation,
             rotation,
             orientation_error: OrientationErrorKind::default(),
-            workspace: ChristoffelBiasWorkspace::new(model),
+            workspace: ChristoffelForceWorkspace::new(model),
             coefficients: DMatrix::zeros(m, pairs),
             products: vec![0.0; pairs],
             coriolis: DVector::zeros(m),
@@ -135,7 +136,7 @@ impl TwoRateController {
     }
 
     /// The cached M_μ (m × n(n+1)/2) of μ̂ = M_μ[q̇q̇], eq. 4.17.
-    pub fn coriolis_coefficients(&self) -> &DMatrix<f64> {
+    pub fn coriolis_centrifugal_force_coefficients(&self) -> &DMatrix<f64> {
         &self.coefficients
     }
 
@@ -160,7 +161,7 @@ impl TwoRateController {
         if self.decoupling.coriolis_compensation() {
             let (ws, coefficients) = (&mut self.workspace, &mut self.coefficients);
             self.decoupling.with_dynamics(model, data, |m, d, task| {
-                task_coriolis_coefficients(m, d, ws, task, q, coefficients)
+                coriolis_centrifugal_force_coefficients(m, d, ws, task, q, coefficients)
             })?;
         }
         self.refreshed = true;
@@ -208,7 +209,7 @@ impl TwoRateController {
     /// Steps 3–5 of the high-rate path.
     fn apply(&mut self, qd: &[f64], f_star: &[f64], out: &mut [f64]) -> Result<()> {
         if self.decoupling.coriolis_compensation() {
-            task_coriolis_from_coefficients(
+            coriolis_centrifugal_force_from_coefficients(
                 &self.coefficients,
                 qd,
                 &mut self.products,

@@ -10,16 +10,16 @@ use crate::error::{check_len, check_output_shape, check_vector};
 use crate::kinematics::frame_jacobian_hessian;
 use crate::{Data, Model, OscError, Result};
 
-/// Buffers for [`task_coriolis_coefficients`].
+/// Buffers for [`coriolis_centrifugal_force_coefficients`].
 #[derive(Debug, Clone)]
-pub struct ChristoffelBiasWorkspace {
+pub struct ChristoffelForceWorkspace {
     christoffel: ChristoffelWorkspace,
     coriolis_full: DMatrix<f64>,
     hessian: Matrix6xX<f64>,
     derivatives: Vec<Matrix6xX<f64>>,
 }
 
-impl ChristoffelBiasWorkspace {
+impl ChristoffelForceWorkspace {
     /// Buffers for `model`.
     pub fn new(model: &Model) -> Self {
         let n = model.dof();
@@ -39,10 +39,10 @@ impl ChristoffelBiasWorkspace {
 /// §4.4.5 refreshes at the low rate. `task` must be up to date at `q`. Updates the kinematic
 /// state of `data` at q (joint transforms and body poses, through the Jacobian derivatives); the
 /// joint-space model is left alone.
-pub fn task_coriolis_coefficients(
+pub fn coriolis_centrifugal_force_coefficients(
     model: &Model,
     data: &mut Data,
-    ws: &mut ChristoffelBiasWorkspace,
+    ws: &mut ChristoffelForceWorkspace,
     task: &TaskDynamics,
     q: &[f64],
     out: &mut DMatrix<f64>,
@@ -75,8 +75,8 @@ pub fn task_coriolis_coefficients(
     Ok(())
 }
 
-/// μ = M_μ [q̇q̇] (eq. 4.17) from the coefficients of [`task_coriolis_coefficients`].
-pub fn task_coriolis_from_coefficients(
+/// μ = M_μ [q̇q̇] (eq. 4.17) from the coefficients of [`coriolis_centrifugal_force_coefficients`].
+pub fn coriolis_centrifugal_force_from_coefficients(
     coefficients: &DMatrix<f64>,
     qd: &[f64],
     products: &mut [f64],
