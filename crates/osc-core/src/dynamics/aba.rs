@@ -4,7 +4,7 @@ use nalgebra::{DVector, Vector3, Vector6};
 
 use crate::error::check_vector;
 use crate::kinematics::forward::joint_transforms_into;
-use crate::model::{JointKind, Scratch};
+use crate::model::{JointAxis, JointKind, Scratch};
 use crate::spatial::{SpatialForce, SpatialMotion};
 use crate::{Data, Model, OscError, Result};
 
@@ -30,25 +30,38 @@ pub fn forward_dynamics<'d>(
     Ok(&data.qdd)
 }
 
-/// U = I S for a unit joint axis: a combination of three columns of I.
+/// U = I S for a unit joint axis: one column of I for a coordinate axis, else a combination of
+/// three.
 #[inline]
 fn inertia_times_subspace(
     inertia: &nalgebra::Matrix6<f64>,
     kind: JointKind,
-    axis: &Vector3<f64>,
+    axis: &JointAxis,
 ) -> Vector6<f64> {
     let offset = match kind {
         JointKind::Revolute => 0,
         JointKind::Prismatic => 3,
     };
-    inertia.fixed_columns::<3>(offset) * axis
+    match axis {
+        JointAxis::X => inertia.column(offset).into_owned(),
+        JointAxis::Y => inertia.column(offset + 1).into_owned(),
+        JointAxis::Z => inertia.column(offset + 2).into_owned(),
+        JointAxis::General(u) => inertia.fixed_columns::<3>(offset) * u.into_inner(),
+    }
 }
 
+/// Sᵀ v for a unit joint axis.
 #[inline]
-fn subspace_dot(kind: JointKind, axis: &Vector3<f64>, v: &Vector6<f64>) -> f64 {
-    match kind {
-        JointKind::Revolute => axis.dot(&v.fixed_rows::<3>(0)),
-        JointKind::Prismatic => axis.dot(&v.fixed_rows::<3>(3)),
+fn subspace_dot(kind: JointKind, axis: &JointAxis, v: &Vector6<f64>) -> f64 {
+    let offset = match kind {
+        JointKind::Revolute => 0,
+        JointKind::Prismatic => 3,
+    };
+    match axis {
+        JointAxis::X => v[offset],
+        JointAxis::Y => v[offset + 1],
+        JointAxis::Z => v[offset + 2],
+        JointAxis::General(u) => u.dot(&v.fixed_rows::<3>(offset)),
     }
 }
 
@@ -74,35 +87,46 @@ fn aba(
         data.velocities[i] = v;
         data.accelerations[i] = v.cross_motion(&vj);
         let inertia = &model.inertias[i];
-        data.articulated_inertias[i] = inertia.to_matrix();
+        inertia.write_matrix(&mut data.articulated_inertias[i]);
         data.articulated_bias[i] = v.cross_force(&inertia.mul_motion(&v)).to_vector();
     }
     // Pass 2: articulated inertias, from the leaves to the base.
     for i in (0..n).rev() {
         let joint = &model.joints[i];
-        let axis = joint.axis.vector();
-        let ia = data.articulated_inertias[i];
-        let u = inertia_times_subspace(&ia, joint.kind, &axis);
-        let d = subspace_dot(joint.kind, &axis, &u) + joint.armature;
-        if !(d > f64::EPSILON * (1.0 + ia.amax())) {
+        let ia = &data.articulated_inertias[i];
+        let u = inertia_times_subspace(ia, joint.kind, &joint.axis);
+        let d = subspace_dot(joint.kind, &joint.axis, &u) + joint.armature;
+        // Iᵃ ⪰ 0: its largest entry is on the diagonal.
+        let scale = (0..6).fold(0.0f64, |m, k| m.max(ia[(k, k)]));
+        if !(d > f64::EPSILON * (1.0 + scale)) {
             return Err(OscError::SingularMatrix {
                 what: "joint-space inertia A(q) (a joint moves no inertia)",
             });
         }
         let d_inv = 1.0 / d;
-        let u_scalar = tau[i] - subspace_dot(joint.kind, &axis, &data.articulated_bias[i]);
+        let u_scalar = tau[i] - subspace_dot(joint.kind, &joint.axis, &data.articulated_bias[i]);
         data.aba_u[i] = u;
         data.aba_d_inv[i] = d_inv;
         data.aba_u_scalar[i] = u_scalar;
         if let Some(p) = model.parents[i] {
             let c = data.accelerations[i].to_vector();
-            let ia_reduced = ia - u * u.transpose() * d_inv;
-            let pa = data.articulated_bias[i] + ia_reduced * c + u * (u_scalar * d_inv);
+            // pᵃ + (Iᵃ − U Uᵀ/d) c + U u/d = pᵃ + Iᵃ c + U (u − Uᵀc)/d, then Iᵃ − U Uᵀ/d in
+            // place (its lower triangle: the parent transform reads no more; pass 3 needs
+            // only U, d and u).
+            let pa = data.articulated_bias[i]
+                + data.articulated_inertias[i] * c
+                + u * ((u_scalar - u.dot(&c)) * d_inv);
+            let (parents, rest) = data.articulated_inertias.split_at_mut(i);
+            let ia_reduced = &mut rest[0];
+            for col in 0..6 {
+                let scaled = u[col] * d_inv;
+                for row in col..6 {
+                    ia_reduced[(row, col)] -= u[row] * scaled;
+                }
+            }
             let x = &data.joint_transforms[i];
-            let ia_parent = x.act_inertia_matrix(&ia_reduced);
-            let pa_parent = x.act_force(&SpatialForce::from_vector(&pa)).to_vector();
-            data.articulated_inertias[p] += ia_parent;
-            data.articulated_bias[p] += pa_parent;
+            x.add_act_inertia_matrix(ia_reduced, &mut parents[p]);
+            data.articulated_bias[p] += x.act_force(&SpatialForce::from_vector(&pa)).to_vector();
         }
     }
     // Pass 3: accelerations, from the base to the leaves (a_0 = −g).

@@ -5,7 +5,7 @@ use nalgebra::{DVector, Vector3};
 use crate::error::check_vector;
 use crate::kinematics::forward::body_poses_into;
 use crate::model::JointKind;
-use crate::spatial::Transform;
+use crate::spatial::{SpatialInertia, Transform};
 use crate::{Data, Model, Result};
 
 /// g(q) = −Σ J_viᵀ (m_i g0) (eq. 3.22): the joint torques that hold the arm against gravity,
@@ -52,7 +52,6 @@ pub(crate) fn gravity(
     moments: &mut [Vector3<f64>],
     out: &mut DVector<f64>,
 ) {
-    let g0 = model.gravity_acceleration;
     for i in 0..model.dof() {
         let pose = &poses[i];
         let mass = model.inertias[i].mass;
@@ -61,16 +60,43 @@ pub(crate) fn gravity(
     }
     for i in (0..model.dof()).rev() {
         let (m, h) = (masses[i], moments[i]);
-        let pose = &poses[i];
-        let joint = &model.joints[i];
-        let z = pose.rotation * joint.axis.vector();
-        out[i] = match joint.kind {
-            JointKind::Revolute => z.dot(&(h - pose.translation * m).cross(&(-g0))),
-            JointKind::Prismatic => -z.dot(&(g0 * m)),
-        };
+        out[i] = joint_gravity_torque(model, i, &poses[i], m, &h);
         if let Some(p) = model.parents[i] {
             masses[p] += m;
             moments[p] += h;
         }
+    }
+}
+
+/// g(q) from the base-frame composite inertias of CRBA ([`super::crba`]), which hold the mass
+/// and first moment of the subtree every joint carries: no pass of its own.
+#[inline]
+pub(crate) fn gravity_from_composites(
+    model: &Model,
+    poses: &[Transform],
+    composites: &[SpatialInertia],
+    out: &mut DVector<f64>,
+) {
+    for (i, c) in composites.iter().enumerate().take(model.dof()) {
+        out[i] = joint_gravity_torque(model, i, &poses[i], c.mass, &c.first_moment);
+    }
+}
+
+/// g_i from the mass m and first moment h (base frame) of the subtree joint i carries:
+/// z_i · ((h − m o_i) × (−g0)) for a revolute joint, −z_i · (m g0) for a prismatic one.
+#[inline]
+fn joint_gravity_torque(
+    model: &Model,
+    i: usize,
+    pose: &Transform,
+    m: f64,
+    h: &Vector3<f64>,
+) -> f64 {
+    let g0 = model.gravity_acceleration;
+    let joint = &model.joints[i];
+    let z = pose.rotation * joint.axis.vector();
+    match joint.kind {
+        JointKind::Revolute => z.dot(&(h - pose.translation * m).cross(&(-g0))),
+        JointKind::Prismatic => -z.dot(&(g0 * m)),
     }
 }

@@ -7,7 +7,7 @@ use crate::kinematics::forward::{update_body_poses, update_frame_poses};
 use crate::spatial::SpatialMotion;
 use crate::{Data, Model, Result};
 
-use super::{crba::crba, gravity::gravity, ltdl::LtdlFactor, rnea::rnea};
+use super::{crba::crba, gravity::gravity_from_composites, ltdl::LtdlFactor, rnea::rnea};
 
 /// The joint-space dynamic model A(q) q̈ + b(q, q̇) + g(q) = Γ (eq. 3.13) at one state (q, q̇):
 /// what [`update_joint_space_model`] computes and what operational-space control
@@ -73,8 +73,9 @@ pub fn update_joint_space_model(
     let (js, scratch) = (&mut data.joint_space, &mut data.scratch);
     crba(
         model,
-        &data.joint_transforms,
+        &data.body_poses,
         &mut scratch.composite_inertias,
+        &mut scratch.motion_subspaces,
         &mut js.mass_matrix,
     );
     js.ltdl.factor(model, &js.mass_matrix)?;
@@ -89,11 +90,11 @@ pub fn update_joint_space_model(
         true,
         &mut js.nonlinear_effects,
     );
-    gravity(
+    // g(q) off the CRBA composites (subtree masses and first moments, base frame).
+    gravity_from_composites(
         model,
         &data.body_poses,
-        &mut scratch.subtree_masses,
-        &mut scratch.subtree_first_moments,
+        &scratch.composite_inertias,
         &mut js.gravity_torque,
     );
     Ok(())

@@ -22,13 +22,6 @@ pub fn frame_pose(model: &Model, data: &mut Data, q: &[f64], frame: FrameId) -> 
     Ok(pose_of_frame(model, data, frame))
 }
 
-/// Parent-to-body transforms T_(i−1)i(q_i) of the kinematic state only (no checks): all that
-/// the recursive dynamics algorithms (RNEA, CRBA, ABA), which work in body coordinates, need.
-#[inline]
-pub(crate) fn update_joint_transforms(model: &Model, data: &mut Data, q: &[f64]) {
-    joint_transforms_into(model, q, &mut data.joint_transforms);
-}
-
 /// Parent-to-body transforms and body poses T_0i of the kinematic state (no checks).
 #[inline]
 pub(crate) fn update_body_poses(model: &Model, data: &mut Data, q: &[f64]) {

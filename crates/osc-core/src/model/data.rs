@@ -85,8 +85,10 @@ pub(crate) struct Scratch {
     pub(crate) accelerations: Vec<SpatialMotion>,
     /// Body wrenches of a backward pass (RNEA, ∂T/∂q momenta).
     pub(crate) forces: Vec<SpatialForce>,
-    /// Composite inertias of CRBA.
+    /// Composite inertias of CRBA (base frame).
     pub(crate) composite_inertias: Vec<SpatialInertia>,
+    /// Joint motion subspaces in the base frame (CRBA).
+    pub(crate) motion_subspaces: Vec<SpatialMotion>,
     /// Subtree masses and first moments (base frame) of the gravity pass.
     pub(crate) subtree_masses: Vec<f64>,
     pub(crate) subtree_first_moments: Vec<Vector3<f64>>,
@@ -108,6 +110,7 @@ impl Scratch {
             accelerations: vec![SpatialMotion::zeros(); n],
             forces: vec![SpatialForce::zeros(); n],
             composite_inertias: vec![SpatialInertia::zero(); n],
+            motion_subspaces: vec![SpatialMotion::zeros(); n],
             subtree_masses: vec![0.0; n],
             subtree_first_moments: vec![Vector3::zeros(); n],
             jacobian: Matrix6xX::zeros(n),

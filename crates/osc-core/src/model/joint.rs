@@ -126,7 +126,7 @@ impl Joint {
     pub fn transform(&self, q: f64) -> Transform {
         match self.kind {
             JointKind::Revolute => {
-                let (s, c) = q.sin_cos();
+                let (s, c) = super::sin_cos(q);
                 Transform::new(
                     self.axis.rotate_right(&self.placement.rotation, s, c),
                     self.placement.translation,

@@ -12,12 +12,14 @@ mod builder;
 mod data;
 pub mod dh;
 mod joint;
+mod sin_cos;
 pub mod urdf;
 
 pub use builder::ModelBuilder;
 pub use data::Data;
 pub(crate) use data::Scratch;
 pub use joint::{Joint, JointAxis, JointKind, JointLimits};
+pub(crate) use sin_cos::sin_cos;
 
 use nalgebra::Vector3;
 

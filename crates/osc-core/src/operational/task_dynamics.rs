@@ -370,14 +370,13 @@ impl TaskDynamics {
                 }
             }
         }
-        let unscaled = self.inertia_inverse;
+        let mut scaled = self.inertia_inverse;
         for j in 0..m {
             for i in 0..m {
-                self.inertia_inverse[(i, j)] *= w[i] * w[j];
+                scaled[(i, j)] *= w[i] * w[j];
             }
         }
-        let result = self.invert_scaled();
-        self.inertia_inverse = unscaled;
+        let result = self.invert_scaled(&scaled);
         for j in 0..m {
             for i in 0..m {
                 self.inertia[(i, j)] *= w[i] * w[j];
@@ -386,8 +385,8 @@ impl TaskDynamics {
         result
     }
 
-    /// Λ from the (scaled) Λ⁻¹ in `self.inertia_inverse`, under the inversion policy.
-    fn invert_scaled(&mut self) -> Result<TaskConditioning> {
+    /// Λ (scaled) into `self.inertia` from the scaled Λ⁻¹ `scaled`, under the inversion policy.
+    fn invert_scaled(&mut self, scaled: &Matrix6<f64>) -> Result<TaskConditioning> {
         let m = self.m;
         let exact = matches!(self.policy, InversionPolicy::Exact);
         let threshold = match self.policy {
@@ -397,12 +396,12 @@ impl TaskDynamics {
         let mut norm2_inv = 0.0;
         for j in 0..m {
             for i in 0..m {
-                norm2_inv += self.inertia_inverse[(i, j)] * self.inertia_inverse[(i, j)];
+                norm2_inv += scaled[(i, j)] * scaled[(i, j)];
             }
         }
         let sigma_max = norm2_inv.sqrt();
         let sigma0 = threshold * sigma_max;
-        if let Some(inverse) = cholesky_inverse(&self.inertia_inverse, m) {
+        if let Some(inverse) = cholesky_inverse(&scaled, m) {
             let mut norm2 = 0.0;
             for j in 0..m {
                 for i in 0..m {
@@ -423,7 +422,7 @@ impl TaskDynamics {
             }
             if !exact && bound > f64::EPSILON {
                 let eps2 = (sigma0 * sigma0 - sigma_min * sigma_min).max(0.0);
-                let mut damped_inverse = self.inertia_inverse;
+                let mut damped_inverse = *scaled;
                 for j in 0..m {
                     for i in 0..m {
                         damped_inverse[(i, j)] += eps2 * inverse[(i, j)];
@@ -446,7 +445,7 @@ impl TaskDynamics {
         }
         // Λ⁻¹ singular to working precision (σ̂_min = 0, ε = σ0): damped inverse of the m × m
         // block from the eigen-decomposition (the identity padding maps to itself).
-        let eig = self.inertia_inverse.symmetric_eigen();
+        let eig = scaled.symmetric_eigen();
         let mut sigma = eig.eigenvalues;
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         for i in 0..6 {
@@ -611,9 +610,23 @@ impl TaskDynamics {
 /// a = L Lᵀ, a⁻¹ = L⁻ᵀ L⁻¹, padded with the identity to 6 × 6; `None` when a pivot is not
 /// positive (or not finite). Fixed-size loops over the m × m block only.
 fn cholesky_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
+    // One instance per task dimension, so that every loop has constant bounds and unrolls.
+    match m {
+        1 => cholesky_inverse_of::<1>(a),
+        2 => cholesky_inverse_of::<2>(a),
+        3 => cholesky_inverse_of::<3>(a),
+        4 => cholesky_inverse_of::<4>(a),
+        5 => cholesky_inverse_of::<5>(a),
+        _ => cholesky_inverse_of::<6>(a),
+    }
+}
+
+/// [`cholesky_inverse`] for the leading M × M block.
+#[inline]
+fn cholesky_inverse_of<const M: usize>(a: &Matrix6<f64>) -> Option<Matrix6<f64>> {
     // L (lower triangle), column by column.
-    let mut l = [[0.0f64; 6]; 6];
-    for j in 0..m {
+    let mut l = [[0.0f64; M]; M];
+    for j in 0..M {
         let mut d = a[(j, j)];
         for k in 0..j {
             d -= l[j][k] * l[j][k];
@@ -623,17 +636,18 @@ fn cholesky_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
         }
         let ljj = d.sqrt();
         l[j][j] = ljj;
-        for i in j + 1..m {
+        let inv = 1.0 / ljj;
+        for i in j + 1..M {
             let mut s = a[(i, j)];
             for k in 0..j {
                 s -= l[i][k] * l[j][k];
             }
-            l[i][j] = s / ljj;
+            l[i][j] = s * inv;
         }
     }
     // L⁻¹ (lower triangle), row by row.
-    let mut li = [[0.0f64; 6]; 6];
-    for i in 0..m {
+    let mut li = [[0.0f64; M]; M];
+    for i in 0..M {
         li[i][i] = 1.0 / l[i][i];
         for j in 0..i {
             let mut s = 0.0;
@@ -645,10 +659,10 @@ fn cholesky_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
     }
     // a⁻¹ = L⁻ᵀ L⁻¹: (a⁻¹)_ij = Σ_{k ≥ max(i, j)} (L⁻¹)_ki (L⁻¹)_kj.
     let mut out = Matrix6::identity();
-    for i in 0..m {
+    for i in 0..M {
         for j in 0..=i {
             let mut s = 0.0;
-            for row in li.iter().take(m).skip(i) {
+            for row in li.iter().skip(i) {
                 s += row[i] * row[j];
             }
             out[(i, j)] = s;

@@ -114,35 +114,53 @@ impl SpatialInertia {
     /// The same inertia expressed in the parent frame of `x` (x maps this frame to the parent).
     #[inline]
     pub fn transformed(&self, x: &Transform) -> Self {
-        let h_rot = x.rotation * self.first_moment;
-        let h = h_rot + x.translation * self.mass;
-        // I_o' = R I_o Rᵀ + terms moving the reference point from the child origin to the parent
-        // origin: with d the child origin in the parent frame,
-        // I_parent = R I_o Rᵀ − [d]×[h_rot]× − [h_rot]×[d]× − m [d]×[d]×  (all in the parent frame).
+        // With R, d the rotation and child origin of x and h_R = R h:
+        // I_parent = R I_o Rᵀ − [d]×[h_R]× − [h_R]×[d]× − m [d]×[d]×
+        //          = R I_o Rᵀ + 2 (d·w) 1 − (d wᵀ + w dᵀ),   w = h_R + (m/2) d,
+        // symmetric, so only its upper triangle is computed.
+        let r = &x.rotation;
         let d = &x.translation;
-        let rot = x.rotation * self.inertia_origin * x.rotation.transpose();
-        let dh = d.dot(&h_rot);
-        // −[d]×[h]× − [h]×[d]× = 2 (d·h) I − d hᵀ − h dᵀ
-        let cross_terms =
-            Matrix3::identity() * (2.0 * dh) - d * h_rot.transpose() - h_rot * d.transpose();
+        let h_rot = r * self.first_moment;
+        let w = h_rot + d * (0.5 * self.mass);
+        let diagonal = 2.0 * d.dot(&w);
+        let ri = r * self.inertia_origin;
+        let mut inertia = Matrix3::zeros();
+        for i in 0..3 {
+            for j in i..3 {
+                let mut v =
+                    ri[(i, 0)] * r[(j, 0)] + ri[(i, 1)] * r[(j, 1)] + ri[(i, 2)] * r[(j, 2)]
+                        - (d[i] * w[j] + w[i] * d[j]);
+                if i == j {
+                    v += diagonal;
+                }
+                inertia[(i, j)] = v;
+                inertia[(j, i)] = v;
+            }
+        }
         Self {
             mass: self.mass,
-            first_moment: h,
-            inertia_origin: rot + cross_terms + cross_gram(d) * self.mass,
+            first_moment: h_rot + d * self.mass,
+            inertia_origin: inertia,
         }
     }
 
     /// The 6×6 matrix, [angular; linear] ordering: `[[I_o, [h]×], [[h]×ᵀ, m 1]]`.
     pub fn to_matrix(&self) -> Matrix6<f64> {
-        let hx = skew(&self.first_moment);
         let mut m = Matrix6::zeros();
-        m.fixed_view_mut::<3, 3>(0, 0)
-            .copy_from(&self.inertia_origin);
-        m.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
-        m.fixed_view_mut::<3, 3>(3, 0).copy_from(&hx.transpose());
-        m.fixed_view_mut::<3, 3>(3, 3)
-            .copy_from(&(Matrix3::identity() * self.mass));
+        self.write_matrix(&mut m);
         m
+    }
+
+    /// [`SpatialInertia::to_matrix`] into `out` (every entry written).
+    #[inline]
+    pub(crate) fn write_matrix(&self, out: &mut Matrix6<f64>) {
+        let hx = skew(&self.first_moment);
+        out.fixed_view_mut::<3, 3>(0, 0)
+            .copy_from(&self.inertia_origin);
+        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&hx);
+        out.fixed_view_mut::<3, 3>(3, 0).copy_from(&hx.transpose());
+        out.fixed_view_mut::<3, 3>(3, 3)
+            .copy_from(&(Matrix3::identity() * self.mass));
     }
 
     /// Kinetic energy ½ vᵀ I v of the body moving with spatial velocity `v`.

@@ -198,14 +198,49 @@ impl Transform {
     /// child frame to the parent frame: I_parent = X* I X⁻¹ with X* the force transform.
     /// Computed block-wise, without forming 6×6 transforms.
     pub fn act_inertia_matrix(&self, inertia: &Matrix6<f64>) -> Matrix6<f64> {
+        let mut out = Matrix6::zeros();
+        self.add_act_inertia_matrix(inertia, &mut out);
+        out
+    }
+
+    /// `acc` += X* I X⁻¹ ([`Transform::act_inertia_matrix`]) for a symmetric `inertia`, without
+    /// a temporary 6×6: with I = [A B; Bᵀ C], A′ = R A Rᵀ, B′ = R B Rᵀ, C′ = R C Rᵀ and D = [d]×,
+    /// the result is [A′ + D B′ᵀ + (D B′ᵀ)ᵀ − D C′ D, B′ + D C′; (B′ + D C′)ᵀ, C′]. Only the lower
+    /// triangle of the symmetric `inertia` is read.
+    pub(crate) fn add_act_inertia_matrix(&self, inertia: &Matrix6<f64>, acc: &mut Matrix6<f64>) {
         let r = &self.rotation;
-        let rt = r.transpose();
-        let a = r * (inertia.fixed_view::<3, 3>(0, 0) * rt);
-        let b = r * (inertia.fixed_view::<3, 3>(0, 3) * rt);
-        let c = r * (inertia.fixed_view::<3, 3>(3, 3) * rt);
         let d = &self.translation;
-        // With D = [d]×: top-right B' + D C', top-left A' + D B'ᵀ − B' D − D C' D.
-        // Products with D are cross products of columns (D M) or of rows (M D = −(D Mᵀ)ᵀ).
+        // R M Rᵀ for a symmetric block M at (offset, offset): the upper triangle of (R M) Rᵀ.
+        let congruence = |offset: usize| {
+            let m = inertia.fixed_view::<3, 3>(offset, offset);
+            let mut rm = Matrix3::zeros();
+            for i in 0..3 {
+                for j in 0..3 {
+                    // M symmetric: read its lower triangle.
+                    let mut v = 0.0;
+                    for k in 0..3 {
+                        let mkj = if k >= j { m[(k, j)] } else { m[(j, k)] };
+                        v += r[(i, k)] * mkj;
+                    }
+                    rm[(i, j)] = v;
+                }
+            }
+            let mut out = Matrix3::zeros();
+            for i in 0..3 {
+                for j in i..3 {
+                    let v =
+                        rm[(i, 0)] * r[(j, 0)] + rm[(i, 1)] * r[(j, 1)] + rm[(i, 2)] * r[(j, 2)];
+                    out[(i, j)] = v;
+                    out[(j, i)] = v;
+                }
+            }
+            out
+        };
+        let a = congruence(0);
+        let c = congruence(3);
+        // B = (lower-left block)ᵀ.
+        let b = r * inertia.fixed_view::<3, 3>(3, 0).transpose() * r.transpose();
+        // D M: cross products of d with the columns of M.
         let cross_columns = |m: &Matrix3<f64>| {
             Matrix3::from_columns(&[
                 d.cross(&m.column(0).into_owned()),
@@ -216,16 +251,16 @@ impl Transform {
         let dc = cross_columns(&c);
         let top_right = b + dc;
         let db_t = cross_columns(&b.transpose());
-        // D C' D = −(D (D C')ᵀ)ᵀ = −D (D C')ᵀ since D C' D is symmetric.
+        // D C′ D = −D (D C′)ᵀ (symmetric).
         let dcd = -cross_columns(&dc.transpose());
-        let top_left = a + db_t + db_t.transpose() - dcd;
-        let mut out = Matrix6::zeros();
-        out.fixed_view_mut::<3, 3>(0, 0).copy_from(&top_left);
-        out.fixed_view_mut::<3, 3>(0, 3).copy_from(&top_right);
-        out.fixed_view_mut::<3, 3>(3, 0)
-            .copy_from(&top_right.transpose());
-        out.fixed_view_mut::<3, 3>(3, 3).copy_from(&c);
-        out
+        for j in 0..3 {
+            for i in 0..3 {
+                acc[(i, j)] += a[(i, j)] + db_t[(i, j)] + db_t[(j, i)] - dcd[(i, j)];
+                acc[(i, j + 3)] += top_right[(i, j)];
+                acc[(j + 3, i)] += top_right[(i, j)];
+                acc[(i + 3, j + 3)] += c[(i, j)];
+            }
+        }
     }
 
     /// The 6×6 motion transform (angular first) equivalent to [`Transform::act_motion`].
