@@ -16,12 +16,19 @@
 //! (an overflow from huge but finite inputs, e.g. q̇ = 1e300) raises an `OscError` instead of
 //! being returned.
 
+use std::os::raw::c_int;
+use std::ptr::null_mut;
+use std::sync::atomic::{AtomicPtr, Ordering};
+
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
-use numpy::npyffi::{_PyArray_GET_ITEM_DATA, NPY_ARRAY_ALIGNED, NPY_ARRAY_C_CONTIGUOUS};
-use numpy::npyffi::{NPY_ARRAY_WRITEABLE, NPY_TYPES};
-use numpy::{
-    IxDyn, PyArray, PyArrayDescrMethods, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods,
+use numpy::npyffi::objects::PyArrayObject_fields;
+use numpy::npyffi::{
+    _PyArray_GET_ITEM_DATA, _PyDataType_GET_ITEM_DATA, NPY_ARRAY_ALIGNED, NPY_ARRAY_C_CONTIGUOUS,
+    NPY_ARRAY_WRITEABLE, NPY_BYTEORDER_CHAR, NPY_TYPES, NpyTypes, PY_ARRAY_API, PyArray_Descr,
+    PyArrayObject, npy_intp,
 };
+use numpy::{PyArrayDescrMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::ffi;
 use pyo3::prelude::*;
 use pyo3::sync::PyOnceLock;
 use pyo3::types::{PyBytes, PyString};
@@ -36,6 +43,116 @@ fn numpy_asarray(py: Python<'_>) -> PyResult<&Bound<'_, PyAny>> {
             Ok::<_, PyErr>(py.import("numpy")?.getattr("asarray")?.unbind())
         })
         .map(|f| f.bind(py))
+}
+
+/// numpy's `ndarray` type object, looked up once (a static object of numpy's extension module).
+#[inline]
+fn ndarray_type(py: Python<'_>) -> *mut ffi::PyTypeObject {
+    static TYPE: AtomicPtr<ffi::PyTypeObject> = AtomicPtr::new(null_mut());
+    let t = TYPE.load(Ordering::Acquire);
+    if !t.is_null() {
+        return t;
+    }
+    #[cold]
+    #[inline(never)]
+    fn init(py: Python<'_>, cell: &AtomicPtr<ffi::PyTypeObject>) -> *mut ffi::PyTypeObject {
+        // SAFETY: the GIL is held; numpy is imported by the lookup if need be.
+        let t = unsafe { numpy::npyffi::get_type_object(py, NpyTypes::PyArray_Type) };
+        cell.store(t, Ordering::Release);
+        t
+    }
+    init(py, &TYPE)
+}
+
+/// The native float64 descriptor, looked up once and kept alive for the life of the process
+/// (a borrowed pointer: callers that give it away incref it first).
+#[inline]
+fn f64_descr(py: Python<'_>) -> *mut PyArray_Descr {
+    static DESCR: AtomicPtr<PyArray_Descr> = AtomicPtr::new(null_mut());
+    let d = DESCR.load(Ordering::Acquire);
+    if !d.is_null() {
+        return d;
+    }
+    #[cold]
+    #[inline(never)]
+    fn init(py: Python<'_>, cell: &AtomicPtr<PyArray_Descr>) -> *mut PyArray_Descr {
+        // The strong reference is never released. Two threads racing here store the same
+        // (singleton) descriptor; the loser's reference is leaked, which is harmless.
+        let d = numpy::dtype::<f64>(py).into_dtype_ptr();
+        cell.store(d, Ordering::Release);
+        d
+    }
+    init(py, &DESCR)
+}
+
+/// True for a native byte-order character of a descriptor (`PyArray_ISNBO`; `|` — not
+/// applicable — counts as native).
+#[inline]
+fn is_native_byteorder_char(byteorder: u8) -> bool {
+    byteorder == b'=' || byteorder == b'|' || byteorder == NPY_BYTEORDER_CHAR::NPY_NATBYTE as u8
+}
+
+/// The fields of `obj` when it is a numpy array (or an instance of a subclass) of native
+/// float64 dtype; `None` otherwise. A few pointer reads: no reference counting, no call.
+///
+/// # Safety
+/// The GIL must be held, and the fields must only be used while it is.
+#[inline]
+unsafe fn f64_array_fields<'a>(
+    py: Python<'_>,
+    obj: *mut ffi::PyObject,
+) -> Option<&'a PyArrayObject_fields> {
+    // SAFETY: `obj` is a live object (the GIL is held); an ndarray's fields and descriptor
+    // fields are plain struct members in every numpy version (what numpy's own PyArray_NDIM,
+    // PyArray_DESCR, … macros read).
+    unsafe {
+        let ty = ffi::Py_TYPE(obj);
+        let array_type = ndarray_type(py);
+        if ty != array_type && ffi::PyType_IsSubtype(ty, array_type) == 0 {
+            return None;
+        }
+        let fields = &*_PyArray_GET_ITEM_DATA(obj as *const PyArrayObject);
+        let descr = &*_PyDataType_GET_ITEM_DATA(fields.descr);
+        if descr.type_num != NPY_TYPES::NPY_DOUBLE as c_int
+            || !is_native_byteorder_char(descr.byteorder as u8)
+        {
+            return None;
+        }
+        Some(fields)
+    }
+}
+
+/// Copies `obj` into `out` when it is an aligned 1-D native float64 array of `out.len()`
+/// entries (any stride); returns false (nothing read) otherwise. The fast path of
+/// [`read_vector`].
+#[inline]
+fn read_vector_fast(obj: &Bound<'_, PyAny>, out: &mut [f64]) -> bool {
+    // SAFETY: the GIL is held for the whole copy, so no Python code can resize or free the
+    // buffer meanwhile; every offset read is i · stride inside the array's extent (checked
+    // length, aligned data).
+    unsafe {
+        let Some(fields) = f64_array_fields(obj.py(), obj.as_ptr()) else {
+            return false;
+        };
+        if fields.nd != 1
+            || *fields.dimensions != out.len() as npy_intp
+            || fields.flags & NPY_ARRAY_ALIGNED == 0
+        {
+            return false;
+        }
+        let base = fields.data as *const u8;
+        let stride = *fields.strides;
+        if stride == std::mem::size_of::<f64>() as npy_intp {
+            if !out.is_empty() {
+                std::ptr::copy_nonoverlapping(base as *const f64, out.as_mut_ptr(), out.len());
+            }
+        } else {
+            for (i, o) in out.iter_mut().enumerate() {
+                *o = *(base.offset(i as isize * stride) as *const f64);
+            }
+        }
+        true
+    }
 }
 
 /// A short description of a Python object for error messages: its type, and its value when
@@ -194,6 +311,15 @@ fn copy_f64(
 /// Reads a 1-D real array-like of exactly `out.len()` entries into `out`.
 #[inline]
 pub(crate) fn read_vector(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()> {
+    if read_vector_fast(obj, out) {
+        return Ok(());
+    }
+    read_vector_general(obj, name, out)
+}
+
+/// [`read_vector`] for every other input (conversions, unaligned data, errors).
+#[inline(never)]
+fn read_vector_general(obj: &Bound<'_, PyAny>, name: &str, out: &mut [f64]) -> PyResult<()> {
     let array = float_array(obj, name)?;
     copy_f64(&array, name, &[out.len()], out)
 }
@@ -297,80 +423,135 @@ pub(crate) fn non_finite_result(name: &str) -> PyErr {
     ))
 }
 
-/// Raises when a result holds inf or NaN.
+/// True when every value is finite (one branch-free pass over the exponent bits: a value is
+/// inf or NaN exactly when all of them are set).
 #[inline]
-fn check_result(name: &str, values: impl IntoIterator<Item = f64>) -> PyResult<()> {
-    if values.into_iter().all(f64::is_finite) {
-        Ok(())
-    } else {
-        Err(non_finite_result(name))
+fn all_finite(values: &[f64]) -> bool {
+    const EXPONENT: u64 = 0x7ff0_0000_0000_0000;
+    let non_finite = values.iter().fold(0u64, |acc, v| {
+        acc | u64::from(v.to_bits() & EXPONENT == EXPONENT)
+    });
+    non_finite == 0
+}
+
+/// The data pointer and length of the float64, C-contiguous, aligned, writeable array `out` of
+/// shape `shape`; errors name what is wrong with `out`.
+fn out_buffer(out: &Bound<'_, PyAny>, shape: &[usize]) -> PyResult<(*mut f64, usize)> {
+    // SAFETY: the fields are read under the GIL (held through `out`).
+    unsafe {
+        let fields = match f64_array_fields(out.py(), out.as_ptr()) {
+            Some(fields) => fields,
+            None => {
+                let Ok(array) = out.cast::<PyUntypedArray>() else {
+                    return Err(osc_error(format!(
+                        "`out` must be a numpy array of shape {}, got {}",
+                        shape_string(shape),
+                        describe(out)
+                    )));
+                };
+                debug_assert!(!is_native_f64(array));
+                return Err(osc_error("`out` must have dtype float64"));
+            }
+        };
+        let nd = fields.nd as usize;
+        let dims: &[usize] = if nd == 0 {
+            &[]
+        } else {
+            std::slice::from_raw_parts(fields.dimensions as *const usize, nd)
+        };
+        if nd != shape.len() || dims != shape {
+            return Err(osc_error(format!(
+                "`out` must have shape {}, got {}",
+                shape_string(shape),
+                shape_string(dims)
+            )));
+        }
+        let needed = NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE;
+        if fields.flags & needed != needed {
+            return Err(osc_error(
+                "`out` must be C-contiguous, aligned and writeable",
+            ));
+        }
+        Ok((fields.data as *mut f64, shape.iter().product()))
     }
 }
 
 /// Fills the float64, C-contiguous, aligned, writeable array `out` of shape `shape` with
 /// `fill` (row-major order), then checks that every entry is finite.
+#[inline]
 fn write_out(
     out: &Bound<'_, PyAny>,
     name: &str,
     shape: &[usize],
     fill: impl FnOnce(&mut [f64]),
 ) -> PyResult<()> {
-    let array = out.cast::<PyUntypedArray>().map_err(|_| {
-        osc_error(format!(
-            "`out` must be a numpy array of shape {}, got {}",
-            shape_string(shape),
-            describe(out)
-        ))
-    })?;
-    if !is_native_f64(array) {
-        return Err(osc_error("`out` must have dtype float64"));
-    }
-    if array.shape() != shape {
-        return Err(osc_error(format!(
-            "`out` must have shape {}, got {}",
-            shape_string(shape),
-            shape_string(array.shape())
-        )));
-    }
-    // SAFETY: dtype, shape and flags are checked; the slice lives only inside this function,
-    // while the GIL is held, and every input was copied out of numpy before (so no other
-    // reference to this buffer is in use).
-    let slice = unsafe {
-        let fields = _PyArray_GET_ITEM_DATA(array.as_array_ptr());
-        let flags = (*fields).flags;
-        let needed = NPY_ARRAY_C_CONTIGUOUS | NPY_ARRAY_ALIGNED | NPY_ARRAY_WRITEABLE;
-        if flags & needed != needed {
-            return Err(osc_error(
-                "`out` must be C-contiguous, aligned and writeable",
-            ));
-        }
-        let len = shape.iter().product();
-        std::slice::from_raw_parts_mut((*fields).data as *mut f64, len)
+    let (data, len) = out_buffer(out, shape)?;
+    // SAFETY: `data` holds `len` float64 values (checked shape of a C-contiguous, aligned,
+    // writeable array). The slice lives only inside this function, while the GIL is held, and
+    // every input was copied out of numpy before (so no other reference to this buffer is in
+    // use).
+    let slice: &mut [f64] = if len == 0 {
+        &mut []
+    } else {
+        unsafe { std::slice::from_raw_parts_mut(data, len) }
     };
     fill(slice);
-    check_result(name, slice.iter().copied())
+    if all_finite(slice) {
+        Ok(())
+    } else {
+        Err(non_finite_result(name))
+    }
 }
 
-/// A new uninitialised float64 C-ordered array of shape `shape`, filled by `fill` (which must
-/// write every entry, in row-major order).
+/// A new uninitialised float64 C-ordered array of shape `shape` (at most 4 dimensions), filled
+/// by `fill` (which must write every entry, in row-major order). Straight through numpy's
+/// `PyArray_NewFromDescr`, with the array type and dtype looked up once.
+#[inline]
 fn new_array<'py>(
     py: Python<'py>,
     shape: &[usize],
     fill: impl FnOnce(&mut [f64]),
-) -> Bound<'py, PyAny> {
-    // SAFETY: the array is created uninitialised and completely written by `fill` before any
-    // Python code can see it.
+) -> PyResult<Bound<'py, PyAny>> {
+    let mut dims = [0 as npy_intp; 4];
+    assert!(
+        shape.len() <= dims.len(),
+        "results have at most 4 dimensions"
+    );
+    for (d, s) in dims.iter_mut().zip(shape) {
+        *d = *s as npy_intp;
+    }
+    let len: usize = shape.iter().product();
+    // SAFETY: PyArray_NewFromDescr steals the descriptor reference given to it (hence the
+    // incref of the cached descriptor); a NULL result carries a Python error. The array is
+    // created uninitialised and completely written by `fill` before any Python code can see it.
     unsafe {
-        let array = PyArray::<f64, IxDyn>::new(py, shape, false);
-        let len = shape.iter().product();
-        let slice = std::slice::from_raw_parts_mut(array.data(), len);
-        fill(slice);
-        array.into_any()
+        let descr = f64_descr(py);
+        ffi::Py_INCREF(descr.cast());
+        let ptr = PY_ARRAY_API.PyArray_NewFromDescr(
+            py,
+            ndarray_type(py),
+            descr,
+            shape.len() as c_int,
+            dims.as_mut_ptr(),
+            null_mut(),
+            null_mut(),
+            0,
+            null_mut(),
+        );
+        let array = Bound::from_owned_ptr_or_err(py, ptr)?;
+        if len > 0 {
+            let data = (*_PyArray_GET_ITEM_DATA(ptr as *const PyArrayObject)).data as *mut f64;
+            fill(std::slice::from_raw_parts_mut(data, len));
+        } else {
+            fill(&mut []);
+        }
+        Ok(array)
     }
 }
 
 /// Returns the row-major data produced by `fill` as an array of shape `shape`, or writes it into
-/// `out` (then returned). `values` gives the entries for the finiteness check.
+/// `out` (then returned). Raises when an entry is not finite.
+#[inline]
 pub(crate) fn output<'py>(
     py: Python<'py>,
     name: &str,
@@ -383,8 +564,8 @@ pub(crate) fn output<'py>(
             let mut ok = true;
             let array = new_array(py, shape, |s| {
                 fill(s);
-                ok = s.iter().all(|v| v.is_finite());
-            });
+                ok = all_finite(s);
+            })?;
             if ok {
                 Ok(array)
             } else {
@@ -430,6 +611,39 @@ pub(crate) fn output_matrix<'py>(
     })
 }
 
+/// Writes rows `row0 .. row0 + rows` of the column-major matrix `src` (`ld` rows, at least
+/// `cols` columns) into `dst` in row-major order.
+#[inline]
+fn transpose_rows(src: &[f64], ld: usize, row0: usize, rows: usize, cols: usize, dst: &mut [f64]) {
+    assert!(row0 + rows <= ld && src.len() >= ld * cols && dst.len() == rows * cols);
+    if cols == 0 {
+        return;
+    }
+    for (r, dst_row) in dst.chunks_exact_mut(cols).enumerate() {
+        for (c, d) in dst_row.iter_mut().enumerate() {
+            // SAFETY: c < cols and row0 + r < ld, so c · ld + row0 + r < ld · cols ≤ src.len().
+            *d = unsafe { *src.get_unchecked(c * ld + row0 + r) };
+        }
+    }
+}
+
+/// Rows `row0 .. row0 + rows` of the column-major matrix `src` with `ld` rows and `cols`
+/// columns (a nalgebra matrix's storage) as a (`rows`, `cols`) result (see [`output`]).
+#[inline]
+pub(crate) fn output_column_major<'py>(
+    py: Python<'py>,
+    name: &str,
+    src: &[f64],
+    ld: usize,
+    (row0, rows): (usize, usize),
+    cols: usize,
+    out: Option<&Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    output(py, name, &[rows, cols], out, |s| {
+        transpose_rows(src, ld, row0, rows, cols, s)
+    })
+}
+
 /// A nalgebra matrix as a new C-ordered array (see [`output`]).
 #[inline]
 pub(crate) fn output_dmatrix<'py>(
@@ -438,7 +652,8 @@ pub(crate) fn output_dmatrix<'py>(
     m: &DMatrix<f64>,
     out: Option<&Bound<'py, PyAny>>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    output_matrix(py, name, m.nrows(), m.ncols(), out, |r, c| m[(r, c)])
+    let (rows, cols) = m.shape();
+    output_column_major(py, name, m.as_slice(), rows, (0, rows), cols, out)
 }
 
 /// A 3 × 3 matrix as a new array.

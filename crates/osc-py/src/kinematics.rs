@@ -172,11 +172,19 @@ impl PyModel {
         let selection = args::task_selection(task)?;
         ws.read_q(q)?;
         let j0 = frame_jacobian(&self.model, &mut ws.data, &ws.q, id).py()?;
-        let s = selection.matrix();
-        let (m, n) = (selection.dim(), j0.ncols());
-        arrays::output_matrix(py, "jacobian", m, n, out, |r, c| {
-            selected_entry(&selection, &s, j0, r, c)
-        })
+        let n = j0.ncols();
+        let rows = match selection {
+            TaskSelection::Pose => (0, 6),
+            TaskSelection::Position => (0, 3),
+            TaskSelection::Orientation => (3, 3),
+            TaskSelection::Directions { .. } => {
+                let s = selection.matrix();
+                return arrays::output_matrix(py, "jacobian", selection.dim(), n, out, |r, c| {
+                    selected_entry(&selection, &s, j0, r, c)
+                });
+            }
+        };
+        arrays::output_column_major(py, "jacobian", j0.as_slice(), 6, rows, n, out)
     }
 
     /// The basic Jacobian (6 × n, [v; ω], base frame) of the point with coordinates `point`
@@ -199,7 +207,15 @@ impl PyModel {
         let f = self.model.frame(id).py()?;
         let (body, in_body) = (f.body, f.placement.transform_point(&point));
         let j = point_jacobian(&self.model, &mut ws.data, &ws.q, body, &in_body).py()?;
-        arrays::output_matrix(py, "point_jacobian", 6, j.ncols(), out, |r, c| j[(r, c)])
+        arrays::output_column_major(
+            py,
+            "point_jacobian",
+            j.as_slice(),
+            6,
+            (0, 6),
+            j.ncols(),
+            out,
+        )
     }
 
     /// J̇(q, q̇) q̇ (eq. 4.8) of frame `frame`: the [linear; angular] acceleration of the frame

@@ -9,8 +9,10 @@
 //! `dynamics.rs`, `operational.rs` and `redundancy.rs` (further `#[pymethods]` blocks on the
 //! same class).
 
+use std::cell::UnsafeCell;
 use std::ops::{Deref, DerefMut};
-use std::sync::{Mutex, MutexGuard, PoisonError, TryLockError};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use nalgebra::Vector3;
 use osc_core::dynamics::{ChristoffelWorkspace, update_joint_space_model};
@@ -166,13 +168,74 @@ impl Workspace {
     }
 }
 
+/// A value that one caller at a time may hold, taken without ever waiting: the lock of the
+/// primary workspace. Cheaper than a `Mutex` on the path every call takes (one
+/// compare-and-swap to take it, a plain release store to give it back, no poisoning: a call
+/// that panics leaves nothing half-done that the next call reads, see [`WorkspacePool::take`]).
+struct TryCell<T> {
+    held: AtomicBool,
+    value: UnsafeCell<T>,
+}
+
+// SAFETY: the value is reached only through a `TryCellGuard`, of which at most one exists at a
+// time (the `held` flag, taken with acquire and released with release ordering), so moving the
+// value between threads (T: Send) is all that sharing the cell allows.
+unsafe impl<T: Send> Sync for TryCell<T> {}
+
+impl<T> TryCell<T> {
+    fn new(value: T) -> Self {
+        Self {
+            held: AtomicBool::new(false),
+            value: UnsafeCell::new(value),
+        }
+    }
+
+    /// The value, unless another caller holds it.
+    #[inline]
+    fn try_take(&self) -> Option<TryCellGuard<'_, T>> {
+        self.held
+            .compare_exchange(false, true, Ordering::Acquire, Ordering::Relaxed)
+            .ok()
+            .map(|_| TryCellGuard { cell: self })
+    }
+}
+
+/// Exclusive access to the value of a [`TryCell`], given back on drop.
+pub(crate) struct TryCellGuard<'a, T> {
+    cell: &'a TryCell<T>,
+}
+
+impl<T> Deref for TryCellGuard<'_, T> {
+    type Target = T;
+    #[inline]
+    fn deref(&self) -> &T {
+        // SAFETY: this guard is the only one (see `TryCell`).
+        unsafe { &*self.cell.value.get() }
+    }
+}
+
+impl<T> DerefMut for TryCellGuard<'_, T> {
+    #[inline]
+    fn deref_mut(&mut self) -> &mut T {
+        // SAFETY: this guard is the only one (see `TryCell`).
+        unsafe { &mut *self.cell.value.get() }
+    }
+}
+
+impl<T> Drop for TryCellGuard<'_, T> {
+    #[inline]
+    fn drop(&mut self) {
+        self.cell.held.store(false, Ordering::Release);
+    }
+}
+
 /// The workspaces of one model: a primary one, locked by the running call, and spares for
 /// the calls that find it locked (another thread's call is running without the GIL), created
 /// on first need and reused. Two calls never share a workspace, and a single-threaded program
 /// uses the primary workspace forever (no allocation but the result arrays; one uncontended
 /// lock per call).
 pub(crate) struct WorkspacePool {
-    primary: Mutex<Workspace>,
+    primary: TryCell<Workspace>,
     /// Boxed: taking and returning a spare moves a pointer, not the workspace.
     #[allow(clippy::vec_box)]
     spares: Mutex<Vec<Box<Workspace>>>,
@@ -181,7 +244,7 @@ pub(crate) struct WorkspacePool {
 impl WorkspacePool {
     fn new(model: &Model) -> Self {
         Self {
-            primary: Mutex::new(Workspace::new(model)),
+            primary: TryCell::new(Workspace::new(model)),
             spares: Mutex::new(Vec::new()),
         }
     }
@@ -189,21 +252,23 @@ impl WorkspacePool {
     /// A workspace for one call: the primary one if it is free, else a spare.
     #[inline]
     fn take(&self, model: &Model) -> PooledWorkspace<'_> {
-        match self.primary.try_lock() {
-            Ok(guard) => PooledWorkspace::Primary(guard),
-            // A panic inside a call cannot leave a workspace unusable: every call overwrites
-            // the inputs and results it reads.
-            Err(TryLockError::Poisoned(poisoned)) => {
-                PooledWorkspace::Primary(poisoned.into_inner())
-            }
-            Err(TryLockError::WouldBlock) => {
-                let spare = self.spares().pop();
-                let ws = spare.unwrap_or_else(|| Box::new(Workspace::new(model)));
-                PooledWorkspace::Spare {
-                    pool: self,
-                    ws: Some(ws),
-                }
-            }
+        // A panic inside a call cannot leave a workspace unusable: every call overwrites the
+        // inputs and results it reads.
+        match self.primary.try_take() {
+            Some(guard) => PooledWorkspace::Primary(guard),
+            None => self.take_spare(model),
+        }
+    }
+
+    /// A spare workspace (the primary one is in use by a call that released the GIL).
+    #[cold]
+    #[inline(never)]
+    fn take_spare(&self, model: &Model) -> PooledWorkspace<'_> {
+        let spare = self.spares().pop();
+        let ws = spare.unwrap_or_else(|| Box::new(Workspace::new(model)));
+        PooledWorkspace::Spare {
+            pool: self,
+            ws: Some(ws),
         }
     }
 
@@ -216,8 +281,8 @@ impl WorkspacePool {
 
 /// A workspace owned by one call until it is dropped (also when the call fails).
 pub(crate) enum PooledWorkspace<'a> {
-    /// The primary workspace, unlocked on drop.
-    Primary(MutexGuard<'a, Workspace>),
+    /// The primary workspace, given back on drop.
+    Primary(TryCellGuard<'a, Workspace>),
     /// A spare, put back into the pool on drop.
     Spare {
         pool: &'a WorkspacePool,
@@ -247,6 +312,7 @@ impl DerefMut for PooledWorkspace<'_> {
 }
 
 impl Drop for PooledWorkspace<'_> {
+    #[inline]
     fn drop(&mut self) {
         if let Self::Spare { pool, ws } = self
             && let Some(ws) = ws.take()

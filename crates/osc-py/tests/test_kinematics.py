@@ -212,6 +212,41 @@ def test_inputs_are_converted():
     )
 
 
+def test_float64_fast_path_inputs_and_outputs():
+    """The float64 fast path (arrays read and results written in place) accepts what the general
+    path does: stride-0 broadcasts, read-only arrays, ndarray subclasses; and rejects the same
+    shapes with the same errors."""
+
+    class Sub(np.ndarray):
+        pass
+
+    m = osc.models.panda()
+    q = np.arange(7) * 0.1
+    qd = np.linspace(-1, 1, 7)
+    ref = m.inverse_dynamics(q, qd, qd)
+    ro = q.copy()
+    ro.flags.writeable = False
+    for variant in (ro, q.view(Sub), np.broadcast_to(q, (3, 7))[1]):
+        np.testing.assert_array_equal(m.inverse_dynamics(variant, qd, qd), ref)
+    np.testing.assert_array_equal(
+        m.inverse_dynamics(np.broadcast_to(0.3, (7,)), qd, qd), m.inverse_dynamics(np.full(7, 0.3), qd, qd)
+    )
+    for bad, message in ((np.float64(0.1), r"shape \(7,\)"), (np.zeros((1, 7)), r"shape \(7,\)"), (np.zeros(6), r"shape \(7,\)")):
+        with pytest.raises(osc.OscError, match=message):
+            m.inverse_dynamics(bad, qd, qd)
+    out = np.empty(7).view(Sub)
+    assert m.inverse_dynamics(q, qd, qd, out=out) is out
+    np.testing.assert_array_equal(out, ref)
+    with pytest.raises(osc.OscError, match="shape"):
+        m.inverse_dynamics(q, qd, qd, out=np.empty(()))
+    with pytest.raises(osc.OscError, match="dtype float64"):
+        m.inverse_dynamics(q, qd, qd, out=np.empty(7, ">f8"))
+    for task, rows in (("pose", slice(0, 6)), ("position", slice(0, 3)), ("orientation", slice(3, 6))):
+        j = m.jacobian(q, "flange", task=task)
+        assert j.flags.c_contiguous and j.flags.owndata and j.shape == (rows.stop - rows.start, 7)
+        np.testing.assert_array_equal(j, m.jacobian(q, "flange")[rows])
+
+
 def test_strided_fortran_and_unaligned_inputs():
     """Inputs are read through their strides: reversed, Fortran-ordered and unaligned float64
     arrays give the results of their contiguous copies."""

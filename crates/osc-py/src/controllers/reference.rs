@@ -399,11 +399,18 @@ pub(crate) fn from_arguments<K: ReferenceKind>(
     kind.parse(&|name| {
         Ok(entries
             .iter()
-            .find(|(k, _)| *k == name)
+            .find(|(k, _)| same_key(k, name))
             .and_then(|(_, v)| *v)
             .filter(|v| !v.is_none())
             .cloned())
     })
+}
+
+/// True when two entry names are equal; the names are usually the same static string, so that
+/// comparing the pointers first decides without reading the text.
+#[inline]
+fn same_key(a: &str, b: &str) -> bool {
+    std::ptr::eq(a, b) || a == b
 }
 
 /// A reference read from keyword arguments into `reference` (no allocation for the kinds that
@@ -417,7 +424,7 @@ pub(crate) fn into_from_arguments<K: ReferenceKind>(
         &|name| {
             Ok(entries
                 .iter()
-                .find(|(k, _)| *k == name)
+                .find(|(k, _)| same_key(k, name))
                 .and_then(|(_, v)| *v)
                 .filter(|v| !v.is_none())
                 .cloned())
