@@ -3,7 +3,7 @@
 #   1. the source tree is copied to a temporary directory and `pip wheel ./crates/osc-py` builds
 #      there exactly one abi3 wheel (reusing this tree's target/ for the dependencies); the copy
 #      is then deleted, so nothing the wheel might read from its build directory exists;
-#   2. for CPython 3.9 and 3.13 (pyenv's, or $OSC_WHEEL_PYTHONS: a space-separated list of
+#   2. for CPython 3.10 and 3.13 (pyenv's, or $OSC_WHEEL_PYTHONS: a space-separated list of
 #      interpreters; an absent version is skipped and said so): a fresh venv gets the wheel,
 #      pytest and matplotlib, and the pytest suite runs from a temporary directory holding only
 #      the tests and their data (tests, examples/python, models, README.md), so `import osc` is the
@@ -39,7 +39,7 @@ if [[ ${#wheels[@]} != 1 ]]; then
 fi
 wheel=${wheels[0]}
 echo "wheel: $(basename "$wheel") ($(du -h "$wheel" | cut -f1))"
-[[ $(basename "$wheel") == osc-*-cp39-abi3-*.whl ]] || { echo "not an abi3 wheel for CPython >= 3.9"; exit 1; }
+[[ $(basename "$wheel") == osc-*-cp310-abi3-*.whl ]] || { echo "not an abi3 wheel for CPython >= 3.10"; exit 1; }
 
 # The tests and the data files they read, laid out as in the repository (conftest finds the
 # repository root three levels above the tests); no Python package source.
@@ -56,7 +56,7 @@ if [[ -n ${OSC_WHEEL_PYTHONS:-} ]]; then
     read -r -a pythons <<<"$OSC_WHEEL_PYTHONS"
 else
     pythons=()
-    for v in 3.9 3.13; do
+    for v in 3.10 3.13; do
         found=$(ls -d "$HOME"/.pyenv/versions/"$v".*/bin/python 2>/dev/null | sort -V | tail -n 1 || true)
         if [[ -n $found ]]; then
             pythons+=("$found")
