@@ -368,8 +368,19 @@ pub(crate) fn check_rotation(
     tolerance: f64,
 ) -> Result<()> {
     check_finite(argument, r.as_slice())?;
-    let orthonormality = (r.transpose() * r - Matrix3::identity()).amax();
-    let det = r.determinant();
+    // max |SᵀS − I| over the six distinct entries of the symmetric SᵀS, and det S = c0·(c1 × c2).
+    let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
+    let orthonormality = [
+        c0.norm_squared() - 1.0,
+        c1.norm_squared() - 1.0,
+        c2.norm_squared() - 1.0,
+        c0.dot(&c1),
+        c0.dot(&c2),
+        c1.dot(&c2),
+    ]
+    .iter()
+    .fold(0.0f64, |m, v| m.max(v.abs()));
+    let det = c0.dot(&c1.cross(&c2));
     if orthonormality > tolerance || (det - 1.0).abs() > tolerance {
         return Err(OscError::InvalidArgument {
             argument,
