@@ -60,7 +60,7 @@ impl JointAxis {
     }
 
     /// `r · Rot(axis, angle)` without forming Rot for the coordinate axes.
-    #[inline]
+    #[inline(always)]
     pub(crate) fn rotate_right(&self, r: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {
         let (c0, c1, c2) = (r.column(0), r.column(1), r.column(2));
         match self {
@@ -122,7 +122,7 @@ pub struct Joint {
 impl Joint {
     /// Transform from the parent body frame to this body frame at joint position `q`:
     /// placement · X_J(q).
-    #[inline]
+    #[inline(always)]
     pub fn transform(&self, q: f64) -> Transform {
         match self.kind {
             JointKind::Revolute => {
