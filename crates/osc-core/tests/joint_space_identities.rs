@@ -24,7 +24,7 @@ use osc_core::dynamics::{
     inverse_dynamics, kinetic_energy, kinetic_energy_gradient,
     kinetic_energy_gradient_from_kinematics, ltdl_factor, ltdl_solve, ltdl_solve_columns,
     mass_matrix, mass_matrix_derivatives, mass_matrix_time_derivative, nonlinear_effects,
-    potential_energy,
+    potential_energy, update_joint_space_model,
 };
 use osc_core::kinematics::{
     com_jacobians, frame_jacobian, frame_jacobian_dot_qdot, frame_pose, point_jacobian,
@@ -118,6 +118,42 @@ fn rnea_equals_a_qdd_plus_b_plus_g() {
             ("nonlinear_effects − (b + g)", e2),
         ])
     });
+}
+
+/// The one-pass joint-space model (CRBA in the base frame, g(q) read off its composite inertias)
+/// against the stand-alone algorithms: A by CRBA alone, g by the subtree-mass pass, b + g by RNEA.
+#[test]
+fn joint_space_model_matches_the_separate_algorithms() {
+    run_property(
+        "update_joint_space_model = (CRBA, g, RNEA)",
+        128,
+        robot_strategy(1..=30),
+        |case| {
+            let r = robot_from(&case);
+            let m = &r.model;
+            let mut data = m.create_data();
+            let a = mass_matrix(m, &mut data, &r.q).unwrap().clone();
+            let g = gravity_torques(m, &mut data, &r.q).unwrap().clone();
+            let nle = nonlinear_effects(m, &mut data, &r.q, &r.qd)
+                .unwrap()
+                .clone();
+            update_joint_space_model(m, &mut data, &r.q, &r.qd).unwrap();
+            let js = &data.joint_space;
+            let e_a = (&js.mass_matrix - &a).amax() / a.amax().max(1e-12);
+            let e_g = (&js.gravity_torque - &g).amax() / vamax(&g).max(1e-12);
+            let e_h = (&js.nonlinear_effects - &nle).amax() / vamax(&nle).max(1e-12);
+            ensure(e_a == 0.0, || {
+                "A of the joint-space model ≠ mass_matrix".into()
+            })?;
+            ensure(e_g < 1e-12, || {
+                format!("g off the composites {} ≠ g {g}", js.gravity_torque)
+            })?;
+            ensure(e_h == 0.0, || {
+                "b + g of the joint-space model ≠ RNEA".into()
+            })?;
+            Ok(vec![("g (composites) − g (subtree pass)", e_g)])
+        },
+    );
 }
 
 #[test]
