@@ -628,8 +628,8 @@ fn cholesky_inverse_of<const M: usize>(a: &Matrix6<f64>) -> Option<Matrix6<f64>>
     let mut l = [[0.0f64; M]; M];
     for j in 0..M {
         let mut d = a[(j, j)];
-        for k in 0..j {
-            d -= l[j][k] * l[j][k];
+        for x in &l[j][..j] {
+            d -= x * x;
         }
         if !(d > 0.0) || !d.is_finite() {
             return None;
@@ -639,8 +639,8 @@ fn cholesky_inverse_of<const M: usize>(a: &Matrix6<f64>) -> Option<Matrix6<f64>>
         let inv = 1.0 / ljj;
         for i in j + 1..M {
             let mut s = a[(i, j)];
-            for k in 0..j {
-                s -= l[i][k] * l[j][k];
+            for (x, y) in l[i][..j].iter().zip(&l[j][..j]) {
+                s -= x * y;
             }
             l[i][j] = s * inv;
         }
