@@ -1,5 +1,5 @@
 //! Contact forces read back from rapier: the contact impulses on the tool colliders
-//! ([`RapierPlant::add_tool_ball`]) turned into a [`ContactState`] after every plant step, and
+//! ([`super::RapierPlant::add_tool_ball`]) turned into a [`ContactState`] after every plant step, and
 //! the wrist force/torque sensor ([`crate::sensors::ForceTorqueSensor`], §4.4.3) fed with it.
 //!
 //! # What rapier stores
@@ -80,25 +80,20 @@
 //! moment (p_c − p_s) × F_contact, in the sensor axes) and then the lag is advanced by dt with
 //! that input held. Unlike the ABA [`crate::Simulator`], which holds the input of the start
 //! of the step, the input used here is the mean force of the step just simulated. After
-//! [`RapierPlant::set_state`] the contact is unknown until the next step: the state is reset
+//! [`super::RapierPlant::set_state`] the contact is unknown until the next step: the state is reset
 //! (inactive) and the sensor settled at zero.
 //!
 //! No allocation per step: the state and sums are plain values, osc-core's `Data` of the plant
 //! is allocated at construction.
 
 use nalgebra::Vector3;
-use osc_core::kinematics::point_jacobian;
 use rapier3d_f64::prelude::{ColliderHandle, PhysicsWorld};
 use rapier3d_f64::utils::OrthonormalBasis;
 
-use super::builder::missing;
 use super::conversions::vector_from_rapier;
-use super::plant::RapierPlant;
 use crate::contact::ContactState;
-use crate::error::Result;
-use crate::sensors::ForceTorqueSensor;
 
-/// A tool collider added by [`RapierPlant::add_tool_ball`] and the osc body carrying it.
+/// A tool collider added by [`super::RapierPlant::add_tool_ball`] and the osc body carrying it.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct ToolCollider {
     /// The rapier collider.
@@ -141,6 +136,11 @@ impl Default for ContactReadback {
 }
 
 impl ContactReadback {
+    /// The contact state of the last completed step.
+    pub(crate) fn state(&self) -> &ContactState {
+        &self.state
+    }
+
     /// Clears the sums (the state of the last step is kept until the step completes).
     pub(crate) fn begin_step(&mut self) {
         let state = self.state;
@@ -149,53 +149,17 @@ impl ContactReadback {
             ..Self::default()
         };
     }
-}
 
-impl RapierPlant {
-    /// The contact of the tool colliders during the last step (module docs of
-    /// [`super::contact_forces`]): `force` is F_contact of eq. 4.49, the mean force of the tool
-    /// on the environment over the step, base frame. Inactive before the first step and after
-    /// [`RapierPlant::set_state`].
-    pub fn contact_state(&self) -> &ContactState {
-        &self.contact.state
-    }
-
-    /// The tool colliders whose contacts are read back, in the order they were added.
-    pub fn tool_colliders(&self) -> &[ToolCollider] {
-        &self.tools
-    }
-
-    /// The force/torque sensor, if any.
-    pub fn force_torque_sensor(&self) -> Option<&ForceTorqueSensor> {
-        self.force_torque.as_ref()
-    }
-
-    /// Sets or removes the wrist force/torque sensor, fed with [`RapierPlant::contact_state`]
-    /// after every step; its filter starts in steady state at the current contact state.
-    /// [`RapierPlant::measure`] then reports `force_torque: Some(..)`. Error: a sensor frame
-    /// that does not exist in this plant's model.
-    pub fn set_force_torque_sensor(&mut self, sensor: Option<ForceTorqueSensor>) -> Result<()> {
-        if let Some(s) = &sensor {
-            self.model.frame(s.frame())?;
-        }
-        self.force_torque = sensor;
-        if let Some(ft) = &mut self.force_torque {
-            ft.update_input(&self.model, &mut self.data, &self.q, &self.contact.state)?;
-            ft.settle();
-        }
-        Ok(())
-    }
-
-    /// Adds the contact impulses of the rapier step just taken to the sums of the plant step.
-    pub(super) fn accumulate_contact_impulses(&mut self) {
+    /// Adds the contact impulses on `tools` of the rapier step just taken to the sums of the
+    /// plant step.
+    pub(crate) fn accumulate(&mut self, world: &PhysicsWorld, tools: &[ToolCollider]) {
         let PhysicsWorld {
             narrow_phase,
             colliders,
             ..
-        } = &self.world;
-        let r = &mut self.contact;
-        r.deepest = f64::INFINITY;
-        for tool in &self.tools {
+        } = world;
+        self.deepest = f64::INFINITY;
+        for tool in tools {
             for pair in narrow_phase.contact_pairs_with(tool.collider) {
                 // +1: the tool is the first collider, whose body receives the impulses as
                 // stored; −1: it is the second one, which receives their opposite.
@@ -221,20 +185,20 @@ impl RapierPlant {
                         else {
                             continue;
                         };
-                        r.deepest = r.deepest.min(point.dist);
+                        self.deepest = self.deepest.min(point.dist);
                         let lambda_n = point.data.impulse;
                         let lambda_t = point.data.tangent_impulse;
                         let on_first = dir1 * lambda_n + t1 * lambda_t.x + t2 * lambda_t.y;
-                        r.impulse_on_tool += vector_from_rapier(on_first) * sign;
+                        self.impulse_on_tool += vector_from_rapier(on_first) * sign;
                         if lambda_n > 0.0 {
                             let world = (c1.position().transform_point(point.local_p1)
                                 + c2.position().transform_point(point.local_p2))
                                 * 0.5;
-                            r.normal_impulse += lambda_n;
-                            r.weighted_point += vector_from_rapier(world) * lambda_n;
-                            r.weighted_distance += point.dist * lambda_n;
-                            if r.body.is_none_or(|(_, best)| lambda_n > best) {
-                                r.body = Some((tool.body, lambda_n));
+                            self.normal_impulse += lambda_n;
+                            self.weighted_point += vector_from_rapier(world) * lambda_n;
+                            self.weighted_distance += point.dist * lambda_n;
+                            if self.body.is_none_or(|(_, best)| lambda_n > best) {
+                                self.body = Some((tool.body, lambda_n));
                             }
                         }
                     }
@@ -243,48 +207,32 @@ impl RapierPlant {
         }
     }
 
-    /// Turns the sums of the completed plant step into the contact state and updates the
-    /// force/torque sensor (input from the new state, then the lag advanced by dt).
-    pub(super) fn finish_contact_readback(&mut self) -> Result<()> {
-        let dt = self.options.dt;
-        let r = self.contact;
-        let mut state = ContactState::default();
-        if r.normal_impulse > 0.0 {
-            let point = r.weighted_point / r.normal_impulse;
-            state.active = true;
-            state.point = point;
-            state.penetration = -r.weighted_distance / r.normal_impulse;
-            state.normal_force = r.normal_impulse / dt;
-            state.force = -r.impulse_on_tool / dt;
-            if let Some((body, _)) = r.body {
-                let pose = self.body_pose(body).ok_or_else(|| missing("rigid body"))?;
-                let in_body = pose.inverse_transform_point(&point);
-                let jac =
-                    point_jacobian(&self.model, &mut self.data, &self.q, Some(body), &in_body)?;
-                for (c, &w) in self.qd.iter().enumerate() {
-                    state.velocity += jac.fixed_view::<3, 1>(0, c) * w;
-                }
+    /// The mean contact point of the step (base frame) and the body carrying the point with the
+    /// largest normal impulse, when there was a normal impulse.
+    pub(crate) fn contact_point(&self) -> Option<(usize, Vector3<f64>)> {
+        match self.body {
+            Some((body, _)) if self.normal_impulse > 0.0 => {
+                Some((body, self.weighted_point / self.normal_impulse))
             }
-        } else if r.deepest.is_finite() {
-            // No normal impulse (hence no friction either): zero force, and the gap.
-            state.penetration = -r.deepest;
+            _ => None,
         }
-        self.contact.state = state;
-        if let Some(ft) = &mut self.force_torque {
-            ft.update_input(&self.model, &mut self.data, &self.q, &state)?;
-            ft.advance(dt);
-        }
-        Ok(())
     }
 
-    /// Forgets the contact (inactive state, zero sums) and settles the sensor at it: after the
-    /// state was set by hand, the contact force is unknown until the next step.
-    pub(super) fn reset_contact_readback(&mut self) -> Result<()> {
-        self.contact = ContactReadback::default();
-        if let Some(ft) = &mut self.force_torque {
-            ft.update_input(&self.model, &mut self.data, &self.q, &self.contact.state)?;
-            ft.settle();
+    /// Turns the sums of the completed plant step of length `dt` into the contact state, with
+    /// `velocity` the velocity of the contact point (zero without contact).
+    pub(crate) fn finish(&mut self, dt: f64, velocity: Vector3<f64>) {
+        let mut state = ContactState::default();
+        if self.normal_impulse > 0.0 {
+            state.active = true;
+            state.point = self.weighted_point / self.normal_impulse;
+            state.penetration = -self.weighted_distance / self.normal_impulse;
+            state.normal_force = self.normal_impulse / dt;
+            state.force = -self.impulse_on_tool / dt;
+            state.velocity = velocity;
+        } else if self.deepest.is_finite() {
+            // No normal impulse (hence no friction either): zero force, and the gap.
+            state.penetration = -self.deepest;
         }
-        Ok(())
+        self.state = state;
     }
 }

@@ -33,6 +33,7 @@
 //! only h matters.
 
 use nalgebra::{DMatrix, DVector, Vector3};
+use osc_core::kinematics::point_jacobian;
 use osc_core::spatial::Transform;
 use osc_core::{Data, FrameId, Model, OscError};
 use rapier3d_f64::math::Vector;
@@ -43,6 +44,7 @@ use super::contact_forces::{ContactReadback, ToolCollider};
 use super::conversions::{transform_from_rapier, vector_to_rapier};
 use super::joint_torques::JointWrenches;
 use crate::actuation::Actuation;
+use crate::contact::ContactState;
 use crate::error::{Result, SimError, check_positive, check_vector};
 use crate::sensors::{EncoderModel, Encoders, ForceTorqueSensor, SensorReadings};
 
@@ -125,6 +127,76 @@ pub struct RapierPlant {
     pub(super) force_torque: Option<ForceTorqueSensor>,
     /// osc-core workspace (tool-point Jacobian, sensor pose), allocated once.
     pub(super) data: Data,
+}
+
+impl RapierPlant {
+    /// The contact of the tool colliders during the last step (module docs of
+    /// [`super::contact_forces`]): `force` is F_contact of eq. 4.49, the mean force of the tool
+    /// on the environment over the step, base frame. Inactive before the first step and after
+    /// [`RapierPlant::set_state`].
+    pub fn contact_state(&self) -> &ContactState {
+        self.contact.state()
+    }
+
+    /// The tool colliders whose contacts are read back, in the order they were added.
+    pub fn tool_colliders(&self) -> &[ToolCollider] {
+        &self.tools
+    }
+
+    /// The force/torque sensor, if any.
+    pub fn force_torque_sensor(&self) -> Option<&ForceTorqueSensor> {
+        self.force_torque.as_ref()
+    }
+
+    /// Sets or removes the wrist force/torque sensor, fed with [`RapierPlant::contact_state`]
+    /// after every step; its filter starts in steady state at the current contact state.
+    /// [`RapierPlant::measure`] then reports `force_torque: Some(..)`. Error: a sensor frame
+    /// that does not exist in this plant's model.
+    pub fn set_force_torque_sensor(&mut self, sensor: Option<ForceTorqueSensor>) -> Result<()> {
+        if let Some(s) = &sensor {
+            self.model.frame(s.frame())?;
+        }
+        self.force_torque = sensor;
+        self.settle_force_torque_sensor()
+    }
+
+    /// Turns the contact sums of the completed plant step into the contact state (the contact
+    /// point's velocity from its body's point Jacobian) and updates the force/torque sensor
+    /// (input from the new state, then the lag advanced by dt).
+    fn finish_contact_readback(&mut self) -> Result<()> {
+        let dt = self.options.dt;
+        let mut velocity = Vector3::zeros();
+        if let Some((body, point)) = self.contact.contact_point() {
+            let pose = self.body_pose(body).ok_or_else(|| missing("rigid body"))?;
+            let in_body = pose.inverse_transform_point(&point);
+            let jac = point_jacobian(&self.model, &mut self.data, &self.q, Some(body), &in_body)?;
+            for (c, &w) in self.qd.iter().enumerate() {
+                velocity += jac.fixed_view::<3, 1>(0, c) * w;
+            }
+        }
+        self.contact.finish(dt, velocity);
+        if let Some(ft) = &mut self.force_torque {
+            ft.update_input(&self.model, &mut self.data, &self.q, self.contact.state())?;
+            ft.advance(dt);
+        }
+        Ok(())
+    }
+
+    /// Forgets the contact (inactive state, zero sums) and settles the sensor at it: after the
+    /// state was set by hand, the contact force is unknown until the next step.
+    fn reset_contact_readback(&mut self) -> Result<()> {
+        self.contact = ContactReadback::default();
+        self.settle_force_torque_sensor()
+    }
+
+    /// The force/torque sensor's input from the current contact state, its filter settled there.
+    fn settle_force_torque_sensor(&mut self) -> Result<()> {
+        if let Some(ft) = &mut self.force_torque {
+            ft.update_input(&self.model, &mut self.data, &self.q, self.contact.state())?;
+            ft.settle();
+        }
+        Ok(())
+    }
 }
 
 impl std::fmt::Debug for RapierPlant {
@@ -419,7 +491,7 @@ impl RapierPlant {
                 .compute(&self.model, &self.layout, mb, &self.total);
             self.wrenches.apply(&self.layout, &mut self.world.bodies);
             self.world.step();
-            self.accumulate_contact_impulses();
+            self.contact.accumulate(&self.world, &self.tools);
         }
         self.read_state()?;
         let bad = (0..self.model.dof()).find_map(|i| {
