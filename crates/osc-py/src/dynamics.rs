@@ -12,6 +12,7 @@ use osc_core::dynamics::{
     gravity_torques, inverse_dynamics, kinetic_energy, ltdl_factor, ltdl_solve_columns,
     mass_matrix, nonlinear_effects, potential_energy,
 };
+use osc_core::{Data, Model, Result as OscResult};
 use pyo3::prelude::*;
 
 use crate::arrays;
@@ -166,15 +167,13 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let mut ws = self.workspace();
-        ws.read_q(q)?;
-        let model = &self.model;
-        let n = model.dof();
-        let mut b = DMatrix::zeros(n, coriolis_pair_count(n));
-        let (data, ch, q) = ws.christoffel_parts(model);
-        py.detach(|| coriolis_coefficients(model, data, ch, q, &mut b))
-            .py()?;
-        arrays::output_dmatrix(py, "coriolis_coefficients", &b, None)
+        self.christoffel_matrix(
+            py,
+            q,
+            "coriolis_coefficients",
+            coriolis_pair_count,
+            coriolis_coefficients,
+        )
     }
 
     /// The centrifugal coefficients C(q) (n × n, eq. 3.18) of b(q, q̇) = B(q)[q̇q̇] + C(q)[q̇²]
@@ -184,15 +183,13 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let mut ws = self.workspace();
-        ws.read_q(q)?;
-        let model = &self.model;
-        let n = model.dof();
-        let mut c = DMatrix::zeros(n, n);
-        let (data, ch, q) = ws.christoffel_parts(model);
-        py.detach(|| centrifugal_coefficients(model, data, ch, q, &mut c))
-            .py()?;
-        arrays::output_dmatrix(py, "centrifugal_coefficients", &c, None)
+        self.christoffel_matrix(
+            py,
+            q,
+            "centrifugal_coefficients",
+            |n| n,
+            centrifugal_coefficients,
+        )
     }
 
     /// The n × n(n+1)/2 matrix B(q) of eq. 4.13 with b = B(q)[q̇q̇] for the products
@@ -202,15 +199,13 @@ impl PyModel {
         py: Python<'py>,
         q: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let mut ws = self.workspace();
-        ws.read_q(q)?;
-        let model = &self.model;
-        let n = model.dof();
-        let mut b = DMatrix::zeros(n, velocity_product_count(n));
-        let (data, ch, q) = ws.christoffel_parts(model);
-        py.detach(|| coriolis_centrifugal_coefficients(model, data, ch, q, &mut b))
-            .py()?;
-        arrays::output_dmatrix(py, "coriolis_centrifugal_coefficients", &b, None)
+        self.christoffel_matrix(
+            py,
+            q,
+            "coriolis_centrifugal_coefficients",
+            velocity_product_count,
+            coriolis_centrifugal_coefficients,
+        )
     }
 
     /// The Christoffel symbols b_i,jk = ½(∂a_ij/∂q_k + ∂a_ik/∂q_j − ∂a_jk/∂q_i) (eq. 3.15) as
@@ -305,5 +300,30 @@ impl PyModel {
         ws.read_q(q)?;
         let u = potential_energy(&self.model, &mut ws.data, &ws.q).py()?;
         finite_scalar("potential_energy", u)
+    }
+}
+
+/// An osc-core function writing a Christoffel-form matrix of the model at q.
+type ChristoffelFn =
+    fn(&Model, &mut Data, &mut ChristoffelWorkspace, &[f64], &mut DMatrix<f64>) -> OscResult<()>;
+
+impl PyModel {
+    /// A Christoffel-form matrix at q (n × `columns(n)`), computed by `compute` on the model's
+    /// Christoffel workspace without the GIL.
+    fn christoffel_matrix<'py>(
+        &self,
+        py: Python<'py>,
+        q: &Bound<'py, PyAny>,
+        name: &str,
+        columns: fn(usize) -> usize,
+        compute: ChristoffelFn,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        let mut ws = self.workspace();
+        ws.read_q(q)?;
+        let model = &self.model;
+        let mut out = DMatrix::zeros(model.dof(), columns(model.dof()));
+        let (data, ch, q) = ws.christoffel_parts(model);
+        py.detach(|| compute(model, data, ch, q, &mut out)).py()?;
+        arrays::output_dmatrix(py, name, &out, None)
     }
 }

@@ -401,7 +401,7 @@ impl TaskDynamics {
         }
         let sigma_max = norm2_inv.sqrt();
         let sigma0 = threshold * sigma_max;
-        if let Some(inverse) = cholesky_inverse(&scaled, m) {
+        if let Some(inverse) = cholesky_inverse(scaled, m) {
             let mut norm2 = 0.0;
             for j in 0..m {
                 for i in 0..m {
