@@ -1,6 +1,8 @@
 use nalgebra::{Matrix6, SMatrix, Vector6};
 
-use crate::{FrameId, Model, OscError, Result};
+use crate::kinematics::jacobian::fill_point_jacobian;
+use crate::kinematics::jacobian_dot::frame_bias_acceleration;
+use crate::{Data, FrameId, Model, OscError, Result};
 
 /// The directions of an operational frame that a task controls: the task Jacobian is
 /// J = S J0 with S an m × 6 matrix of orthonormal rows acting on [v; ω] in the base frame.
@@ -133,5 +135,64 @@ impl Task {
     /// Task dimension m.
     pub fn dim(&self) -> usize {
         self.selection.dim()
+    }
+
+    /// J = S J0 (m × n, column-major, into `jacobian`) and J̇q̇ = S J̇0q̇ (into the first m entries
+    /// of `bias_acceleration`, eq. 4.8) from the kinematic state and the joint-space model in
+    /// `data` (the RNEA accelerations with base acceleration −g, which is removed). J0 goes to
+    /// `basic_jacobian` (6 × n, column-major) unless S = I, where it is written to `jacobian`
+    /// directly. The step shared by [`super::TaskDynamics::update`] and the task hierarchy.
+    pub(crate) fn fill_jacobian_and_bias(
+        &self,
+        model: &Model,
+        data: &Data,
+        basic_jacobian: &mut [f64],
+        jacobian: &mut [f64],
+        bias_acceleration: &mut [f64],
+    ) -> Result<()> {
+        let frame = self.frame;
+        let body = model.frame(frame)?.body;
+        let point = data.frame_poses[frame.0].translation;
+        let selection = &self.selection;
+        let m = self.dim();
+        if let TaskSelection::Pose = selection {
+            fill_point_jacobian(model, &data.body_poses, body, &point, jacobian);
+        } else {
+            // Column by column (both column-major: column c of J0 is j0[6c..6c + 6]).
+            fill_point_jacobian(model, &data.body_poses, body, &point, basic_jacobian);
+            let j0 = &*basic_jacobian;
+            match selection {
+                TaskSelection::Position | TaskSelection::Orientation => {
+                    let offset = if matches!(selection, TaskSelection::Position) {
+                        0
+                    } else {
+                        3
+                    };
+                    for (o, col) in jacobian.chunks_exact_mut(3).zip(j0.chunks_exact(6)) {
+                        o.copy_from_slice(&col[offset..offset + 3]);
+                    }
+                }
+                _ => {
+                    for (o, col) in jacobian.chunks_exact_mut(m).zip(j0.chunks_exact(6)) {
+                        for (r, v) in o.iter_mut().enumerate() {
+                            *v = selection.select(r, col);
+                        }
+                    }
+                }
+            }
+        }
+        let js = &data.joint_space;
+        let h0 = frame_bias_acceleration(
+            model,
+            &data.body_poses,
+            &js.velocities,
+            &js.accelerations,
+            frame,
+            true,
+        );
+        for (r, b) in bias_acceleration.iter_mut().enumerate().take(m) {
+            *b = selection.select(r, h0.as_slice());
+        }
+        Ok(())
     }
 }

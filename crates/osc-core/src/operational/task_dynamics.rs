@@ -1,9 +1,7 @@
 use nalgebra::{DMatrix, DMatrixView, DVector, Matrix6, Matrix6xX, Vector6};
 
-use super::{Task, TaskSelection};
+use super::Task;
 use crate::error::{check_len, check_output_shape, check_vector};
-use crate::kinematics::jacobian::fill_point_jacobian;
-use crate::kinematics::jacobian_dot::frame_bias_acceleration;
 use crate::{Data, Model, OscError, Result};
 
 /// How Λ = (Λ⁻¹)⁻¹ is obtained when Λ⁻¹ = J A⁻¹ Jᵀ is ill-conditioned (near a kinematic
@@ -152,62 +150,13 @@ impl TaskDynamics {
     pub fn update(&mut self, model: &Model, data: &Data) -> Result<TaskConditioning> {
         self.check(model, data)?;
         self.custom_jacobian = false;
-        let frame = self.task.frame;
-        let body = model.frame(frame)?.body;
-        let point = data.frame_poses[frame.0].translation;
-        let selection = &self.task.selection;
-        if let TaskSelection::Pose = selection {
-            // J = J0 (column-major 6 × n, like J0).
-            fill_point_jacobian(
-                model,
-                &data.body_poses,
-                body,
-                &point,
-                self.jacobian.as_mut_slice(),
-            );
-        } else {
-            // J = S J0, column by column (both column-major: column c of J0 is j0[6c..6c + 6]).
-            fill_point_jacobian(
-                model,
-                &data.body_poses,
-                body,
-                &point,
-                self.basic_jacobian.as_mut_slice(),
-            );
-            let j0 = self.basic_jacobian.as_slice();
-            let out = self.jacobian.as_mut_slice();
-            match selection {
-                TaskSelection::Position | TaskSelection::Orientation => {
-                    let offset = if matches!(selection, TaskSelection::Position) {
-                        0
-                    } else {
-                        3
-                    };
-                    for (o, col) in out.chunks_exact_mut(3).zip(j0.chunks_exact(6)) {
-                        o.copy_from_slice(&col[offset..offset + 3]);
-                    }
-                }
-                _ => {
-                    for (o, col) in out.chunks_exact_mut(self.m).zip(j0.chunks_exact(6)) {
-                        for (r, v) in o.iter_mut().enumerate() {
-                            *v = selection.select(r, col);
-                        }
-                    }
-                }
-            }
-        }
-        let js = &data.joint_space;
-        let h0 = frame_bias_acceleration(
+        self.task.fill_jacobian_and_bias(
             model,
-            &data.body_poses,
-            &js.velocities,
-            &js.accelerations,
-            frame,
-            true,
-        );
-        for r in 0..self.m {
-            self.bias_acceleration[r] = selection.select(r, h0.as_slice());
-        }
+            data,
+            self.basic_jacobian.as_mut_slice(),
+            self.jacobian.as_mut_slice(),
+            self.bias_acceleration.as_mut_slice(),
+        )?;
         self.update_from_jacobian_buffers(model, data)
     }
 

@@ -61,8 +61,6 @@ use super::PostureTask;
 use crate::controller::{ControlInput, Controller};
 use crate::dynamics::update_joint_space_model;
 use crate::error::{check_len, check_vector};
-use crate::kinematics::jacobian::fill_point_jacobian;
-use crate::kinematics::jacobian_dot::frame_bias_acceleration;
 use crate::operational::{InversionPolicy, Task, TaskConditioning, TaskDynamics};
 use crate::{Data, Model, OscError, Result};
 
@@ -366,7 +364,13 @@ impl TaskHierarchy {
             let level = &mut rest[0];
             let m = level.m;
             let f_star = &f_star_of(k)[..m];
-            fill_task_jacobian(model, data, level, &mut self.basic_jacobian)?;
+            level.task.fill_jacobian_and_bias(
+                model,
+                data,
+                self.basic_jacobian.as_mut_slice(),
+                level.jacobian.as_mut_slice(),
+                &mut level.bias_acceleration,
+            )?;
             // J_k|prec = J_k N_1 N_2|1 ⋯ N_{k−1}|prec.
             level.projected.copy_from(&level.jacobian);
             for h in higher.iter().filter(|h| h.active) {
@@ -492,48 +496,6 @@ pub fn posture_torque(
                 .zip(posture_acceleration)
                 .map(|(a, v)| a * v)
                 .sum::<f64>();
-    }
-    Ok(())
-}
-
-/// J_k = S J0 and J̇_k q̇ of the level's task from the kinematics in `data` (as
-/// [`TaskDynamics::update`] does; the accelerations of the joint-space model come from the RNEA
-/// pass with base acceleration −g, which is removed), with J0 in `basic_jacobian`.
-fn fill_task_jacobian(
-    model: &Model,
-    data: &Data,
-    level: &mut Level,
-    basic_jacobian: &mut Matrix6xX<f64>,
-) -> Result<()> {
-    let frame = level.task.frame;
-    let body = model.frame(frame)?.body;
-    let point = data.frame_poses[frame.0].translation;
-    fill_point_jacobian(
-        model,
-        &data.body_poses,
-        body,
-        &point,
-        basic_jacobian.as_mut_slice(),
-    );
-    let selection = &level.task.selection;
-    let mut col6 = [0.0; 6];
-    for c in 0..model.dof() {
-        col6.copy_from_slice(basic_jacobian.column(c).as_slice());
-        for r in 0..level.m {
-            level.jacobian[(r, c)] = selection.select(r, &col6);
-        }
-    }
-    let js = &data.joint_space;
-    let h0 = frame_bias_acceleration(
-        model,
-        &data.body_poses,
-        &js.velocities,
-        &js.accelerations,
-        frame,
-        true,
-    );
-    for r in 0..level.m {
-        level.bias_acceleration[r] = selection.select(r, h0.as_slice());
     }
     Ok(())
 }
