@@ -53,15 +53,9 @@ fn inertia_times_subspace(
 /// Sᵀ v for a unit joint axis.
 #[inline]
 fn subspace_dot(kind: JointKind, axis: &JointAxis, v: &Vector6<f64>) -> f64 {
-    let offset = match kind {
-        JointKind::Revolute => 0,
-        JointKind::Prismatic => 3,
-    };
-    match axis {
-        JointAxis::X => v[offset],
-        JointAxis::Y => v[offset + 1],
-        JointAxis::Z => v[offset + 2],
-        JointAxis::General(u) => u.dot(&v.fixed_rows::<3>(offset)),
+    match kind {
+        JointKind::Revolute => axis.dot(&v.fixed_rows::<3>(0).into_owned()),
+        JointKind::Prismatic => axis.dot(&v.fixed_rows::<3>(3).into_owned()),
     }
 }
 

@@ -13,7 +13,7 @@ use nalgebra::DMatrix;
 
 use crate::error::check_vector;
 use crate::kinematics::forward::update_body_poses;
-use crate::model::JointKind;
+use crate::model::{JointAxis, JointKind};
 use crate::spatial::{SpatialInertia, SpatialMotion, Transform};
 use crate::{Data, Model, Result};
 
@@ -38,12 +38,8 @@ pub fn mass_matrix<'d>(model: &Model, data: &'d mut Data, q: &[f64]) -> Result<&
 /// The motion subspace of joint i in the base frame, at the base origin, from the body pose
 /// T_0i: s = [z; o × z] for a revolute joint of axis z through o, [0; z] for a prismatic one.
 #[inline]
-pub(crate) fn base_motion_subspace(
-    kind: JointKind,
-    axis: &nalgebra::Vector3<f64>,
-    pose: &Transform,
-) -> SpatialMotion {
-    let z = pose.rotation * axis;
+fn base_motion_subspace(kind: JointKind, axis: &JointAxis, pose: &Transform) -> SpatialMotion {
+    let z = axis.rotated(&pose.rotation);
     match kind {
         JointKind::Revolute => SpatialMotion::new(z, pose.translation.cross(&z)),
         JointKind::Prismatic => SpatialMotion::new(nalgebra::Vector3::zeros(), z),
@@ -65,7 +61,7 @@ pub(crate) fn crba(
     for i in 0..n {
         let joint = &model.joints[i];
         composite[i] = model.inertias[i].transformed(&poses[i]);
-        subspaces[i] = base_motion_subspace(joint.kind, &joint.axis.vector(), &poses[i]);
+        subspaces[i] = base_motion_subspace(joint.kind, &joint.axis, &poses[i]);
     }
     if model
         .parents

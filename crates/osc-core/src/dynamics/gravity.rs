@@ -94,7 +94,7 @@ fn joint_gravity_torque(
 ) -> f64 {
     let g0 = model.gravity_acceleration;
     let joint = &model.joints[i];
-    let z = pose.rotation * joint.axis.vector();
+    let z = joint.axis.rotated(&pose.rotation);
     match joint.kind {
         JointKind::Revolute => z.dot(&(h - pose.translation * m).cross(&(-g0))),
         JointKind::Prismatic => -z.dot(&(g0 * m)),

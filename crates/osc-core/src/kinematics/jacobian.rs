@@ -95,7 +95,7 @@ pub(crate) fn fill_point_jacobian(
     for &j in model.support(b) {
         let pose = &body_poses[j];
         let joint = &model.joints[j];
-        let z = pose.rotation * joint.axis.vector();
+        let z = joint.axis.rotated(&pose.rotation);
         let col = &mut out[6 * j..6 * j + 6];
         match joint.kind {
             JointKind::Revolute => {

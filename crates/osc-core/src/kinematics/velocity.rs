@@ -42,9 +42,8 @@ pub(crate) fn forward_velocities(
 /// `S · f`: the component of a body wrench along the joint's motion subspace.
 #[inline]
 pub(crate) fn joint_force_component(joint: &Joint, f: &crate::spatial::SpatialForce) -> f64 {
-    let axis = joint.axis.vector();
     match joint.kind {
-        crate::model::JointKind::Revolute => axis.dot(&f.angular),
-        crate::model::JointKind::Prismatic => axis.dot(&f.linear),
+        crate::model::JointKind::Revolute => joint.axis.dot(&f.angular),
+        crate::model::JointKind::Prismatic => joint.axis.dot(&f.linear),
     }
 }

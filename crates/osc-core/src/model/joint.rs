@@ -59,6 +59,28 @@ impl JointAxis {
         }
     }
 
+    /// a · v: one component of v for a coordinate axis.
+    #[inline]
+    pub fn dot(&self, v: &Vector3<f64>) -> f64 {
+        match self {
+            JointAxis::X => v.x,
+            JointAxis::Y => v.y,
+            JointAxis::Z => v.z,
+            JointAxis::General(u) => u.dot(v),
+        }
+    }
+
+    /// R a: one column of R for a coordinate axis.
+    #[inline]
+    pub fn rotated(&self, r: &Matrix3<f64>) -> Vector3<f64> {
+        match self {
+            JointAxis::X => r.column(0).into_owned(),
+            JointAxis::Y => r.column(1).into_owned(),
+            JointAxis::Z => r.column(2).into_owned(),
+            JointAxis::General(u) => r * u.into_inner(),
+        }
+    }
+
     /// `r · Rot(axis, angle)` without forming Rot for the coordinate axes.
     #[inline(always)]
     pub(crate) fn rotate_right(&self, r: &Matrix3<f64>, s: f64, c: f64) -> Matrix3<f64> {

@@ -194,9 +194,10 @@ impl Transform {
         )
     }
 
-    /// Transforms a 6×6 (articulated or rigid) inertia, [angular; linear] ordering, from the
-    /// child frame to the parent frame: I_parent = X* I X⁻¹ with X* the force transform.
-    /// Computed block-wise, without forming 6×6 transforms.
+    /// Transforms a 6×6 (articulated or rigid, hence symmetric) inertia, [angular; linear]
+    /// ordering, from the child frame to the parent frame: I_parent = X* I X⁻¹ with X* the force
+    /// transform. Computed block-wise, without forming 6×6 transforms; only the lower triangle of
+    /// `inertia` is read.
     pub fn act_inertia_matrix(&self, inertia: &Matrix6<f64>) -> Matrix6<f64> {
         let mut out = Matrix6::zeros();
         self.add_act_inertia_matrix(inertia, &mut out);
