@@ -365,6 +365,45 @@ fn square_jacobian_inertia_is_inverse_jacobian_transform_of_joint_inertia() {
     }
 }
 
+/// `update_kinematics` then `update_dynamics` is `update`, bit for bit, on every case; and the
+/// kinematic stage alone gives J and J̇q̇ while leaving Λ of the previous state in place.
+#[test]
+fn staged_update_equals_update() {
+    for (name, model, task) in all_cases() {
+        let mut whole = TaskDynamics::new(&model, task).unwrap();
+        let mut staged = TaskDynamics::new(&model, task).unwrap();
+        let mut data = model.create_data();
+        let states = regular_states(&model, &task, 6, 23);
+        for (k, (q, qd)) in states.iter().enumerate() {
+            update_joint_space_model(&model, &mut data, q, qd).unwrap();
+            let a = whole.update(&model, &data).unwrap();
+            let before = staged.inertia().into_owned();
+            staged.update_kinematics(&model, &data).unwrap();
+            assert_eq!(staged.jacobian(), whole.jacobian(), "{name}: J");
+            assert_eq!(
+                staged.bias_acceleration(),
+                whole.bias_acceleration(),
+                "{name}: J̇q̇"
+            );
+            assert_eq!(staged.inertia().into_owned(), before, "{name}: Λ untouched");
+            let b = staged.update_dynamics(&model, &data).unwrap();
+            assert_eq!(a, b, "{name}: conditioning");
+            assert_eq!(staged.inertia(), whole.inertia(), "{name} state {k}: Λ");
+            assert_eq!(
+                staged.dynamically_consistent_inverse(),
+                whole.dynamically_consistent_inverse(),
+                "{name}: J̄"
+            );
+            assert_eq!(
+                staged.coriolis_centrifugal_force(),
+                whole.coriolis_centrifugal_force(),
+                "{name}: μ"
+            );
+            assert_eq!(staged.gravity_force(), whole.gravity_force(), "{name}: p");
+        }
+    }
+}
+
 /// Λ⁻¹ (eq. 5.1), Λ, A⁻¹Jᵀ and J̄ (eq. 5.6) against dense references on every case, and
 /// J J̄ = I (J̄ is a right inverse).
 #[test]

@@ -146,8 +146,16 @@ impl TaskDynamics {
     /// Recomputes the task model from the joint-space model in `data` (which
     /// [`crate::dynamics::update_joint_space_model`] must have updated at the current state):
     /// J and J̇q̇ of the task from the body and frame poses and the RNEA velocities, then
-    /// Λ⁻¹, Λ, A⁻¹Jᵀ, J̄, μ and p. Reads `data` only.
+    /// Λ⁻¹, Λ, A⁻¹Jᵀ, J̄, μ and p. Reads `data` only. The same as
+    /// [`Self::update_kinematics`] followed by [`Self::update_dynamics`].
     pub fn update(&mut self, model: &Model, data: &Data) -> Result<TaskConditioning> {
+        self.update_kinematics(model, data)?;
+        self.update_from_jacobian_buffers(model, data)
+    }
+
+    /// The first stage of [`Self::update`]: J and J̇q̇ of the task only (for a caller that
+    /// decides from J whether it needs Λ at all, as the singularity-aware controller does).
+    pub fn update_kinematics(&mut self, model: &Model, data: &Data) -> Result<()> {
         self.check(model, data)?;
         self.custom_jacobian = false;
         self.task.fill_jacobian_and_bias(
@@ -156,7 +164,14 @@ impl TaskDynamics {
             self.basic_jacobian.as_mut_slice(),
             self.jacobian.as_mut_slice(),
             self.bias_acceleration.as_mut_slice(),
-        )?;
+        )
+    }
+
+    /// The second stage of [`Self::update`]: Λ⁻¹, Λ, A⁻¹Jᵀ, J̄, μ and p from the J and J̇q̇ of
+    /// the last [`Self::update_kinematics`] (or [`Self::update_with_jacobian`]) and the
+    /// joint-space model in `data`.
+    pub fn update_dynamics(&mut self, model: &Model, data: &Data) -> Result<TaskConditioning> {
+        self.check(model, data)?;
         self.update_from_jacobian_buffers(model, data)
     }
 

@@ -2,11 +2,12 @@
 //! on them, and their type (§5.2.1–5.2.2), numerically for any arm or in closed form for the
 //! PUMA 560.
 
-use nalgebra::{DMatrix, DVectorView, Matrix6, Matrix6xX, SVD, Vector6};
+use nalgebra::{DMatrix, DVectorView, Matrix6, Matrix6xX, Vector6};
 
 use super::SingularityType;
 use super::detector::{SingularityDetector, check_threshold};
 use super::puma::{PumaSingularities, PumaSingularity};
+use super::svd::SmallSvd;
 use crate::kinematics::forward_kinematics;
 use crate::kinematics::jacobian_derivative::accumulate_point_jacobian_derivatives;
 use crate::operational::{Task, TaskSelection};
@@ -543,18 +544,14 @@ impl SingularityAnalysis {
                 frob += v * v;
             }
         }
-        let pad = 2.0 * frob.sqrt() + 1.0;
-        for i in k..6 {
-            e[(i, i)] = pad;
+        if frob == 0.0 {
+            return;
         }
-        let Some(svd) = SVD::try_new(e, true, true, f64::EPSILON, 200) else {
+        let Ok(svd) = SmallSvd::new(&e, k) else {
             return;
         };
-        let (Some(u), Some(v_t)) = (svd.u, svd.v_t) else {
-            return;
-        };
-        // Q = V Uᵀ on the leading k × k block (the padded block is the identity there).
-        let q = v_t.transpose() * u.transpose();
+        // Q = V Uᵀ (k × k).
+        let q = svd.right * svd.left.transpose();
         let rotated = &mut self.rotated;
         rotated.fill(0.0);
         for a in 0..k {

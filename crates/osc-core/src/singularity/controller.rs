@@ -261,7 +261,9 @@ impl SingularityAwareController {
         &self.analysis
     }
 
-    /// The full task's dynamics at the last torque.
+    /// The full task's dynamics: J and J̇q̇ of the last torque; Λ, J̄, μ and p of the last
+    /// torque in which the full task took part (weight w_0 > 0; deep inside a neighbourhood
+    /// they are not computed).
     pub fn task_dynamics(&self) -> &TaskDynamics {
         &self.full
     }
@@ -277,15 +279,18 @@ impl SingularityAwareController {
         &self.report
     }
 
-    /// The full task's Γ_0 (into `out`) with Γ0 = A q̈0_posture + b + g projected (eq. 5.11).
+    /// The full task's dynamics and its Γ_0 (into `out`) with Γ0 = A q̈0_posture + b + g
+    /// projected (eq. 5.11).
     fn full_task_torque(
         &mut self,
+        model: &Model,
         data: &Data,
         qd: &[f64],
         f_star: &[f64],
         out: &mut [f64],
     ) -> Result<()> {
         let m = self.m;
+        self.full.update_dynamics(model, data)?;
         let mut force = [0.0; 6];
         self.full.decoupling_force(f_star, &mut force[..m])?;
         self.full.joint_torque(&force[..m], out)?;
@@ -370,7 +375,8 @@ impl Controller for SingularityAwareController {
         let (q, qd) = (input.q, input.qd);
         let (n, m) = (self.n, self.m);
         update_joint_space_model(model, data, q, qd)?;
-        self.full.update(model, data)?;
+        // J and J̇q̇ now; Λ, J̄, μ, p only if the full task takes part (w_0 > 0).
+        self.full.update_kinematics(model, data)?;
         if let Some(p) = &mut self.posture {
             p.acceleration(q, qd)?;
         }
@@ -410,7 +416,7 @@ impl Controller for SingularityAwareController {
         };
         if k == 0 {
             self.report.weights[0] = 1.0;
-            return self.full_task_torque(data, qd, &f_star[..m], out);
+            return self.full_task_torque(model, data, qd, &f_star[..m], out);
         }
         let mut weights = [1.0; 6];
         weights[..m].copy_from_slice(self.analysis.detector().weights());
@@ -446,7 +452,7 @@ impl Controller for SingularityAwareController {
         out.fill(0.0);
         if wsum[0] > 0.0 {
             let mut t = std::mem::take(&mut self.torque_j);
-            self.full_task_torque(data, qd, &f_star[..m], t.as_mut_slice())?;
+            self.full_task_torque(model, data, qd, &f_star[..m], t.as_mut_slice())?;
             for (o, t) in out.iter_mut().zip(t.iter()) {
                 *o += wsum[0] * t;
             }
