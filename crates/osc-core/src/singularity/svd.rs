@@ -1,8 +1,9 @@
 //! The singular value decomposition of a wide task matrix M (m × n, m ≤ 6 ≤ … , m ≤ n) without
 //! allocation: M = L Q₁ᵀ by Householder reflections on the rows (an LQ factorisation of M, i.e.
 //! QR of Mᵀ), then the SVD of the small m × m factor L = U Σ Ṽᵀ, so that
-//! M = U Σ (Q₁ Ṽ)ᵀ with the right singular vectors V = Q₁ Ṽ (n × m). Accurate for small
-//! singular values: nothing is squared (unlike the eigen-decomposition of M Mᵀ).
+//! M = U Σ (Q₁ Ṽ)ᵀ with the right singular vectors V = Q₁ Ṽ (n × m); a square M goes to the
+//! small SVD directly. Accurate for small singular values: nothing is squared (unlike the
+//! eigen-decomposition of M Mᵀ).
 //!
 //! The small SVD ([`SmallSvd`]) is one-sided Jacobi (Hestenes): plane rotations of column
 //! pairs of A (k × k, k ≤ 6) until all columns are orthogonal, A V = U Σ, accumulating V. It
@@ -211,6 +212,28 @@ impl WideSvd {
     /// input), [`OscError::NonFinite`].
     pub(crate) fn decompose(&mut self, entry: impl Fn(usize, usize) -> f64) -> Result<()> {
         let (m, n) = (self.m, self.n);
+        if n == m {
+            // Square: the small SVD of M itself (no reflections needed).
+            let mut small = Matrix6::<f64>::zeros();
+            for c in 0..n {
+                for r in 0..m {
+                    small[(r, c)] = entry(r, c);
+                }
+            }
+            let svd = SmallSvd::new(&small, m)?;
+            self.left.fill(0.0);
+            for slot in 0..m {
+                self.singular_values[slot] = svd.singular_values[slot];
+                for r in 0..m {
+                    self.left[(r, slot)] = svd.left[(r, slot)];
+                    self.right[(r, slot)] = svd.right[(r, slot)];
+                }
+            }
+            for slot in m..6 {
+                self.singular_values[slot] = 0.0;
+            }
+            return Ok(());
+        }
         for c in 0..n {
             for r in 0..m {
                 self.reflectors[(c, r)] = entry(r, c);
@@ -411,6 +434,43 @@ mod tests {
         let zero = SmallSvd::new(&Matrix6::zeros(), 6).unwrap();
         assert!((zero.left.transpose() * zero.left - Matrix6::identity()).amax() < 1e-15);
         assert!(zero.singular_values.iter().all(|&s| s == 0.0));
+    }
+
+    /// The wide SVD (LQ + small SVD, or the small SVD alone when square) reconstructs M with
+    /// orthonormal U and V, for m × n of 6 × 6, 6 × 7, 3 × 7, 1 × 4 and rank-deficient M.
+    #[test]
+    fn wide_svd_reconstructs() {
+        let mut seed = 3u64;
+        for (m, n) in [(6, 6), (6, 7), (3, 7), (1, 4), (3, 3)] {
+            for trial in 0..50 {
+                let mut a = nalgebra::DMatrix::<f64>::zeros(m, n);
+                let rank = if trial % 2 == 0 { m } else { m - 1 };
+                for _ in 0..rank {
+                    let x = nalgebra::DVector::from_fn(m, |_, _| lcg(&mut seed));
+                    let y = nalgebra::DVector::from_fn(n, |_, _| lcg(&mut seed));
+                    a += x * y.transpose();
+                }
+                let mut svd = WideSvd::new(m, n).unwrap();
+                svd.decompose(|r, c| a[(r, c)]).unwrap();
+                let sigma = svd.singular_values();
+                let mut rebuilt = nalgebra::DMatrix::<f64>::zeros(m, n);
+                for i in 0..m {
+                    let u = svd.left(i);
+                    let v = svd.right(i);
+                    assert!((u.norm() - 1.0).abs() < 1e-13 && (v.norm() - 1.0).abs() < 1e-13);
+                    for j in 0..i {
+                        assert!(u.dot(&svd.left(j)).abs() < 1e-13, "{m}×{n}: U");
+                        assert!(v.dot(&svd.right(j)).abs() < 1e-13, "{m}×{n}: V");
+                    }
+                    for r in 0..m {
+                        for c in 0..n {
+                            rebuilt[(r, c)] += sigma[i] * u[r] * v[c];
+                        }
+                    }
+                }
+                assert!((rebuilt - &a).amax() < 1e-13 * a.amax().max(1.0), "{m}×{n}: U Σ Vᵀ");
+            }
+        }
     }
 
     #[test]
