@@ -17,6 +17,9 @@
 //!   consistent inverse J̄ and null-space projection, and operational-space control.
 //! * [`redundancy`]: §5.1, null-space potentials and torques, the combined dissipation of
 //!   §5.1.3, and prioritized task hierarchies with dynamically consistent projection.
+//! * [`singularity`]: §5.2, singular configurations, their detection and handling.
+//! * [`inertial`]: chapter 6, effective mass and inertia at an operational point, their
+//!   extremes, the ellipsoid and the belted ellipsoid.
 //!
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
 //!
@@ -77,6 +80,7 @@ pub mod model;
 pub mod operational;
 pub mod redundancy;
 pub mod singularity;
+pub mod inertial;
 pub mod spatial;
 
 pub use controller::{ControlInput, Controller};

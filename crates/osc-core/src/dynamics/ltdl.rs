@@ -156,6 +156,26 @@ impl LtdlFactor {
         }
     }
 
+    /// J A⁻¹ Jᵀ = Yᵀ D⁻¹ Y (Y = L⁻ᵀ Jᵀ, eq. 5.1) on the row layout of [`Self::solve_lt_rows`]:
+    /// `rows[k]` holds column k of J (padded to 6) on entry and row k of W = D⁻¹ Y on return
+    /// (so that [`Self::solve_l_rows`] then gives A⁻¹ Jᵀ). The padding rows and columns of the
+    /// result are zero. A⁻¹ is never formed.
+    #[inline]
+    pub(crate) fn inverse_inertia_rows(
+        &self,
+        model: &Model,
+        rows: &mut [Vector6<f64>],
+    ) -> nalgebra::Matrix6<f64> {
+        self.solve_lt_rows(model, rows);
+        let mut out = nalgebra::Matrix6::zeros();
+        for (k, y) in rows.iter_mut().enumerate() {
+            let w = *y / self.diagonal(k);
+            out.ger(1.0, y, &w, 1.0);
+            *y = w;
+        }
+        out
+    }
+
     /// The second half solve X = L⁻¹ W on the same row layout: `rows[k]` holds row k of W on
     /// entry and row k of X on return. L X = W from the base to the leaves.
     #[inline]

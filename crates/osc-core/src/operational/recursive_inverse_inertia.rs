@@ -56,19 +56,42 @@ pub fn recursive_inverse_inertia(
     q: &[f64],
     frame: FrameId,
 ) -> Result<Matrix6<f64>> {
-    model.check_data(data)?;
-    check_vector("q", q, model.dof())?;
     let f = model.frame(frame)?;
     let Some(body) = f.body else {
+        model.check_data(data)?;
+        check_vector("q", q, model.dof())?;
         return Ok(Matrix6::zeros());
     };
+    recursive_inverse_inertia_at_point(model, data, q, body, &f.placement.translation)
+        .map(|(inverse, _)| inverse)
+}
+
+/// [`recursive_inverse_inertia`] of the point with coordinates `point` in the frame of body
+/// `body`, with the point's position in the base frame at q (for
+/// [`crate::inertial::InertialProperties`]). Checks `data`, `q` and `body`.
+pub(crate) fn recursive_inverse_inertia_at_point(
+    model: &Model,
+    data: &mut Data,
+    q: &[f64],
+    body: usize,
+    point: &nalgebra::Vector3<f64>,
+) -> Result<(Matrix6<f64>, nalgebra::Vector3<f64>)> {
+    model.check_data(data)?;
+    check_vector("q", q, model.dof())?;
+    if body >= model.dof() {
+        return Err(OscError::IndexOutOfRange {
+            kind: "body",
+            index: body,
+            len: model.dof(),
+        });
+    }
     let data = &mut data.scratch;
     body_poses_into(model, q, &mut data.joint_transforms, &mut data.body_poses);
     articulated_inertias(model, data)?;
 
     // K_k: unit wrenches [moment; force] at the operational point p (base axes) as spatial
     // forces at the base origin, [M + p × F; F].
-    let p = data.body_poses[body].transform_point(&f.placement.translation);
+    let p = data.body_poses[body].transform_point(point);
     let mut propagator = Matrix6::identity();
     propagator.fixed_view_mut::<3, 3>(0, 3).copy_from(&skew(&p));
 
@@ -94,7 +117,7 @@ pub fn recursive_inverse_inertia(
                 .copy_from(&omega.fixed_view::<3, 3>(rs, cs));
         }
     }
-    Ok(out)
+    Ok((out, p))
 }
 
 /// Pass 1 of the module docs in base-frame coordinates, from the body poses in `data`: S_i into

@@ -75,9 +75,7 @@ pub struct TaskDynamics {
     basic_jacobian: Matrix6xX<f64>,
     jacobian: DMatrix<f64>,
     bias_acceleration: DVector<f64>,
-    /// Row k of Y = L⁻ᵀ Jᵀ (n × m), padded with zeros to 6: Yᵀ = J L⁻¹ column by column.
-    half_solve: Vec<Vector6<f64>>,
-    /// Row k of D⁻¹ Y and then of A⁻¹ Jᵀ = L⁻¹ D⁻¹ Y (padded to 6).
+    /// Row k of Jᵀ, then of D⁻¹ Y (Y = L⁻ᵀ Jᵀ) and then of A⁻¹ Jᵀ = L⁻¹ D⁻¹ Y (padded to 6).
     solve_rows: Vec<Vector6<f64>>,
     a_inv_jt: DMatrix<f64>,
     dyn_inverse: DMatrix<f64>,
@@ -105,7 +103,6 @@ impl TaskDynamics {
             basic_jacobian: Matrix6xX::zeros(n),
             jacobian: DMatrix::zeros(m, n),
             bias_acceleration: DVector::zeros(m),
-            half_solve: vec![Vector6::zeros(); n],
             solve_rows: vec![Vector6::zeros(); n],
             a_inv_jt: DMatrix::zeros(n, m),
             dyn_inverse: DMatrix::zeros(n, m),
@@ -227,19 +224,13 @@ impl TaskDynamics {
         // the sparse solves is one fixed-size axpy.
         let factor = &data.joint_space.ltdl;
         let jacobian = self.jacobian.as_slice();
-        for (k, y) in self.half_solve.iter_mut().enumerate() {
+        for (k, y) in self.solve_rows.iter_mut().enumerate() {
             *y = Vector6::zeros();
             y.as_mut_slice()[..m].copy_from_slice(&jacobian[k * m..(k + 1) * m]);
         }
-        // Y = L⁻ᵀ Jᵀ.
-        factor.solve_lt_rows(model, &mut self.half_solve);
-        // W = D⁻¹ Y and Λ⁻¹ = Yᵀ D⁻¹ Y = Σ_k y_k w_kᵀ (eq. 5.1), padded with the identity.
-        let mut lambda_inv = Matrix6::zeros();
-        for k in 0..n {
-            let w = self.half_solve[k] / factor.diagonal(k);
-            lambda_inv.ger(1.0, &self.half_solve[k], &w, 1.0);
-            self.solve_rows[k] = w;
-        }
+        // Y = L⁻ᵀ Jᵀ, W = D⁻¹ Y (into `solve_rows`) and Λ⁻¹ = Yᵀ D⁻¹ Y (eq. 5.1), padded with
+        // the identity.
+        let mut lambda_inv = factor.inverse_inertia_rows(model, &mut self.solve_rows);
         for i in m..6 {
             lambda_inv[(i, i)] = 1.0;
         }
