@@ -100,8 +100,14 @@ fn effective_mass_and_inertia_are_the_responses_to_unit_force_and_moment() {
                 w / w.norm()
             };
             let cases = [
-                (Vector6::new(u.x, u.y, u.z, 0.0, 0.0, 0.0), props.effective_mass(&u)),
-                (Vector6::new(0.0, 0.0, 0.0, u.x, u.y, u.z), props.effective_inertia(&u)),
+                (
+                    Vector6::new(u.x, u.y, u.z, 0.0, 0.0, 0.0),
+                    props.effective_mass(&u),
+                ),
+                (
+                    Vector6::new(0.0, 0.0, 0.0, u.x, u.y, u.z),
+                    props.effective_inertia(&u),
+                ),
                 (w, props.effective_inertial_property(&w)),
             ];
             for (wrench, value) in cases {
@@ -112,12 +118,15 @@ fn effective_mass_and_inertia_are_the_responses_to_unit_force_and_moment() {
                 let qdd = forward_dynamics(&model, &mut data, &q, &vec![0.0; n], &tau)
                     .unwrap()
                     .clone();
-                let acceleration = (&j * qdd).dot(&nalgebra::DVector::from_row_slice(
-                    wrench.as_slice(),
-                ));
+                let acceleration =
+                    (&j * qdd).dot(&nalgebra::DVector::from_row_slice(wrench.as_slice()));
                 let e = relative(acceleration, 1.0 / value);
                 worst = worst.max(e);
-                assert!(e <= 1e-12, "{file}: response {acceleration} vs 1/value {}", 1.0 / value);
+                assert!(
+                    e <= 1e-12,
+                    "{file}: response {acceleration} vs 1/value {}",
+                    1.0 / value
+                );
             }
         }
         eprintln!("{file}: worst relative |wᵀ J0 q̈ − 1/σ| = {worst:.1e}");
@@ -207,7 +216,9 @@ fn belted_ellipsoid_has_radius_m_u_and_the_ellipsoid_its_square_root() {
         let mut props = InertialProperties::new(&model, id).unwrap();
         let mut data = model.create_data();
         let q = rng.vector(model.dof(), 2.0);
-        props.update_from_configuration(&model, &mut data, &q).unwrap();
+        props
+            .update_from_configuration(&model, &mut data, &q)
+            .unwrap();
         let centre = props.point();
         for block in [InertialBlock::Linear, InertialBlock::Angular] {
             let inverse = props.block_inverse(block);
@@ -231,7 +242,11 @@ fn belted_ellipsoid_has_radius_m_u_and_the_ellipsoid_its_square_root() {
                 assert!(relative(values[k], m) <= 1e-15);
                 let v = plain[k] - centre;
                 let w = belted[k] - centre;
-                assert!(relative(w.norm(), m) <= 1e-12, "belted radius {} vs m_u {m}", w.norm());
+                assert!(
+                    relative(w.norm(), m) <= 1e-12,
+                    "belted radius {} vs m_u {m}",
+                    w.norm()
+                );
                 assert!(relative(v.norm(), m.sqrt()) <= 1e-12);
                 assert!((w.normalize() - u).norm() <= 1e-12 && (v.normalize() - u).norm() <= 1e-12);
                 assert!((w - v * v.norm()).norm() <= 1e-12 * w.norm(), "w = ‖v‖ v");
@@ -271,7 +286,9 @@ fn principal_axes_are_the_extremes_of_the_sphere_map() {
         let mut data = model.create_data();
         for _ in 0..3 {
             let q = rng.vector(model.dof(), 2.5);
-            props.update_from_configuration(&model, &mut data, &q).unwrap();
+            props
+                .update_from_configuration(&model, &mut data, &q)
+                .unwrap();
             for block in [InertialBlock::Linear, InertialBlock::Angular] {
                 let axes = props.principal_axes(block).unwrap();
                 let (lo, lo_dir) = axes.minimum();
@@ -284,7 +301,10 @@ fn principal_axes_are_the_extremes_of_the_sphere_map() {
                 // 1/m_u = λ_a cos²δ + λ_b sin²δ there, so the map misses the maximum by at most
                 // (hi/lo − 1) δ² and the minimum by at most δ² (relative).
                 let delta2 = (0.5f64.sqrt() * std::f64::consts::PI / 180.0).powi(2) * 1.01;
-                assert!(relative(map_lo, lo) <= delta2, "{file} {block:?}: {map_lo} vs {lo}");
+                assert!(
+                    relative(map_lo, lo) <= delta2,
+                    "{file} {block:?}: {map_lo} vs {lo}"
+                );
                 assert!(
                     relative(map_hi, hi) <= (hi / lo) * delta2,
                     "{file} {block:?}: {map_hi} vs {hi}"
@@ -299,7 +319,10 @@ fn principal_axes_are_the_extremes_of_the_sphere_map() {
                 }
                 assert!(relative(value(&lo_dir), lo) <= 1e-12);
                 assert!(relative(value(&hi_dir), hi) <= 1e-12);
-                assert!((axes.directions.transpose() * axes.directions - Matrix3::identity()).amax() <= 1e-12);
+                assert!(
+                    (axes.directions.transpose() * axes.directions - Matrix3::identity()).amax()
+                        <= 1e-12
+                );
                 for _ in 0..50 {
                     let m = value(&random_unit(&mut rng));
                     assert!(m >= lo * (1.0 - 1e-12) && m <= hi * (1.0 + 1e-12));
@@ -328,7 +351,9 @@ fn puma_inertia_at_qn_matches_robotics_toolbox_and_gives_its_effective_masses() 
     let id = model.frame_id("flange").unwrap();
     let mut props = InertialProperties::new(&model, id).unwrap();
     let mut data = model.create_data();
-    props.update_from_configuration(&model, &mut data, &QN).unwrap();
+    props
+        .update_from_configuration(&model, &mut data, &QN)
+        .unwrap();
     let ours = props.inertia().unwrap();
     let e = (ours - published).amax();
     eprintln!("PUMA Λ0(qn): max |ours − published| = {e:.2e}");
@@ -346,8 +371,14 @@ fn puma_inertia_at_qn_matches_robotics_toolbox_and_gives_its_effective_masses() 
         let i = props.effective_inertia(u).unwrap();
         let i_pub = effective_mass_from_inverse(&pw, u).unwrap();
         worst = worst.max(relative(m, m_pub)).max(relative(i, i_pub));
-        assert!(relative(m, m_pub) <= 5e-4, "m_u {m} vs published {m_pub} along {u:?}");
-        assert!(relative(i, i_pub) <= 5e-4, "I_u {i} vs published {i_pub} along {u:?}");
+        assert!(
+            relative(m, m_pub) <= 5e-4,
+            "m_u {m} vs published {m_pub} along {u:?}"
+        );
+        assert!(
+            relative(i, i_pub) <= 5e-4,
+            "I_u {i} vs published {i_pub} along {u:?}"
+        );
     }
     let ours_axes = props.principal_axes(InertialBlock::Linear).unwrap();
     let pub_axes = principal_axes_from_inverse(&pv).unwrap();
@@ -382,20 +413,31 @@ fn effective_mass_is_bounded_by_the_linear_block_of_lambda0() {
         let mut strict = 0;
         for _ in 0..20 {
             let q = rng.vector(model.dof(), 2.5);
-            props.update_from_configuration(&model, &mut data, &q).unwrap();
+            props
+                .update_from_configuration(&model, &mut data, &q)
+                .unwrap();
             let lambda0 = props.inertia().unwrap();
             let lambda_v = props.linear_inertia().unwrap();
             let u = random_unit(&mut rng);
             let m = props.effective_mass(&u).unwrap();
             let block = u.dot(&(lambda0.fixed_view::<3, 3>(0, 0) * u));
             let position_task = u.dot(&(lambda_v * u));
-            assert!(m <= position_task * (1.0 + 1e-12), "{file}: m_u {m} > uᵀΛ_v u {position_task}");
-            assert!(position_task <= block * (1.0 + 1e-12), "{file}: uᵀΛ_v u {position_task} > uᵀ[Λ0]_vv u {block}");
+            assert!(
+                m <= position_task * (1.0 + 1e-12),
+                "{file}: m_u {m} > uᵀΛ_v u {position_task}"
+            );
+            assert!(
+                position_task <= block * (1.0 + 1e-12),
+                "{file}: uᵀΛ_v u {position_task} > uᵀ[Λ0]_vv u {block}"
+            );
             if m < 0.99 * block {
                 strict += 1;
             }
         }
-        assert!(strict > 10, "{file}: the bound should be strict at most states ({strict}/20)");
+        assert!(
+            strict > 10,
+            "{file}: the bound should be strict at most states ({strict}/20)"
+        );
     }
 }
 
@@ -404,7 +446,10 @@ fn bad_input_gives_typed_errors() {
     let model = load_model_file("panda.urdf");
     let n = model.dof();
     let id = model.frame_id("flange").unwrap();
-    assert!(matches!(model.frame_id("nope"), Err(OscError::UnknownFrame(_))));
+    assert!(matches!(
+        model.frame_id("nope"),
+        Err(OscError::UnknownFrame(_))
+    ));
     assert!(matches!(
         InertialProperties::new(&model, FrameId(10_000)),
         Err(OscError::IndexOutOfRange { .. })
@@ -416,11 +461,19 @@ fn bad_input_gives_typed_errors() {
         .expect("a base frame");
     assert!(matches!(
         InertialProperties::new(&model, FrameId(base)),
-        Err(OscError::InvalidArgument { argument: "frame", .. })
+        Err(OscError::InvalidArgument {
+            argument: "frame",
+            ..
+        })
     ));
     assert!(matches!(
-        InertialProperties::new(&model, id).unwrap().with_point(Vector3::new(f64::NAN, 0.0, 0.0)),
-        Err(OscError::NonFinite { argument: "point", .. })
+        InertialProperties::new(&model, id)
+            .unwrap()
+            .with_point(Vector3::new(f64::NAN, 0.0, 0.0)),
+        Err(OscError::NonFinite {
+            argument: "point",
+            ..
+        })
     ));
     let mut props = InertialProperties::new(&model, id).unwrap();
     let mut data = model.create_data();
@@ -440,15 +493,26 @@ fn bad_input_gives_typed_errors() {
         props.update_from_configuration(&model, &mut other_data, &[0.3; 7][..n]),
         Err(OscError::WorkspaceMismatch { .. })
     ));
-    assert!(matches!(props.update(&model, &other_data), Err(OscError::WorkspaceMismatch { .. })));
-    props.update_from_configuration(&model, &mut data, &vec![0.3; n]).unwrap();
+    assert!(matches!(
+        props.update(&model, &other_data),
+        Err(OscError::WorkspaceMismatch { .. })
+    ));
+    props
+        .update_from_configuration(&model, &mut data, &vec![0.3; n])
+        .unwrap();
     assert!(matches!(
         props.effective_mass(&Vector3::zeros()),
-        Err(OscError::InvalidArgument { argument: "direction", .. })
+        Err(OscError::InvalidArgument {
+            argument: "direction",
+            ..
+        })
     ));
     assert!(matches!(
         props.effective_inertia(&Vector3::new(0.0, f64::NAN, 1.0)),
-        Err(OscError::NonFinite { argument: "direction", .. })
+        Err(OscError::NonFinite {
+            argument: "direction",
+            ..
+        })
     ));
     assert!(matches!(
         props.effective_inertial_property(&Vector6::zeros()),
@@ -460,35 +524,79 @@ fn bad_input_gives_typed_errors() {
         effective_mass_from_inverse(&singular, &Vector3::z()),
         Err(OscError::SingularMatrix { .. })
     ));
-    assert!(matches!(principal_axes_from_inverse(&singular), Err(OscError::SingularMatrix { .. })));
-    assert!((effective_mass_from_inverse(&singular, &Vector3::new(2.0, 0.0, 0.0)).unwrap() - 0.5).abs() < 1e-15);
+    assert!(matches!(
+        principal_axes_from_inverse(&singular),
+        Err(OscError::SingularMatrix { .. })
+    ));
+    assert!(
+        (effective_mass_from_inverse(&singular, &Vector3::new(2.0, 0.0, 0.0)).unwrap() - 0.5).abs()
+            < 1e-15
+    );
     assert!(matches!(
         effective_mass_from_inverse(&Matrix3::from_element(f64::NAN), &Vector3::x()),
-        Err(OscError::NonFinite { argument: "inverse", .. })
+        Err(OscError::NonFinite {
+            argument: "inverse",
+            ..
+        })
     ));
-    assert!(matches!(DirectionGrid::new(1, 10), Err(OscError::InvalidArgument { argument: "rows", .. })));
-    assert!(matches!(DirectionGrid::new(5, 2), Err(OscError::InvalidArgument { argument: "cols", .. })));
+    assert!(matches!(
+        DirectionGrid::new(1, 10),
+        Err(OscError::InvalidArgument {
+            argument: "rows",
+            ..
+        })
+    ));
+    assert!(matches!(
+        DirectionGrid::new(5, 2),
+        Err(OscError::InvalidArgument {
+            argument: "cols",
+            ..
+        })
+    ));
     let grid = DirectionGrid::new(5, 7).unwrap();
     let mut out = vec![Vector3::zeros(); grid.len() - 1];
     assert!(matches!(
-        props.ellipsoid(InertialBlock::Linear, EllipsoidKind::Belted, &grid, 1.0, &mut out),
+        props.ellipsoid(
+            InertialBlock::Linear,
+            EllipsoidKind::Belted,
+            &grid,
+            1.0,
+            &mut out
+        ),
         Err(OscError::DimensionMismatch { .. })
     ));
     let mut out = vec![Vector3::zeros(); grid.len()];
     for scale in [0.0, -1.0, f64::NAN, f64::INFINITY] {
         assert!(matches!(
-            props.ellipsoid(InertialBlock::Linear, EllipsoidKind::Belted, &grid, scale, &mut out),
-            Err(OscError::InvalidArgument { argument: "scale", .. })
+            props.ellipsoid(
+                InertialBlock::Linear,
+                EllipsoidKind::Belted,
+                &grid,
+                scale,
+                &mut out
+            ),
+            Err(OscError::InvalidArgument {
+                argument: "scale",
+                ..
+            })
         ));
     }
     let mut map = vec![0.0; 3];
-    assert!(matches!(sphere_map(&singular, &grid, &mut map), Err(OscError::DimensionMismatch { .. })));
+    assert!(matches!(
+        sphere_map(&singular, &grid, &mut map),
+        Err(OscError::DimensionMismatch { .. })
+    ));
     // The PUMA at its wrist singularity qz (q5 = 0): Λ0⁻¹ exists, Λ0 does not.
     let puma = load_model_file("puma560_corke.urdf");
     let mut props = InertialProperties::new(&puma, puma.frame_id("flange").unwrap()).unwrap();
     let mut data = puma.create_data();
-    props.update_from_configuration(&puma, &mut data, &[0.0; 6]).unwrap();
-    assert!(matches!(props.inertia(), Err(OscError::SingularMatrix { .. })));
+    props
+        .update_from_configuration(&puma, &mut data, &[0.0; 6])
+        .unwrap();
+    assert!(matches!(
+        props.inertia(),
+        Err(OscError::SingularMatrix { .. })
+    ));
     assert!(props.effective_mass(&Vector3::x()).unwrap().is_finite());
 }
 
@@ -516,17 +624,29 @@ fn updates_and_queries_do_not_allocate() {
         mass_matrix(&model, &mut data, &q).unwrap();
         ltdl_factor(&model, &mut data).unwrap();
         props.update(&model, &data).unwrap();
-        props.update_from_configuration(&model, &mut data, &q).unwrap();
+        props
+            .update_from_configuration(&model, &mut data, &q)
+            .unwrap();
         sink += props.effective_mass(&u).unwrap();
         sink += props.effective_inertia(&u).unwrap();
-        sink += props.effective_inertial_property(&Vector6::repeat(1.0)).unwrap();
+        sink += props
+            .effective_inertial_property(&Vector6::repeat(1.0))
+            .unwrap();
         sink += props.principal_axes(InertialBlock::Linear).unwrap().values[0];
         sink += props.linear_inertia().unwrap()[(0, 0)];
         sink += props.angular_inertia().unwrap()[(0, 0)];
         sink += props.inertia().unwrap()[(0, 0)];
-        props.sphere_map(InertialBlock::Angular, &grid, &mut values).unwrap();
         props
-            .ellipsoid(InertialBlock::Linear, EllipsoidKind::Belted, &grid, 0.01, &mut vertices)
+            .sphere_map(InertialBlock::Angular, &grid, &mut values)
+            .unwrap();
+        props
+            .ellipsoid(
+                InertialBlock::Linear,
+                EllipsoidKind::Belted,
+                &grid,
+                0.01,
+                &mut vertices,
+            )
             .unwrap();
     });
     assert_eq!(count, 0, "allocations in the inertial-properties cycle");

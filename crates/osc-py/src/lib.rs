@@ -16,6 +16,8 @@
 //! * `representations.rs`: module functions on orientation/position representations;
 //! * `singularity.rs`: the singular configurations of §5.2 (`osc.singularities`,
 //!   `osc.PumaSingularities`);
+//! * `inertial.rs`: the inertial properties of chapter 6 (effective mass and inertia, their
+//!   extremes, ellipsoid and belted ellipsoid), methods of `osc.Model`;
 //! * `controllers/`: the controller classes (one file each), their references and their place
 //!   in the simulators' loop;
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
@@ -45,6 +47,8 @@ mod dh;
 mod dynamics;
 #[cfg(not(doctest))]
 mod errors;
+#[cfg(not(doctest))]
+mod inertial;
 #[cfg(not(doctest))]
 mod kinematics;
 #[cfg(not(doctest))]

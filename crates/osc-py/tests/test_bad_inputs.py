@@ -102,6 +102,16 @@ def model_calls():
     yield "null_space_torque", lambda q, qd, p, k: m.null_space_torque(q, qd, p, k, 2.0, joint_limit_margin=0.1, joint_limit_stiffness=10.0), [vec(N), vec(N), vec(N, np.zeros(N)), vec(N, np.ones(N))]
     yield "dissipative_torque", lambda q, qd, f: m.dissipative_torque(q, qd, f, 10.0, 2.0), [vec(N), vec(N), FRAME]
     yield "dissipation_matrix", lambda q, f: m.dissipation_matrix(q, f, 10.0, 2.0), [vec(N), FRAME]
+    U = np.array([0.0, 0.6, 0.8])
+    POINT = np.array([0.0, 0.0, 0.1])
+    yield "effective_mass", m.effective_mass, [vec(N), FRAME, vec(3, U)]
+    yield "effective_mass(point)", lambda q, f, u, p: m.effective_mass(q, f, u, point=p), [vec(N), FRAME, vec(3, U), vec(3, POINT, optional=True)]
+    yield "effective_inertia", m.effective_inertia, [vec(N), FRAME, vec(3, U)]
+    yield "effective_inertial_property", m.effective_inertial_property, [vec(N), FRAME, vec(6, np.ones(6))]
+    yield "inertial_properties", lambda q, f, p: m.inertial_properties(q, f, point=p), [vec(N), FRAME, vec(3, POINT, optional=True)]
+    yield "inertial_map", lambda q, f, p: m.inertial_map(q, f, kind="angular", resolution=5, point=p), [vec(N), FRAME, vec(3, POINT, optional=True)]
+    yield "inertia_ellipsoid", lambda q, f, p: m.inertia_ellipsoid(q, f, resolution=(5, 7), scale=0.01, point=p), [vec(N), FRAME, vec(3, POINT, optional=True)]
+    yield "belted_ellipsoid", lambda q, f, p: m.belted_ellipsoid(q, f, kind="angular", resolution=(5, 7), point=p), [vec(N), FRAME, vec(3, POINT, optional=True)]
     yield "with_gravity_acceleration", m.with_gravity_acceleration, [vec(3, np.array([0, 0, -9.81]))]
     yield "with_scaled_inertias", m.with_scaled_inertias, [vec(N, np.ones(N))]
 

@@ -13,7 +13,12 @@ use crate::{OscError, Result};
 /// [`OscError::SingularMatrix`] when uᵀ Λ_v⁻¹ u is not positive to working precision (≤ 8 ε
 /// trace Λ_v⁻¹: the point cannot accelerate along u, the effective mass is unbounded).
 pub fn effective_mass_from_inverse(inverse: &Matrix3<f64>, u: &Vector3<f64>) -> Result<f64> {
-    reciprocal_form(inverse, u, "direction", "uᵀ Λ_v⁻¹ u (no acceleration along u)")
+    reciprocal_form(
+        inverse,
+        u,
+        "direction",
+        "uᵀ Λ_v⁻¹ u (no acceleration along u)",
+    )
 }
 
 /// 1/I_u(Λ_ω) = uᵀ Λ_ω⁻¹ u (eq. 6.4): the effective inertia about `u` from the 3 × 3 Λ_ω⁻¹;
@@ -34,7 +39,12 @@ pub fn effective_inertial_property_from_inverse(
     inverse: &Matrix6<f64>,
     w: &Vector6<f64>,
 ) -> Result<f64> {
-    reciprocal_form(inverse, w, "direction", "wᵀ Λ0⁻¹ w (no acceleration along w)")
+    reciprocal_form(
+        inverse,
+        w,
+        "direction",
+        "wᵀ Λ0⁻¹ w (no acceleration along w)",
+    )
 }
 
 /// 1/(ûᵀ M û), û = u/‖u‖, with the checks of [`effective_mass_from_inverse`].

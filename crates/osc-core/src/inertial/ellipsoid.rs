@@ -4,7 +4,6 @@
 use nalgebra::{Matrix3, Vector3};
 
 use super::DirectionGrid;
-use super::effective::reciprocal_form;
 use crate::error::{check_finite, check_len};
 use crate::{OscError, Result};
 
@@ -23,10 +22,38 @@ pub enum EllipsoidKind {
 /// [`super::effective_mass_from_inverse`]; `out` is left partly written on error.
 pub fn sphere_map(inverse: &Matrix3<f64>, grid: &DirectionGrid, out: &mut [f64]) -> Result<()> {
     check_len("out", out, grid.len())?;
+    let form = UnitForm::new(inverse)?;
     for (o, u) in out.iter_mut().zip(grid.directions()) {
-        *o = reciprocal_form(inverse, u, "direction", "uᵀ Λ⁻¹ u (no acceleration along u)")?;
+        *o = form.reciprocal(u, "uᵀ Λ⁻¹ u (no acceleration along u)")?;
     }
     Ok(())
+}
+
+/// 1/(uᵀ M u) for the unit vectors of a grid, with the checks of
+/// [`super::effective_mass_from_inverse`] done once for M (the directions are unit by
+/// construction).
+struct UnitForm<'a> {
+    inverse: &'a Matrix3<f64>,
+    floor: f64,
+}
+
+impl<'a> UnitForm<'a> {
+    fn new(inverse: &'a Matrix3<f64>) -> Result<Self> {
+        check_finite("inverse", inverse.as_slice())?;
+        Ok(Self {
+            inverse,
+            floor: 8.0 * f64::EPSILON * inverse.trace().max(0.0),
+        })
+    }
+
+    #[inline]
+    fn reciprocal(&self, u: &Vector3<f64>, what: &'static str) -> Result<f64> {
+        let s = u.dot(&(self.inverse * u));
+        if !(s > self.floor) || !(s > 0.0) {
+            return Err(OscError::SingularMatrix { what });
+        }
+        Ok(1.0 / s)
+    }
 }
 
 /// The vertices `centre` + `scale` r(u) u of the ellipsoid (r = √m_u) or belted ellipsoid
@@ -59,8 +86,9 @@ pub fn ellipsoid_surface(
             actual: out.len(),
         });
     }
+    let form = UnitForm::new(inverse)?;
     for (o, u) in out.iter_mut().zip(grid.directions()) {
-        let m = reciprocal_form(inverse, u, "direction", "uᵀ Λ⁻¹ u (unbounded radius along u)")?;
+        let m = form.reciprocal(u, "uᵀ Λ⁻¹ u (unbounded radius along u)")?;
         let r = match kind {
             EllipsoidKind::Ellipsoid => m.sqrt(),
             EllipsoidKind::Belted => m,

@@ -9,7 +9,7 @@ then filled and returned. Errors raise :class:`OscError` (a ``ValueError``).
 """
 
 import os
-from typing import Any, Callable, Dict, List, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, List, Literal, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -376,6 +376,63 @@ class Model:
         singularity_threshold: SingularityThreshold = ...,
     ) -> Array:
         """D = (k_v − k_vq) JᵀΛJ + k_vq A (n × n)."""
+
+    # -- inertial properties (chapter 6) --------------------------------------------------
+    def effective_mass(
+        self, q: ArrayLike, frame: Frame, u: ArrayLike, *, point: Optional[ArrayLike] = None
+    ) -> float:
+        """m_u = 1/(uᵀ Λ_v⁻¹ u) (eq. 6.3, kg) at the frame origin (or ``point``, frame
+        coordinates) along ``u`` (base frame, normalised). Raises OscError for a zero ``u``
+        or where the point cannot accelerate along u."""
+    def effective_inertia(self, q: ArrayLike, frame: Frame, u: ArrayLike) -> float:
+        """I_u = 1/(uᵀ Λ_ω⁻¹ u) (eq. 6.4, kg m²) about ``u`` (base frame, normalised)."""
+    def effective_inertial_property(
+        self, q: ArrayLike, frame: Frame, w: ArrayLike, *, point: Optional[ArrayLike] = None
+    ) -> float:
+        """σ_w = 1/(wᵀ Λ0⁻¹ w) (eq. 6.5) along the 6-vector ``w`` ([v; ω], normalised)."""
+    def inertial_properties(
+        self, q: ArrayLike, frame: Frame, *, point: Optional[ArrayLike] = None
+    ) -> Dict[str, Any]:
+        """Λ0⁻¹ and its blocks: keys ``inertia_inverse`` (6 × 6), ``linear_inertia_inverse``
+        Λ_v⁻¹, ``angular_inertia_inverse`` Λ_ω⁻¹, ``coupling`` Λ̄_vω, ``linear_inertia`` Λ_v,
+        ``angular_inertia`` Λ_ω (3 × 3 each), ``mass_extremes`` / ``inertia_extremes``
+        (dicts: minimum, minimum_direction, maximum, maximum_direction, values, directions)
+        and ``point`` (3, base frame)."""
+    def inertial_map(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        kind: Optional[Literal["linear", "angular"]] = None,
+        resolution: Union[int, Tuple[int, int], None] = None,
+        point: Optional[ArrayLike] = None,
+    ) -> Tuple[Array, Array]:
+        """(directions (rows, cols, 3), values (rows, cols)): m_u (linear, default) or I_u
+        (angular) over a latitude/longitude grid of unit directions (default 19 × 37)."""
+    def inertia_ellipsoid(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        kind: Optional[Literal["linear", "angular"]] = None,
+        resolution: Union[int, Tuple[int, int], None] = None,
+        scale: Optional[float] = None,
+        point: Optional[ArrayLike] = None,
+    ) -> Array:
+        """The ellipsoid vᵀ Λ⁻¹ v = 1 as (rows, cols, 3) world vertices point + scale √m_u u
+        (radius √m_u along u)."""
+    def belted_ellipsoid(
+        self,
+        q: ArrayLike,
+        frame: Frame,
+        *,
+        kind: Optional[Literal["linear", "angular"]] = None,
+        resolution: Union[int, Tuple[int, int], None] = None,
+        scale: Optional[float] = None,
+        point: Optional[ArrayLike] = None,
+    ) -> Array:
+        """The belted ellipsoid wᵀ Λ⁻¹ w / √(wᵀ w) = 1 (eq. 6.8) as (rows, cols, 3) world
+        vertices point + scale m_u u (radius m_u along u)."""
 
 # -- representations ----------------------------------------------------------------------
 def representation_matrix(

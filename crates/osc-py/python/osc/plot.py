@@ -1,4 +1,5 @@
-"""Matplotlib figures of the notes: robot skeletons (with singular directions) and time series.
+"""Matplotlib figures of the notes: robot skeletons (with singular directions), inertia
+ellipsoids and belted ellipsoids (chapter 6), and time series.
 
 matplotlib is imported by the functions, not by ``import osc`` (install it with the
 ``examples`` extra). Every function takes numpy arrays (or sequences of numbers) and returns the
@@ -25,7 +26,7 @@ if TYPE_CHECKING:  # pragma: no cover
     from matplotlib.figure import Figure
     from mpl_toolkits.mplot3d.axes3d import Axes3D
 
-__all__ = ["skeleton", "configurations", "time_series", "trajectory_figure"]
+__all__ = ["skeleton", "configurations", "time_series", "trajectory_figure", "ellipsoid"]
 
 Frame = Union[str, int]
 #: Times of vertical marker lines: one time, a sequence of times, or {label: time}.
@@ -451,3 +452,71 @@ def trajectory_figure(
         fig.suptitle(title)
     fig.tight_layout()
     return fig
+
+
+def ellipsoid(
+    ax: "Axes3D",
+    mesh: Any,
+    *,
+    color: Optional[Any] = None,
+    alpha: float = 0.35,
+    label: Optional[str] = None,
+    wireframe: bool = False,
+    gid: str = "ellipsoid",
+) -> Any:
+    """Draw a closed surface given as a (rows, cols, 3) vertex grid — the output of
+    ``Model.inertia_ellipsoid`` or ``Model.belted_ellipsoid`` (world coordinates) — into the
+    3D axes ``ax`` (e.g. the axes of :func:`skeleton`, so that it sits at the end effector),
+    and widen the equal-scale limits to hold it.
+
+    Parameters
+    ----------
+    ax : Axes3D
+        3D axes (created with ``projection="3d"``).
+    mesh : array_like, shape (rows, cols, 3)
+        Vertices, finite; rows ≥ 2, cols ≥ 2.
+    color, alpha, label : optional
+        Face colour (default: the next colour of the cycle), opacity in (0, 1], legend label.
+    wireframe : bool
+        Draw the grid lines only (``plot_wireframe``) instead of a shaded surface.
+    gid : str
+        The gid of the drawn collection.
+
+    Returns
+    -------
+    The matplotlib collection drawn.
+
+    Raises
+    ------
+    ValueError
+        A 2D ``ax``, a mesh of the wrong shape or with non-finite values, ``alpha`` not in
+        (0, 1].
+    """
+    if getattr(ax, "name", None) != "3d":
+        raise ValueError("`ax` must be a 3D Axes (created with projection='3d')")
+    m = np.asarray(mesh, dtype=float)
+    if m.ndim != 3 or m.shape[2] != 3 or m.shape[0] < 2 or m.shape[1] < 2:
+        raise ValueError(f"`mesh` must have shape (rows, cols, 3), got {m.shape}")
+    if not np.isfinite(m).all():
+        raise ValueError("`mesh` holds non-finite values")
+    alpha = float(alpha)
+    if not (0.0 < alpha <= 1.0):
+        raise ValueError(f"`alpha` must be in (0, 1], got {alpha}")
+    keep_limits = bool(ax.lines or ax.collections)
+    if color is None:
+        try:
+            color = ax._get_lines.get_next_color()
+        except AttributeError:  # pragma: no cover - older matplotlib
+            color = "tab:blue"
+    x, y, z = m[..., 0], m[..., 1], m[..., 2]
+    if wireframe:
+        artist = ax.plot_wireframe(x, y, z, color=color, alpha=alpha, linewidth=0.6)
+    else:
+        artist = ax.plot_surface(
+            x, y, z, color=color, alpha=alpha, linewidth=0.2, edgecolor=color, shade=True
+        )
+    artist.set_gid(gid)
+    if label is not None:
+        artist.set_label(label)
+    _set_equal_limits(ax, [m.reshape(-1, 3)], keep_limits)
+    return artist
