@@ -37,7 +37,7 @@ def poses():
     return [
         ("PUMA 560", puma, [
             ("q = (0, π/4, π, 0, π/4, 0)", np.array([0.0, np.pi / 4, np.pi, 0.0, np.pi / 4, 0.0])),
-            ("q = (0.5, 0.2, 2.2, 0, 0.8, 0)", np.array([0.5, 0.2, 2.2, 0.0, 0.8, 0.0])),
+            ("q = (0.6, 0.5, 2.8, 0, 0.8, 0)", np.array([0.6, 0.5, 2.8, 0.0, 0.8, 0.0])),
         ]),
         ("Panda", panda, [
             ("ready pose", np.array([0.0, -np.pi / 4, 0.0, -3 * np.pi / 4, 0.0, np.pi / 2, np.pi / 4])),
@@ -48,7 +48,7 @@ def poses():
 
 def ellipsoids_figure(out_dir):
     rows = poses()
-    fig = plt.figure(figsize=(13, 13))
+    fig = plt.figure(figsize=(18, 9.5))
     k = 0
     summary = {}
     for robot, model, qs in rows:
@@ -60,7 +60,7 @@ def ellipsoids_figure(out_dir):
             summary[f"{robot}, {pose}"] = (ext["minimum"], ext["maximum"])
             for kind in ("ellipsoid", "belted"):
                 k += 1
-                ax = fig.add_subplot(4, 2, k, projection="3d")
+                ax = fig.add_subplot(2, 4, k, projection="3d")
                 osc.plot.skeleton(model, q, ax=ax, frame=FRAME, color="0.3")
                 if kind == "ellipsoid":
                     mesh = model.inertia_ellipsoid(q, FRAME, resolution=RESOLUTION, scale=scales[kind])
@@ -75,7 +75,10 @@ def ellipsoids_figure(out_dir):
                     f"{robot}, {pose}\n{name}\nm_u ∈ [{ext['minimum']:.2f}, {ext['maximum']:.2f}] kg",
                     fontsize=9,
                 )
-    fig.suptitle("Effective mass at the flange: ellipsoid (left) and belted ellipsoid (right)")
+    fig.suptitle(
+        "Effective mass at the flange (Fig. 6.2 / 6.4): ellipsoid (blue, radius √m_u) beside "
+        "belted ellipsoid (orange, radius m_u)"
+    )
     fig.tight_layout()
     fig.savefig(out_dir / "inertial_ellipsoids.png", dpi=80)
     plt.close(fig)

@@ -90,3 +90,17 @@ def test_example_command_line(tmp_path):
     )
     assert "peak speed" in done.stdout
     assert (tmp_path / "puma_goal_position.png").is_file()
+
+
+def test_inertial_ellipsoids(tmp_path, capsys):
+    # Chapter 6: Fig. 6.2/6.4 (ellipsoid beside belted ellipsoid) and Fig. 6.5 (the Panda's
+    # self-motion at a fixed flange pose changes the effective mass).
+    m = run_example("inertial_ellipsoids", tmp_path, capsys)
+    png = tmp_path / "inertial_ellipsoids_fig_6_5.png"
+    assert png.is_file() and png.stat().st_size > 10_000, png
+    assert m["max_pose_error"] < 1e-6
+    assert m["self_motion_states"] > 20 and m["self_motion_arc"] > 0.5
+    lo, hi = m["m_x_range"]
+    assert 0 < lo < hi and hi > 1.1 * lo  # the self-motion changes m_u along x0
+    for a, b in m["poses"].values():
+        assert 0 < a < b

@@ -197,3 +197,34 @@ def test_bad_input(puma):
     with pytest.raises(ValueError, match="`joints`"):
         osc.plot.trajectory_figure(t, np.zeros((10, 3)), np.zeros((11, 6)))
     assert plt.get_fignums() == [1]  # only the 2D axes above: a rejected call opens no figure
+
+
+def test_ellipsoid_draws_the_mesh_and_holds_it_in_the_limits():
+    panda = osc.models.panda()
+    q = random_q(panda, 3)
+    ax = osc.plot.skeleton(panda, q, frame="flange")
+    mesh = panda.belted_ellipsoid(q, "flange", resolution=(7, 13), scale=0.05)
+    artist = osc.plot.ellipsoid(ax, mesh, color="tab:orange", label="belted")
+    assert artist.get_gid() == "ellipsoid" and artist in ax.collections
+    for axis, lim in zip(range(3), (ax.get_xlim3d(), ax.get_ylim3d(), ax.get_zlim3d())):
+        assert lim[0] <= mesh[..., axis].min() and mesh[..., axis].max() <= lim[1]
+    wire = osc.plot.ellipsoid(ax, mesh, wireframe=True, gid="wire")
+    assert wire.get_gid() == "wire"
+
+
+@pytest.mark.parametrize(
+    "mesh, kwargs",
+    [
+        (np.zeros((4, 3)), {}),
+        (np.zeros((1, 5, 3)), {}),
+        (np.full((3, 4, 3), np.nan), {}),
+        (np.zeros((3, 4, 3)), {"alpha": 0.0}),
+        (np.zeros((3, 4, 3)), {"alpha": 1.5}),
+    ],
+)
+def test_ellipsoid_rejects_bad_input(mesh, kwargs):
+    ax = plt.figure().add_subplot(projection="3d")
+    with pytest.raises(ValueError):
+        osc.plot.ellipsoid(ax, mesh, **kwargs)
+    with pytest.raises(ValueError):
+        osc.plot.ellipsoid(plt.figure().add_subplot(), np.zeros((3, 4, 3)))
