@@ -16,8 +16,8 @@
 //!
 //! Λ_v is the inverse of the linear block of Λ0⁻¹ — the inertia of the *position* task, the
 //! orientation left free — not the linear block of Λ0 (which is the inertia felt with the
-//! orientation held). By the Schur complement [Λ0]_vv = (Λ_v⁻¹ − Λ̄_vω Λ_ω Λ̄_vωᵀ)⁻¹ ⪰ Λ_v,
-//! so m_u(Λ_v) ≤ uᵀ Λ_v u ≤ uᵀ [Λ0]_vv u (the first by Cauchy–Schwarz).
+//! orientation held). By the Schur complement \[Λ0\]_vv = (Λ_v⁻¹ − Λ̄_vω Λ_ω Λ̄_vωᵀ)⁻¹ ⪰ Λ_v,
+//! so m_u(Λ_v) ≤ uᵀ Λ_v u ≤ uᵀ \[Λ0\]_vv u (the first by Cauchy–Schwarz).
 //!
 //! # Effective mass and inertia (§6.2)
 //!
@@ -55,7 +55,7 @@
 //!
 //! * [`InertialProperties`]: the workspace of one frame (and optional point on it): Λ0⁻¹ from the
 //!   LᵀDL factor of A ([`InertialProperties::update`]) or from q alone by the O(n) recursion of
-//!   [`crate::operational::recursive_inverse_inertia`]
+//!   [`crate::operational::recursive_inverse_inertia()`]
 //!   ([`InertialProperties::update_from_configuration`]), its blocks and every quantity above.
 //! * The same quantities from a given 3 × 3 Λ⁻¹ block: [`effective_mass_from_inverse`],
 //!   [`effective_inertia_from_inverse`], [`principal_axes_from_inverse`], [`sphere_map`],

@@ -36,7 +36,7 @@ pub enum InertialBlock {
 ///   [`crate::dynamics::mass_matrix`] and [`crate::dynamics::ltdl_factor`] at q, which is all it
 ///   reads (with the body poses they leave);
 /// * [`Self::update_from_configuration`] from q alone, by the O(n) recursion of
-///   [`crate::operational::recursive_inverse_inertia`] (no A; only `data`'s private scratch is
+///   [`crate::operational::recursive_inverse_inertia()`] (no A; only `data`'s private scratch is
 ///   written, the kinematic state and the joint-space model are left alone).
 ///
 /// The queries then read the stored Λ0⁻¹: the blocks (eq. 6.1, 6.2, 6.7), Λ_v, Λ_ω, Λ0, the
