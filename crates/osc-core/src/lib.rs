@@ -17,6 +17,8 @@
 //!   consistent inverse J̄ and null-space projection, and operational-space control.
 //! * [`redundancy`]: §5.1, null-space potentials and torques, the combined dissipation of
 //!   §5.1.3, and prioritized task hierarchies with dynamically consistent projection.
+//! * [`macro_mini`]: §7.1–7.2, macro/mini structures: the composed Jacobian J0 = [V J_M, J_m]
+//!   and the decomposition Λ0⁻¹ = Λ_m⁻¹ + Λ̄_C of the reduced inertial properties.
 //!
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
 //!
@@ -77,6 +79,7 @@ pub mod model;
 pub mod operational;
 pub mod redundancy;
 pub mod singularity;
+pub mod macro_mini;
 pub mod spatial;
 
 pub use controller::{ControlInput, Controller};

@@ -16,6 +16,7 @@
 //! * `representations.rs`: module functions on orientation/position representations;
 //! * `singularity.rs`: the singular configurations of §5.2 (`osc.singularities`,
 //!   `osc.PumaSingularities`);
+//! * `macro_mini.rs`: macro/mini structures of §7.1–7.2 (`osc.MacroMini`);
 //! * `controllers/`: the controller classes (one file each), their references and their place
 //!   in the simulators' loop;
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
@@ -47,6 +48,8 @@ mod dynamics;
 mod errors;
 #[cfg(not(doctest))]
 mod kinematics;
+#[cfg(not(doctest))]
+mod macro_mini;
 #[cfg(not(doctest))]
 mod model;
 #[cfg(not(doctest))]
@@ -88,6 +91,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     models::register(m)?;
     representations::register(m)?;
     singularity::register(m)?;
+    macro_mini::register(m)?;
     controllers::register(m)?;
     simulator::register(m)?;
     scenarios::register(m)?;

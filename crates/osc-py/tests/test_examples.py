@@ -90,3 +90,13 @@ def test_example_command_line(tmp_path):
     )
     assert "peak speed" in done.stdout
     assert (tmp_path / "puma_goal_position.png").is_file()
+
+
+def test_macro_mini_3dof(tmp_path, capsys):
+    # §7.2, Fig. 7.3: the macro/mini's effective mass never exceeds the mini's (Theorem 2),
+    # Λ0 and Λ_m match the closed forms (the notes' misprint of Λ0(1) corrected), and the
+    # macro does reduce it in some direction.
+    m = run_example("macro_mini_3dof", tmp_path, capsys)
+    assert m["max_mass_ratio"] <= 1.0 + 1e-12
+    assert m["closed_form_error"] < 1e-12
+    assert m["min_mass_ratio"] < 0.9

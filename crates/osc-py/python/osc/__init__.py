@@ -4,8 +4,8 @@ Robot models (:class:`Model`, :mod:`osc.models`), kinematics, joint-space dynami
 (CRBA, RNEA, ABA, Christoffel symbols), operational-space dynamics (Lambda, mu, p, the
 dynamically consistent inverse and null-space projector), orientation representations,
 operational-space controllers and the singular configurations of §5.2 (:func:`singularities`,
-:class:`PumaSingularities`, :class:`SingularityAwareController`), following the CS327A lecture
-notes; :mod:`osc.plot` draws
+:class:`PumaSingularities`, :class:`SingularityAwareController`) and macro/mini structures
+of §7.1–7.2 (:class:`MacroMini`), following the CS327A lecture notes; :mod:`osc.plot` draws
 skeletons and time series with matplotlib (imported only when a plot is drawn).
 
 Quick start::
@@ -25,7 +25,7 @@ return modified copies) and may be shared by threads; the long calls release the
 
 from . import _native
 from ._native import *  # noqa: F401,F403
-from ._native import Model, OscError, __version__  # noqa: F401
+from ._native import MacroMini, Model, OscError, __version__  # noqa: F401
 from . import models  # noqa: F401
 from . import scenarios  # noqa: F401
 from . import plot  # noqa: F401  (matplotlib is imported by its functions, not here)

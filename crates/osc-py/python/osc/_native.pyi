@@ -508,6 +508,63 @@ class PumaSingularities:
     ) -> Array:
         """J0 without the rows of the `dropped` singular directions ((6 - k) × 6, §5.2.1)."""
 
+# -- macro/mini structures (§7.1–7.2) -----------------------------------------------------
+
+class MacroMini:
+    """A model split into a macro (joints 0 .. n_M − 1) and a mini (n_M .. n − 1) for one task:
+    V (eq. 7.4), J0 = [V J_M, J_m] (eq. 7.3), A_m = A22 (Lemma 1) and
+    Λ0⁻¹ = Λ_m⁻¹ + Λ̄_C with Λ̄_C ⪰ 0 (eq. 7.7–7.8, Theorem 2), in the base frame R0."""
+
+    def __init__(
+        self, model: Model, split_joint: Union[int, str], frame: Frame, task: TaskSpec = None
+    ) -> None:
+        """OscError for n_M = 0, split_joint ≥ n, n_m < m (eq. 7.1), a mini that is not one
+        subtree or does not carry the frame, an unknown frame/joint or a bad task."""
+    @staticmethod
+    def three_dof_example(
+        link1_inertia: float = 0.8, link2_mass: float = 1.0, link3_mass: float = 0.4
+    ) -> Model:
+        """The notes' 3-dof arm (Fig. 7.3); the defaults give osc.models.macro_mini()."""
+    def update(self, q: ArrayLike) -> None:
+        """Recomputes every quantity at q (n,)."""
+    @property
+    def split_joint(self) -> int: ...
+    @property
+    def macro_dof(self) -> int: ...
+    @property
+    def mini_dof(self) -> int: ...
+    @property
+    def dim(self) -> int: ...
+    @property
+    def macro_body(self) -> int: ...
+    def macro_rotation(self) -> Array:
+        """S_M (3, 3), the rotation of R_M in R0."""
+    def velocity_transformation(self) -> Array:
+        """V = [I −p̂_m; 0 I] (6, 6)."""
+    def macro_jacobian(self) -> Array:
+        """J_M(0) (6, n_M), at the origin of R_M."""
+    def mini_jacobian(self) -> Array:
+        """J_m(0) (6, n_m), of the operational point."""
+    def basic_jacobian(self) -> Array:
+        """J0 = [V J_M, J_m] (6, n)."""
+    def jacobian(self) -> Array:
+        """J = S J0 (m, n)."""
+    def mini_mass_matrix(self) -> Array:
+        """A_m = A22 (n_m, n_m)."""
+    def inertia_inverse(self) -> Array:
+        """Λ0⁻¹ (m, m)."""
+    def mini_inertia_inverse(self) -> Array:
+        """Λ_m(0)⁻¹ (m, m)."""
+    def coupling_inertia_inverse(self) -> Array:
+        """Λ̄_C (m, m), non-negative definite."""
+    def inertia(self) -> Array:
+        """Λ0 (m, m); OscError where Λ0⁻¹ is singular."""
+    def mini_inertia(self) -> Array:
+        """Λ_m(0) (m, m); OscError at a singularity of the mini."""
+    def block(self, block: str) -> Dict[str, Optional[Array]]:
+        """"linear" or "angular" block of a pose task (eq. 7.14–7.17): inertia_inverse,
+        mini_inertia_inverse, coupling_inertia_inverse (3, 3), inertia, mini_inertia (or None)."""
+
 # -- controllers --------------------------------------------------------------------------
 class _NullSpacePosture:
     def set_posture(
