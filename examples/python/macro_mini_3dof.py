@@ -27,8 +27,8 @@ import osc
 PLANAR = np.array([[1.0, 0, 0, 0, 0, 0], [0, 1.0, 0, 0, 0, 0]])
 # The parameters of models/macro_mini.urdf (heavy macro, light mini).
 I1, M2, M3 = 0.8, 1.0, 0.4
-CONFIGURATIONS = [(0.35, 0.55, 0.45), (1.6, 0.8, -0.15), (2.7, 0.45, 0.6)]
-SCALE = 0.25  # m of drawing per kg of effective mass
+CONFIGURATIONS = [(0.2, 0.75, 0.45), (2.3, 0.75, -0.3), (4.3, 0.6, 0.55)]
+SCALE = 0.2  # m of drawing per kg of effective mass
 
 
 def belt(inverse, n=361):
@@ -78,7 +78,7 @@ def main(argv=None):
         ax.annotate(f"η = {eta:.2f}", ee, textcoords="offset points", xytext=(8, -14), fontsize=9)
     ax.plot([], [], "--", color="tab:red", label="Λ_m(0): mini alone (macro locked)")
     ax.plot([], [], "-", color="tab:blue", label="Λ0: macro/mini")
-    ax.set(title=f"Fig. 7.3: effective mass m_u along u ({SCALE} m per kg)", xlabel="x0 (m)", ylabel="y0 (m)")
+    ax.set(title=f"Fig. 7.3: belted ellipsoids u·m_u at the end effector ({SCALE} m per kg)", xlabel="x0 (m)", ylabel="y0 (m)")
     ax.axis("equal")
     ax.grid(alpha=0.3)
     ax.legend(loc="lower left", fontsize=9)
@@ -87,11 +87,12 @@ def main(argv=None):
     t = np.linspace(0, np.pi, 181)
     q1 = CONFIGURATIONS[0][0]
     u = np.stack([np.cos(t + q1), np.sin(t + q1)], axis=1)
-    for inverse, label, style in [
-        (mm.mini_inertia_inverse(), "m_u(Λ_m), mini", "--"),
-        (mm.inertia_inverse(), "m_u(Λ0), macro/mini", "-"),
+    for inverse, label, style, color in [
+        (mm.mini_inertia_inverse(), "m_u(Λ_m), mini", "--", "tab:red"),
+        (mm.inertia_inverse(), "m_u(Λ0), macro/mini", "-", "tab:blue"),
     ]:
-        axes[1].plot(np.degrees(t), 1.0 / np.einsum("ki,ij,kj->k", u, inverse, u), style, label=label)
+        m_u = 1.0 / np.einsum("ki,ij,kj->k", u, inverse, u)
+        axes[1].plot(np.degrees(t), m_u, style, color=color, label=label)
     axes[1].set(
         title=f"q = {CONFIGURATIONS[0]}: effective mass vs direction (angle from x1)",
         xlabel="angle of u from x1 (deg)",

@@ -676,7 +676,8 @@ fn moving_the_split_toward_the_base_never_increases_the_effective_mass() {
 }
 
 /// Equality of Theorem 2 for prismatic mechanisms: a Cartesian PPP mini on prismatic
-/// carriages has Λ̄_C = 0 (Λ0 = Λ_m) at every state; a mini with a skewed axis does not.
+/// carriages has Λ̄_C = 0 (Λ0 = Λ_m) at every state; a prismatic mini with a skewed axis does
+/// not (the notes' "prismatic joints only" needs orthogonal mini axes).
 #[test]
 fn prismatic_mechanisms_give_equality() {
     let macro_axes = [
@@ -713,11 +714,9 @@ fn prismatic_mechanisms_give_equality() {
         TaskSelection::Position,
         &[0.1, 0.2, 0.3, 0.4, 0.5],
     );
-    let lc = dm(mm.coupling_inertia_inverse());
-    eprintln!(
-        "skewed PPP mini: max |Λ̄_C| / |Λ0⁻¹| = {:.2e}",
-        lc.amax() / dm(mm.inertia_inverse()).amax()
-    );
+    let skew_ratio = dm(mm.coupling_inertia_inverse()).amax() / dm(mm.inertia_inverse()).amax();
+    eprintln!("skewed PPP mini: max |Λ̄_C| / |Λ0⁻¹| = {skew_ratio:.2e}");
+    assert!(skew_ratio > 1e-4, "equality needs orthogonal mini axes");
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -110,6 +110,7 @@ LAMBDA = osc.rotation_to_euler_parameters(R)
 PUMA = osc.models.puma560()
 PUMA_CLOSED = osc.PumaSingularities(PUMA)
 Q_PUMA = np.array([0.3, 0.5, 0.1, 0.4, 0.05, 0.2])
+MACRO_MINI = osc.MacroMini(PANDA, 1, "flange")
 
 
 def function_calls():
@@ -141,6 +142,8 @@ def function_calls():
     yield "PumaSingularities.determinant", PUMA_CLOSED.determinant, [vec(6, Q_PUMA)]
     yield "PumaSingularities.singular_direction", lambda q, f: PUMA_CLOSED.singular_direction(PUMA, q, f, "wrist"), [vec(6, Q_PUMA), FRAME]
     yield "PumaSingularities.reduced_jacobian", lambda q, f: PUMA_CLOSED.reduced_jacobian(PUMA, q, f, ["elbow", "head"]), [vec(6, Q_PUMA), FRAME]
+    yield "MacroMini", lambda f: osc.MacroMini(PANDA, 1, f), [FRAME]
+    yield "MacroMini.update", MACRO_MINI.update, [vec(N)]
 
 
 def controller_calls():
@@ -291,6 +294,19 @@ def test_huge_values_error_or_finite(label, fn, args, index, huge):
         lambda: osc.singularities(PANDA, Q, "flange", length_scale=0.0),
         lambda: osc.singularities(PANDA, Q, "flange", closed_form=True),
         lambda: osc.PumaSingularities(PANDA),
+        lambda: osc.MacroMini(PANDA, 0, "flange"),
+        lambda: osc.MacroMini(PANDA, 7, "flange"),
+        lambda: osc.MacroMini(PANDA, -1, "flange"),
+        lambda: osc.MacroMini(PANDA, 2, "flange"),
+        lambda: osc.MacroMini(PANDA, 5, "flange", task="position"),
+        lambda: osc.MacroMini(PANDA, None, "flange"),
+        lambda: osc.MacroMini(PANDA, 1.5, "flange"),
+        lambda: osc.MacroMini(PANDA, "knee", "flange"),
+        lambda: osc.MacroMini(PANDA, 1, "flange", task="knee"),
+        lambda: osc.MacroMini(PANDA, 1, "flange").inertia(),
+        lambda: osc.MacroMini(PANDA, 1, "flange", task="position").block("linear"),
+        lambda: osc.MacroMini.three_dof_example(0.0, 1.0, 1.0),
+        lambda: osc.MacroMini.three_dof_example(1.0, np.nan, 1.0),
         lambda: PUMA_CLOSED.singular_direction(PUMA, Q_PUMA, "flange", None),
         lambda: PUMA_CLOSED.singular_direction(PUMA, Q_PUMA, "flange", "shoulder"),
         lambda: PUMA_CLOSED.reduced_jacobian(PUMA, Q_PUMA, "flange", [None]),

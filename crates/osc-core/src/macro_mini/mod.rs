@@ -42,12 +42,18 @@
 //!
 //! # Theorem 2, in general
 //!
-//! The split may be anywhere: moving it toward the base moves joints from the mini's sum to
-//! Λ̄_C's, so the effective mass 1/(uᵀ Λ⁻¹ u) along any u never increases — the inertial
-//! properties of a redundant manipulator are bounded above by those of the smallest distal set
-//! of joints that spans the operational space. For a mechanism of prismatic joints only,
-//! J_m A22⁻¹ A21 = V J_M along the task (the mini's columns span the macro's and the A-blocks
-//! are constant), Λ̄_C = 0 and the bound holds with equality.
+//! The split may be anywhere: moving it one joint toward the base moves that joint's term
+//! y_k y_kᵀ / D_k from Λ̄_C's sum into the mini's, so Λ_m⁻¹ grows by a non-negative matrix and
+//! the mini's effective mass 1/(uᵀ Λ_m⁻¹ u) along any u never increases, down to the whole
+//! arm's (Λ0) — the inertial properties of a redundant manipulator are bounded above by those
+//! of the smallest distal set of joints that spans the operational space.
+//!
+//! Equality (the notes: "for mechanisms that involve only prismatic joints") holds when every
+//! body only translates and the mini's axes are mutually orthogonal (a Cartesian mini on any
+//! prismatic macro): then the kinetic energy at a given end-effector velocity is smallest with
+//! the macro at rest, so Λ̄_C = 0 and Λ0 = Λ_m. With a prismatic mini whose axes are not
+//! orthogonal, Λ̄_C ≠ 0 in general (a 0.5 rad skew gives |Λ̄_C| ≈ 2.4e-3 |Λ0⁻¹| in the tests), so
+//! the inequality is strict there.
 //!
 //! # Assumption (7.1)
 //!
