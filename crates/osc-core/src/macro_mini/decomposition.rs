@@ -5,7 +5,7 @@ use nalgebra::{DMatrix, Dyn, Matrix3, Matrix6, Matrix6xX, MatrixView, U1, U6, Ve
 
 use crate::kinematics::forward::pose_of_frame;
 use crate::kinematics::jacobian::fill_point_jacobian;
-use crate::operational::{Task, TaskSelection};
+use crate::operational::{Task, TaskSelection, cholesky_inverse};
 use crate::spatial::skew;
 use crate::{Data, Model, OscError, Result};
 
@@ -396,19 +396,12 @@ impl MacroMini {
     }
 }
 
-/// The inverse of the leading m × m block of the symmetric `a` by Cholesky (padded with the
-/// identity to 6 × 6: fixed size, no allocation), `None` when it is not positive definite to
-/// working precision (a pivot ≤ 0, or 1/(‖a‖_F ‖a⁻¹‖_F) ≤ ε, the test of
+/// The inverse of the leading m × m block of the symmetric `a` by the Cholesky inverse of
+/// [`crate::operational::TaskDynamics`] (fixed-size, no allocation), `None` when it is not
+/// positive definite to working precision (a pivot ≤ 0, or 1/(‖a‖_F ‖a⁻¹‖_F) ≤ ε, the test of
 /// [`crate::operational::InversionPolicy::Exact`]).
 fn exact_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
-    let mut padded = Matrix6::identity();
-    padded
-        .view_mut((0, 0), (m, m))
-        .copy_from(&a.view((0, 0), (m, m)));
-    if padded.iter().any(|v| !v.is_finite()) {
-        return None;
-    }
-    let inverse = padded.cholesky()?.inverse();
+    let inverse = cholesky_inverse(a, m)?;
     let norm = |x: &Matrix6<f64>| x.view((0, 0), (m, m)).norm();
     let bound = 1.0 / (norm(a) * norm(&inverse));
     (bound.is_finite() && bound > f64::EPSILON).then_some(inverse)

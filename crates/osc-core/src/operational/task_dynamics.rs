@@ -573,7 +573,7 @@ impl TaskDynamics {
 /// The inverse of the leading m × m block of the symmetric `a` by its Cholesky factor,
 /// a = L Lᵀ, a⁻¹ = L⁻ᵀ L⁻¹, padded with the identity to 6 × 6; `None` when a pivot is not
 /// positive (or not finite). Fixed-size loops over the m × m block only.
-fn cholesky_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
+pub(crate) fn cholesky_inverse(a: &Matrix6<f64>, m: usize) -> Option<Matrix6<f64>> {
     // One instance per task dimension, so that every loop has constant bounds and unrolls.
     match m {
         1 => cholesky_inverse_of::<1>(a),
