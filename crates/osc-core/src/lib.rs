@@ -20,6 +20,8 @@
 //! * [`singularity`]: §5.2, singular configurations, their detection and handling.
 //! * [`inertial`]: chapter 6, effective mass and inertia at an operational point, their
 //!   extremes, the ellipsoid and the belted ellipsoid.
+//! * [`macro_mini`]: §7.1–7.2, macro/mini structures: the composed Jacobian J0 = [V J_M, J_m]
+//!   and the decomposition Λ0⁻¹ = Λ_m⁻¹ + Λ̄_C of the reduced inertial properties.
 //!
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
 //!
@@ -81,6 +83,7 @@ pub mod operational;
 pub mod redundancy;
 pub mod singularity;
 pub mod inertial;
+pub mod macro_mini;
 pub mod spatial;
 
 pub use controller::{ControlInput, Controller};

@@ -18,6 +18,7 @@
 //!   `osc.PumaSingularities`);
 //! * `inertial.rs`: the inertial properties of chapter 6 (effective mass and inertia, their
 //!   extremes, ellipsoid and belted ellipsoid), methods of `osc.Model`;
+//! * `macro_mini.rs`: macro/mini structures of §7.1–7.2 (`osc.MacroMini`);
 //! * `controllers/`: the controller classes (one file each), their references and their place
 //!   in the simulators' loop;
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
@@ -51,6 +52,8 @@ mod errors;
 mod inertial;
 #[cfg(not(doctest))]
 mod kinematics;
+#[cfg(not(doctest))]
+mod macro_mini;
 #[cfg(not(doctest))]
 mod model;
 #[cfg(not(doctest))]
@@ -92,6 +95,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     models::register(m)?;
     representations::register(m)?;
     singularity::register(m)?;
+    macro_mini::register(m)?;
     controllers::register(m)?;
     simulator::register(m)?;
     scenarios::register(m)?;
