@@ -371,7 +371,7 @@ def sym_eigenvalues(a):
 
 
 # Published tensors that are not those of a rigid body (kept on purpose, see the file headers).
-KNOWN_NONPHYSICAL = {("puma560_akb", "link3"), ("puma560_corke", "link3")}
+KNOWN_NONPHYSICAL = {("puma560_akb", "link3"), ("puma560_corke", "link3"), ("puma560_gantry", "link3")}
 
 
 def check_physical(model):
@@ -642,6 +642,55 @@ def check_macro_mini(rng):
     return eta_m2, eta_m3
 
 
+
+def check_puma_gantry(rng):
+    rig = Urdf(os.path.join(HERE, "puma560_gantry.urdf"))
+    akb = Urdf(os.path.join(HERE, "puma560_akb.urdf"))
+    print("puma560_gantry.urdf (PUMA AKB on a 2-axis gantry, notes section 7.3):")
+    check("dof = 8, joints gantry_x, gantry_y, j1..j6",
+          0.0 if [j["name"] for j in rig.movable] == ["gantry_x", "gantry_y"] + [f"j{i}" for i in range(1, 7)] else 1.0, 0.0)
+    wA22, wA11, wA12, wg, wp, wlim = 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    mx, my = 200.0 + 100.0 + akb.total_mass(), 100.0 + akb.total_mass()
+    for _ in range(6):
+        qm = [rng.uniform(j["limit"]["lower"], j["limit"]["upper"]) for j in akb.movable]
+        qM = [rng.uniform(-2.0, 2.0), rng.uniform(-1.5, 1.5)]
+        q = qM + qm
+        A = rig.mass_matrix(q)
+        Am = akb.mass_matrix(qm)
+        # Lemma 1 (eq. 7.6): the mini block A22 of the rig is the mini's own A.
+        wA22 = max(wA22, maxabs([r[2:] for r in A[2:]], Am))
+        # Prismatic x, y macro: A11 = diag(total mass moved by each axis).
+        wA11 = max(wA11, maxabs([r[:2] for r in A[:2]], [[mx, 0.0], [0.0, my]]))
+        # A12 (x row) = the mini's linear momentum Jacobian along x: sum m_i Jv_i,x, check vs AKB.
+        T = akb.fk(qm)
+        lin = [[0.0] * 6 for _ in range(3)]
+        for name, inert in akb.links.items():
+            if inert is None or name == akb.root:
+                continue
+            m, c, _ = inert
+            R, p = T[name]
+            J = akb.jacobian(T, name, add(p, mv(R, c)))
+            for r in range(3):
+                for k in range(6):
+                    lin[r][k] += m * J[r][k]
+        wA12 = max(wA12, maxabs([r[2:] for r in A[:2]], lin[:2]))
+        wg = max(wg, maxabs(rig.gravity(q)[2:], akb.gravity(qm)), max(abs(x) for x in rig.gravity(q)[:2]))
+        p_rig = rig.frame(q, "flange")[1]
+        p_akb = akb.frame(qm, "flange")[1]
+        wp = max(wp, maxabs(p_rig, [p_akb[0] + qM[0], p_akb[1] + qM[1], p_akb[2] + 0.67183]))
+    for jr, ja in zip(rig.movable[2:], akb.movable):
+        wlim = max(wlim, abs(jr["limit"]["lower"] - ja["limit"]["lower"]), abs(jr["limit"]["upper"] - ja["limit"]["upper"]),
+                   abs(jr["limit"]["effort"] - ja["limit"]["effort"]))
+    check("A22 = A of puma560_akb (Lemma 1, eq. 7.6), incl. rotor inertia", wA22, 1e-12)
+    check(f"A11 = diag({mx:.2f}, {my:.2f}) kg (prismatic x, y gantry)", wA11, 1e-9)
+    check("A12 = the PUMA's linear momentum Jacobian (x, y rows)", wA12, 1e-9)
+    check("g: PUMA part = g of puma560_akb, gantry part 0", wg, 1e-9)
+    check("flange = AKB flange + (q_x, q_y, 0.67183)", wp, 1e-12)
+    check("PUMA joint limits and efforts = puma560_akb", wlim, 0.0)
+    check("rotor inertia: none on the gantry, AKB Im on j1..j6",
+          maxabs(rig.armature, [0.0, 0.0] + akb.armature), 0.0)
+    generic_checks(rig, rng)
+
 def check_panda(rng):
     for fname in ("panda.urdf", "panda_nohand.urdf"):
         m = Urdf(os.path.join(HERE, fname))
@@ -716,6 +765,7 @@ def main(argv=None):
     check_planar(rng)
     check_rp(rng)
     check_macro_mini(rng)
+    check_puma_gantry(rng)
     check_panda(rng)
     check_ur5(rng)
     check_branching(rng)

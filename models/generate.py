@@ -301,6 +301,63 @@ PUMA_EFFORT_DOC = ("Effort limits (N m, link side): 97.6, 186.4, 89.4, 24.2, 20.
                    "Burdick (ICRA 1986), \"Maximum Torque (N-m)\"; velocity limits not specified (0).")
 
 
+def puma_akb_chain(doc: Doc, ref, akb_link4_sign: str, parent: str):
+    """Joints j1..j6, links link1..link6, the fixed flange and the six transmissions of the AKB
+    PUMA, with j1 attached to `parent` at its origin (puma560_akb.urdf and puma560_gantry.urdf)."""
+    P = ref["puma"]
+    akb = P["akb_modified_dh"]
+    std = P["rtb_standard_dh"]
+    links = akb["links"]
+    # limits: std MATLAB qlim mapped
+    offs = [0.0, PI, PI, 0.0, 0.0, 0.0]
+    shift = [0.0, -2.0 * PI, 0.0, 0.0, 0.0, 0.0]
+    limits = []
+    for i, sl in enumerate(std["links"]):
+        lo, hi = [math.radians(v) for v in sl["qlim_deg_matlab"]["value"]]
+        limits.append((lo + offs[i] + shift[i], hi + offs[i] + shift[i], sl["qlim_deg_matlab"]["value"]))
+
+    prev = parent
+    for i, l in enumerate(links):
+        n = l["joint"]
+        doc.blank()
+        xyz, rpy = modified_dh_origin(l["alpha_prev"]["value"], l["a_prev"]["value"], l["d"]["value"])
+        lo, hi, deg = limits[i]
+        doc.joint(
+            f"j{n}", "revolute", prev, f"link{n}", xyz, rpy, axis=[0, 0, 1],
+            limit=rev_limit(lo, hi, PUMA_EFFORT_NM[i], 0.0),
+            note=(f"row {n}: alpha_prev {ang(l['alpha_prev']['value'])}, a_prev {num(l['a_prev']['value'])}, "
+                  f"d {num(l['d']['value'])} ({l['d']['src']}); limits = std qlim {vec(deg)} deg mapped; "
+                  f"effort {num(PUMA_EFFORT_NM[i])} N m (AKB 1986); velocity 0 = not specified"))
+        r = list(l["r"]["value"])
+        if n == 4:
+            r = [0.0, 0.0, (-0.019 if akb_link4_sign == "-" else 0.019)]
+        I = rtb_inertia(l["I"]["value"])
+        if n == 1:
+            I = link1_completion(I, "z")
+        note = (f"link {n}: m {num(l['m']['value'])}, r {vec(r)}, "
+                f"I [Ixx Iyy Izz] {vec(l['I']['value'][:3])} ({l['I']['src']})")
+        if n == 1:
+            note += "; Ixx = Iyy = Izz/2 added, see choice 3"
+        if n == 3:
+            note += "; Izz 0.086 not 0.066, see choice 1 (violates Ixx + Iyy >= Izz)"
+        if n == 4:
+            note += "; COM side: see choice 2"
+        doc.blank()
+        doc.link(f"link{n}", inertial=(l["m"]["value"], r, [0.0, 0.0, 0.0], I), note=note)
+        prev = f"link{n}"
+    doc.blank()
+    doc.joint("flange_joint", "fixed", "link6", "flange", [0, 0, 0], [0, 0, 0],
+              note="flange = Craig frame 6 (origin at the wrist centre, z6 along the joint-6 axis)")
+    doc.link("flange")
+    for l in links:
+        n = l["joint"]
+        doc.blank()
+        doc.drake_transmission(
+            f"j{n}", abs(l["G"]["value"]), l["Im_reflected"]["value"], 1.0,
+            note=(f"j{n}: Im {num(l['Im_reflected']['value'])} kg m^2 link side ({l['Im_reflected']['src']}), "
+                  f"gear_ratio 1; G {num(l['G']['value'])} ({l['G']['src']}); motor-side Jm {num(l['Jm']['value'])}"))
+
+
 def puma_akb(ref, akb_link4_sign: str) -> str:
     P = ref["puma"]
     akb = P["akb_modified_dh"]
@@ -388,56 +445,9 @@ def puma_akb(ref, akb_link4_sign: str) -> str:
     doc.head("qstretch = (0, 0, pi/2, 0, 0, 0). All three have q5 = 0 (wrist singular).")
     doc.head("Frames (links): base_link, link1 .. link6, flange. Joints: j1 .. j6 (revolute, axis z).")
 
-    # limits: std MATLAB qlim mapped
-    offs = [0.0, PI, PI, 0.0, 0.0, 0.0]
-    shift = [0.0, -2.0 * PI, 0.0, 0.0, 0.0, 0.0]
-    limits = []
-    for i, sl in enumerate(std["links"]):
-        lo, hi = [math.radians(v) for v in sl["qlim_deg_matlab"]["value"]]
-        limits.append((lo + offs[i] + shift[i], hi + offs[i] + shift[i], sl["qlim_deg_matlab"]["value"]))
-
     doc.blank()
     doc.link("base_link", note="Craig frame 0 (fixed base). No inertial: a fixed base needs none.")
-    prev = "base_link"
-    for i, l in enumerate(links):
-        n = l["joint"]
-        doc.blank()
-        xyz, rpy = modified_dh_origin(l["alpha_prev"]["value"], l["a_prev"]["value"], l["d"]["value"])
-        lo, hi, deg = limits[i]
-        doc.joint(
-            f"j{n}", "revolute", prev, f"link{n}", xyz, rpy, axis=[0, 0, 1],
-            limit=rev_limit(lo, hi, PUMA_EFFORT_NM[i], 0.0),
-            note=(f"row {n}: alpha_prev {ang(l['alpha_prev']['value'])}, a_prev {num(l['a_prev']['value'])}, "
-                  f"d {num(l['d']['value'])} ({l['d']['src']}); limits = std qlim {vec(deg)} deg mapped; "
-                  f"effort {num(PUMA_EFFORT_NM[i])} N m (AKB 1986); velocity 0 = not specified"))
-        r = list(l["r"]["value"])
-        if n == 4:
-            r = [0.0, 0.0, (-0.019 if akb_link4_sign == "-" else 0.019)]
-        I = rtb_inertia(l["I"]["value"])
-        if n == 1:
-            I = link1_completion(I, "z")
-        note = (f"link {n}: m {num(l['m']['value'])}, r {vec(r)}, "
-                f"I [Ixx Iyy Izz] {vec(l['I']['value'][:3])} ({l['I']['src']})")
-        if n == 1:
-            note += "; Ixx = Iyy = Izz/2 added, see choice 3"
-        if n == 3:
-            note += "; Izz 0.086 not 0.066, see choice 1 (violates Ixx + Iyy >= Izz)"
-        if n == 4:
-            note += "; COM side: see choice 2"
-        doc.blank()
-        doc.link(f"link{n}", inertial=(l["m"]["value"], r, [0.0, 0.0, 0.0], I), note=note)
-        prev = f"link{n}"
-    doc.blank()
-    doc.joint("flange_joint", "fixed", "link6", "flange", [0, 0, 0], [0, 0, 0],
-              note="flange = Craig frame 6 (origin at the wrist centre, z6 along the joint-6 axis)")
-    doc.link("flange")
-    for l in links:
-        n = l["joint"]
-        doc.blank()
-        doc.drake_transmission(
-            f"j{n}", abs(l["G"]["value"]), l["Im_reflected"]["value"], 1.0,
-            note=(f"j{n}: Im {num(l['Im_reflected']['value'])} kg m^2 link side ({l['Im_reflected']['src']}), "
-                  f"gear_ratio 1; G {num(l['G']['value'])} ({l['G']['src']}); motor-side Jm {num(l['Jm']['value'])}"))
+    puma_akb_chain(doc, ref, akb_link4_sign, "base_link")
     return doc.render()
 
 
@@ -718,6 +728,84 @@ def macro_mini(ref) -> str:
     doc.joint("ee_joint", "fixed", "link3", "ee", [0, 0, 0], [0, 0, 0])
     doc.link("ee")
     return doc.render()
+
+
+# ---------------------------------------------------------------------------------------------
+# PUMA 560 (AKB) on a 2-axis gantry: a macro/mini rig for the notes' section 7.3
+# ---------------------------------------------------------------------------------------------
+
+# The gantry (ours): a heavy bridge along x carrying a carriage along y, on which the PUMA stands
+# on a pedestal. (mass kg, box size (x, y, z) m, COM in the link frame, travel m, force N).
+GANTRY = {
+    "x": {"mass": 200.0, "box": (0.4, 2.4, 0.3), "com": (0.0, 0.0, 0.15), "travel": (-2.0, 2.0),
+          "effort": 1000.0, "velocity": 1.5},
+    "y": {"mass": 100.0, "box": (0.6, 0.6, 0.5), "com": (0.0, 0.0, 0.25), "travel": (-1.5, 1.5),
+          "effort": 600.0, "velocity": 1.5},
+    # PUMA base (Craig frame 0, at the height of the joint-2 axis) above the carriage frame: the
+    # 26.45 in = 0.67183 m pedestal of RTB's Puma560.py (d1).
+    "mount_z": 0.67183,
+}
+
+
+def box_inertia(m: float, size):
+    """Solid box about its COM, edges along the axes."""
+    a, b, c = size
+    return {"ixx": m * (b * b + c * c) / 12.0, "iyy": m * (a * a + c * c) / 12.0,
+            "izz": m * (a * a + b * b) / 12.0, "ixy": 0.0, "ixz": 0.0, "iyz": 0.0}
+
+
+def puma_gantry(ref, akb_link4_sign: str) -> str:
+    gx, gy = GANTRY["x"], GANTRY["y"]
+    doc = Doc("puma560_gantry", drake_ns=True)
+    common_header(doc, "PUMA 560 (AKB parameters) on a 2-axis gantry: a macro/mini rig (notes section 7.3).", [
+        "Gantry: ours (a heavy macro-manipulator, the notes give no numbers).",
+        "PUMA 560: exactly the links, joints, limits, effort limits and rotor inertias of",
+        "  puma560_akb.urdf (same generator code, see that file's header for every source and choice).",
+    ])
+    doc.head("")
+    doc.head("Structure (8 dof, q = (q_M, q_m), the macro first): the macro-manipulator is the gantry,")
+    doc.head("n_M = 2 prismatic joints; the mini-manipulator is the PUMA, n_m = 6 (its first joint j1 is")
+    doc.head("joint index 2 of q: the split between macro and mini is at index 2).")
+    doc.head("  base_link (world, fixed)")
+    doc.head(f"   gantry_x: PRISMATIC along x0, travel [{num(gx['travel'][0])}, {num(gx['travel'][1])}] m, "
+             f"effort {num(gx['effort'])} N -> carriage_x")
+    doc.head(f"     ({num(gx['mass'])} kg bridge, solid box {vec(gx['box'])} m, COM {vec(gx['com'])})")
+    doc.head(f"     gantry_y: PRISMATIC along y, travel [{num(gy['travel'][0])}, {num(gy['travel'][1])}] m, "
+             f"effort {num(gy['effort'])} N -> carriage_y")
+    doc.head(f"       ({num(gy['mass'])} kg carriage with the pedestal, solid box {vec(gy['box'])} m, COM {vec(gy['com'])})")
+    doc.head(f"       puma_mount: FIXED, xyz (0, 0, {num(GANTRY['mount_z'])}) -> puma_base_link (= the AKB file's")
+    doc.head("         base_link, Craig frame 0 at the height of the joint-2 axis; 0.67183 m = the 26.45 in")
+    doc.head("         pedestal, RTB Puma560.py d1)")
+    doc.head("         j1 .. j6 -> link1 .. link6, flange: the PUMA of puma560_akb.urdf")
+    doc.head("Moving mass: gantry_x carries 200 + 100 + 23.45 (PUMA links) = 323.45 kg, gantry_y 123.45 kg;")
+    doc.head("with the effort limits the gantry accelerates at most ~3.1 m/s^2 along x and ~4.9 m/s^2 along y")
+    doc.head("(PUMA at rest): the slow macro of a macro/mini system. No rotor inertia and no friction on the")
+    doc.head("gantry drives (no transmission, no dynamics tag); velocity limits are informational.")
+    doc.head("Gravity: 9.81 m/s^2 along -z0; the gantry joints are horizontal, so g(q) has no gantry part.")
+    doc.head("At q = 0 the PUMA stands at the origin of x-y; its Craig frame 0 is 0.67183 m above the carriage.")
+    doc.head("Frames (links): base_link, carriage_x, carriage_y, puma_base_link, link1 .. link6, flange.")
+    doc.head("Joints: gantry_x, gantry_y (prismatic), j1 .. j6 (revolute, axis z).")
+    doc.blank()
+    doc.link("base_link", note="world, fixed. No inertial.")
+    doc.blank()
+    doc.joint("gantry_x", "prismatic", "base_link", "carriage_x", [0, 0, 0], [0, 0, 0], axis=[1, 0, 0],
+              limit=pris_limit(gx["travel"][0], gx["travel"][1], gx["effort"], gx["velocity"]),
+              note="macro 1: the bridge, along x0")
+    doc.link("carriage_x", inertial=(gx["mass"], list(gx["com"]), [0, 0, 0], box_inertia(gx["mass"], gx["box"])),
+             note=f"bridge: {num(gx['mass'])} kg solid box {vec(gx['box'])}")
+    doc.blank()
+    doc.joint("gantry_y", "prismatic", "carriage_x", "carriage_y", [0, 0, 0], [0, 0, 0], axis=[0, 1, 0],
+              limit=pris_limit(gy["travel"][0], gy["travel"][1], gy["effort"], gy["velocity"]),
+              note="macro 2: the carriage, along y")
+    doc.link("carriage_y", inertial=(gy["mass"], list(gy["com"]), [0, 0, 0], box_inertia(gy["mass"], gy["box"])),
+             note=f"carriage and pedestal: {num(gy['mass'])} kg solid box {vec(gy['box'])}")
+    doc.blank()
+    doc.joint("puma_mount", "fixed", "carriage_y", "puma_base_link", [0, 0, GANTRY["mount_z"]], [0, 0, 0],
+              note="the PUMA's base on top of the pedestal")
+    doc.link("puma_base_link", note="= base_link of puma560_akb.urdf (Craig frame 0). No inertial.")
+    puma_akb_chain(doc, ref, akb_link4_sign, "puma_base_link")
+    return doc.render()
+
 
 
 # ---------------------------------------------------------------------------------------------
@@ -1077,6 +1165,7 @@ def main(argv=None) -> int:
         "planar_3r.urdf": planar_3r(ref),
         "rp_manipulator.urdf": rp_manipulator(ref),
         "macro_mini.urdf": macro_mini(ref),
+        "puma560_gantry.urdf": puma_gantry(ref, args.akb_link4_com),
         "panda.urdf": panda(ref, with_hand=True),
         "panda_nohand.urdf": panda(ref, with_hand=False),
         "ur5.urdf": ur5(ref),

@@ -50,6 +50,12 @@ pub const RP_MANIPULATOR: &str = include_str!("../rp_manipulator.urdf");
 /// prismatic; frame `ee` (`macro_mini.urdf`).
 pub const MACRO_MINI: &str = include_str!("../macro_mini.urdf");
 
+/// A PUMA 560 (the AKB model of [`PUMA560_AKB`]) on a 2-axis gantry, a macro/mini rig for
+/// §7.3 of the notes (`puma560_gantry.urdf`): `gantry_x`, `gantry_y` prismatic (the macro,
+/// 323.45 and 123.45 kg moved), then `j1`..`j6`; frames `base_link`, `carriage_x`,
+/// `carriage_y`, `puma_base_link`, `link1`..`link6`, `flange`.
+pub const PUMA560_GANTRY: &str = include_str!("../puma560_gantry.urdf");
+
 /// An invented branching tree that exercises the URDF loader: a continuous torso joint, two
 /// arms, a non-axis-aligned joint axis, a prismatic joint (`branching_test.urdf`).
 pub const BRANCHING_TEST: &str = include_str!("../branching_test.urdf");
@@ -68,7 +74,7 @@ pub struct BundledModel {
 }
 
 /// Every bundled model, in the order of [`NAMES`].
-pub const MODELS: [BundledModel; 9] = [
+pub const MODELS: [BundledModel; 10] = [
     BundledModel {
         name: "puma560",
         file: "puma560_akb.urdf",
@@ -123,6 +129,14 @@ pub const MODELS: [BundledModel; 9] = [
         file: "macro_mini.urdf",
         urdf: MACRO_MINI,
         description: "macro/mini manipulator of the notes (§7.2): j1 revolute, j2 and j3 prismatic",
+    },
+    BundledModel {
+        name: "puma560_gantry",
+        file: "puma560_gantry.urdf",
+        urdf: PUMA560_GANTRY,
+        description: "PUMA 560 (AKB) on a 2-axis gantry, a macro/mini rig (§7.3): gantry_x, \
+                      gantry_y prismatic (the heavy macro), j1..j6 (the mini); frames \
+                      carriage_x, carriage_y, puma_base_link, link1..link6, flange",
     },
     BundledModel {
         name: "branching_test",

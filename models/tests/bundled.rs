@@ -51,7 +51,7 @@ fn every_urdf_file_of_the_directory_is_bundled_once() {
 
 #[test]
 fn lookups_find_each_model_by_name_and_file() {
-    assert_eq!(NAMES.len(), 9);
+    assert_eq!(NAMES.len(), 10);
     for (m, name) in MODELS.iter().zip(NAMES) {
         assert_eq!(m.name, name);
         assert_eq!(urdf(name), Some(m.urdf));

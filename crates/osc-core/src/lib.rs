@@ -77,6 +77,7 @@ pub mod model;
 pub mod operational;
 pub mod redundancy;
 pub mod singularity;
+pub mod macro_mini;
 pub mod spatial;
 
 pub use controller::{ControlInput, Controller};

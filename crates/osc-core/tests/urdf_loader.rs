@@ -71,6 +71,14 @@ fn expectations(file: &str) -> Option<(Vec<String>, Vec<String>)> {
         "puma560_akb.urdf" | "puma560_corke.urdf" => (seq("j", 1..=6), chain_frames(6, "flange")),
         "planar_3r.urdf" | "macro_mini.urdf" => (seq("j", 1..=3), chain_frames(3, "ee")),
         "rp_manipulator.urdf" => (seq("j", 1..=2), chain_frames(2, "ee")),
+        "puma560_gantry.urdf" => {
+            let mut joints = list(&["gantry_x", "gantry_y"]);
+            joints.extend(seq("j", 1..=6));
+            let mut f = list(&["base_link", "carriage_x", "carriage_y", "puma_base_link"]);
+            f.extend(seq("link", 1..=6));
+            f.push("flange".into());
+            (joints, f)
+        }
         "panda.urdf" => {
             let mut f = seq("panda_link", 0..=7);
             f.extend(list(&[
@@ -135,9 +143,10 @@ fn expectations(file: &str) -> Option<(Vec<String>, Vec<String>)> {
 /// Files whose published inertial data violate the triangle inequality of principal moments
 /// (the PUMA link-3 moments (0.066, 0.0125, 0.086) of AKB, also in Corke's set): they load with
 /// the default options, and the strict options reject them with an error naming the link.
-const NON_PHYSICAL: [(&str, &str); 2] = [
+const NON_PHYSICAL: [(&str, &str); 3] = [
     ("puma560_akb.urdf", "`link3`"),
     ("puma560_corke.urdf", "`link3`"),
+    ("puma560_gantry.urdf", "`link3`"),
 ];
 
 #[test]
@@ -149,8 +158,8 @@ fn every_model_file_loads_with_the_expected_joints_and_frames() {
         .collect();
     files.sort();
     assert!(
-        files.len() >= 9,
-        "expected the nine model files, found {files:?}"
+        files.len() >= 10,
+        "expected the ten model files, found {files:?}"
     );
     for path in &files {
         let file = path.file_name().unwrap().to_str().unwrap();

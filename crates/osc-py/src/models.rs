@@ -11,7 +11,7 @@ use crate::model::{PyModel, with_optional_gravity_acceleration};
 
 /// The bundled models of `osc_models` offered to Python: every robot (the loader's branching
 /// test tree stays a Rust test model).
-const PYTHON_MODELS: [&str; 8] = [
+const PYTHON_MODELS: [&str; 9] = [
     "puma560",
     "puma560_corke",
     "panda",
@@ -20,6 +20,7 @@ const PYTHON_MODELS: [&str; 8] = [
     "ur5",
     "rp_manipulator",
     "macro_mini",
+    "puma560_gantry",
 ];
 
 /// The bundled model `name` if Python offers it.

@@ -24,6 +24,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(scenario_robustness, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_fig_5_5, m)?)?;
     m.add_function(wrap_pyfunction!(scenario_fig_5_6, m)?)?;
+    m.add_function(wrap_pyfunction!(scenario_macro_mini_coordination, m)?)?;
     Ok(())
 }
 
@@ -526,6 +527,101 @@ fn scenario_fig_5_6<'py>(
         ]
     ));
     metrics.push(("non_finite", flag(py, r.non_finite)));
+    let d = report_dict(py, &r, &metrics)?;
+    add_pose_errors(&r, &d)?;
+    Ok(d)
+}
+
+/// Dextrous dynamic coordination (§7.3, eq. 7.19–7.21) on the PUMA 560 on a 2-axis gantry
+/// (`osc.models.puma560_gantry()`): the flange makes a step and a 2 Hz circle in the horizontal
+/// plane, moved by (i) the gantry alone, the PUMA held at its mid-range posture
+/// ("macro_alone"), (ii) whole-system operational-space control without the mid-range
+/// potential ("whole_system"), (iii) with it (`osc.DextrousCoordination`, "dextrous"). The
+/// mid-range is that of a working range of the PUMA (±π/2 on j1, ±0.6 rad about j2 = j3 = 0,
+/// the limits on the wrist), because the mid-range of its joint limits is a singular posture.
+///
+/// Args:
+///     step: the step of the flange (3, m; default (0.3, 0.2, 0)).
+///     circle_radius: m (default 0.05); circle_frequency: Hz (default 2).
+///     mid_range_gain: k_d (default 160 N·m/rad²); dissipation: k_vq (default 4 s⁻¹).
+///     gradient: "unweighted" (default, eq. 7.20) or "mass_weighted" (eq. 5.18).
+///     duration (default 5 s per run), dt, integrator, model: as for every scenario.
+///
+/// Returns a dict: strategies (dict name → dict with rise_time (s or None), step_final_error
+/// (m), circle_peak_error, circle_rms_error (m, after two periods), mini_excursion (max |q_i −
+/// q_mid,i| / half-width of the working range; ≥ 1 is outside it), final_mini_excursion,
+/// limit_clearance (rad, smallest distance of a mini joint to its hard limit), macro_travel
+/// (m)), mid_range (6), summary, csv, runs ("<strategy>_step", "<strategy>_circle": t, q, qd,
+/// tau, x, position_error (N, 3), orientation_error (N, 3)).
+#[pyfunction]
+#[pyo3(signature = (*, step = None, circle_radius = None, circle_frequency = None, mid_range_gain = None, dissipation = None, gradient = None, duration = None, dt = None, integrator = None, model = None))]
+#[allow(clippy::too_many_arguments)]
+fn scenario_macro_mini_coordination<'py>(
+    py: Python<'py>,
+    step: Option<&Bound<'py, PyAny>>,
+    circle_radius: Option<f64>,
+    circle_frequency: Option<f64>,
+    mid_range_gain: Option<f64>,
+    dissipation: Option<f64>,
+    gradient: Option<&Bound<'py, PyAny>>,
+    duration: Option<f64>,
+    dt: Option<f64>,
+    integrator: Option<&Bound<'py, PyAny>>,
+    model: Option<PyRef<'py, PyModel>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    use osc_core::macro_mini::NullSpaceGradient;
+    use osc_scenarios::macro_mini::MacroMiniConfig;
+    let mut c = MacroMiniConfig::default();
+    common_overrides(&mut c.setup, duration, dt, integrator, model)?;
+    if let Some(s) = step {
+        let v = crate::arrays::vector(s, "step", Some(3))?;
+        crate::arrays::check_finite("step", &v)?;
+        c.step = [v[0], v[1], v[2]];
+    }
+    if let Some(r) = circle_radius {
+        c.circle_radius = positive("circle_radius", r)?;
+    }
+    if let Some(f) = circle_frequency {
+        c.circle_frequency = positive("circle_frequency", f)?;
+    }
+    if let Some(k) = mid_range_gain {
+        c.mid_range_gain = finite("mid_range_gain", k)?;
+    }
+    if let Some(k) = dissipation {
+        c.dissipation = finite("dissipation", k)?;
+    }
+    if let Some(g) = gradient {
+        c.gradient = match args::text(g, "gradient")?.as_ref() {
+            "mass_weighted" => NullSpaceGradient::MassWeighted,
+            "unweighted" => NullSpaceGradient::Unweighted,
+            other => {
+                return Err(osc_error(format!(
+                    "`gradient` must be \"mass_weighted\" or \"unweighted\", got {other:?}"
+                )));
+            }
+        };
+    }
+    let r = detached(py, || scenarios::macro_mini::run(&c))?;
+    let strategies = PyDict::new(py);
+    for m in &r.strategies {
+        let d = PyDict::new(py);
+        d.set_item("rise_time", m.rise_time)?;
+        d.set_item("step_final_error", m.step_final_error)?;
+        d.set_item("circle_peak_error", m.circle_peak_error)?;
+        d.set_item("circle_rms_error", m.circle_rms_error)?;
+        d.set_item("mini_excursion", m.mini_excursion)?;
+        d.set_item("final_mini_excursion", m.final_mini_excursion)?;
+        d.set_item("limit_clearance", m.limit_clearance)?;
+        d.set_item("macro_travel", m.macro_travel)?;
+        strategies.set_item(m.strategy.name(), d)?;
+    }
+    let metrics = vec![
+        ("strategies", strategies.into_any()),
+        (
+            "mid_range",
+            PyArray1::from_slice(py, &r.mid_range).into_any(),
+        ),
+    ];
     let d = report_dict(py, &r, &metrics)?;
     add_pose_errors(&r, &d)?;
     Ok(d)

@@ -19,6 +19,7 @@ MODELS = {
     "ur5": "tool0",
     "rp_manipulator": "ee",
     "macro_mini": "ee",
+    "puma560_gantry": "flange",
 }
 
 REPO_ROOT = Path(__file__).resolve().parents[3]

@@ -171,6 +171,9 @@ def controller_calls():
     sp = osc.SingularityAwareController(PUMA, "flange", 10.0, 2.0)
     tp = PUMA.frame_pose(Q_PUMA, "flange")
     yield "SingularityAwareController.torque(puma)", sp.torque, [vec(6, Q_PUMA), vec(6, np.zeros(6)), vec(3, tp[:3, 3]), mat(3, 3, tp[:3, :3])]
+    dc = osc.DextrousCoordination(m, "flange", 3, 10.0, 2.0, mid_range_gain=1.0, dissipation=2.0, joint_limit_margin=0.2, joint_limit_stiffness=10.0)
+    yield "DextrousCoordination.torque", lambda q, qd, p, v, a, r, w, wd: dc.torque(q, qd, p, v, a, r, w, wd), [vec(N), vec(N), vec(3, P), vec(3, P, True), vec(3, P, True), mat(3, 3, R), vec(3, P, True), vec(3, P, True)]
+    yield "DextrousCoordination.mid_range_potential", dc.mid_range_potential, [vec(N)]
     pid = osc.JointPid(np.ones(N), 0.1, 0.2, dt=0.001)
     yield "JointPid.torque", pid.torque, [vec(N), vec(N), vec(N), vec(N, None, True)]
 
@@ -294,6 +297,22 @@ def test_huge_values_error_or_finite(label, fn, args, index, huge):
         lambda: PUMA_CLOSED.singular_direction(PUMA, Q_PUMA, "flange", None),
         lambda: PUMA_CLOSED.singular_direction(PUMA, Q_PUMA, "flange", "shoulder"),
         lambda: PUMA_CLOSED.reduced_jacobian(PUMA, Q_PUMA, "flange", [None]),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 0, 1.0, 1.0),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 7, 1.0, 1.0),
+        lambda: osc.DextrousCoordination(PANDA, "flange", -2, 1.0, 1.0),
+        lambda: osc.DextrousCoordination(PANDA, "flange", "3", 1.0, 1.0),
+        lambda: osc.DextrousCoordination(PANDA, "nope", 3, 1.0, 1.0),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, mid_range_gain=-1.0),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, dissipation=np.inf),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, gradient="steepest"),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, working_lower=[0.0] * 4),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, working_lower=[0.0] * 3, working_upper=[1.0] * 3),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, working_lower=[1.0] * 4, working_upper=[0.0] * 4),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, joint_limit_margin=-0.1),
+        lambda: osc.DextrousCoordination(PANDA, "flange", 3, 1.0, 1.0, task="knee"),
+        lambda: osc.scenarios.macro_mini_coordination(step=[np.nan, 0.0, 0.0]),
+        lambda: osc.scenarios.macro_mini_coordination(circle_radius=-0.1),
+        lambda: osc.scenarios.macro_mini_coordination(gradient="steepest"),
         lambda: osc.JointPid([1.0, 2.0], [1.0], 0.0),
         lambda: osc.JointPid([1.0], [0.0], [0.0], output_limit=-1.0),
         lambda: osc.Model.from_dh([(0, 0, 0, 0)], gravity_acceleration=[np.nan, 0, 0]),

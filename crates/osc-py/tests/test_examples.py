@@ -79,6 +79,17 @@ def test_puma_singularities(tmp_path, capsys):
     assert m["peak_torque_ratio"] <= 1.0
 
 
+def test_macro_mini_coordination(tmp_path, capsys):
+    # §7.3: the gantry alone is slow; whole-system control is as fast as the mini, and only with
+    # the mid-range potential (eq. 7.19-7.21) does the mini come back into its working range.
+    m = run_example("macro_mini_coordination", tmp_path, capsys)
+    macro, whole, dextrous = m["macro_alone"], m["whole_system"], m["dextrous"]
+    assert macro["rise_time"] > 1.5 * dextrous["rise_time"]
+    assert abs(whole["rise_time"] - dextrous["rise_time"]) < 0.2 * dextrous["rise_time"]
+    assert whole["final_mini_excursion"] > 1.0 > 0.2 > dextrous["final_mini_excursion"]
+    assert macro["circle_peak_error"] > 3.0 * dextrous["circle_peak_error"]
+
+
 def test_example_command_line(tmp_path):
     # The command-line entry point (as a user runs it): PNG in the given directory.
     done = subprocess.run(

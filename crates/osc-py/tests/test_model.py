@@ -30,6 +30,7 @@ def test_bundled_functions_match_names():
     assert osc.models.ur5().dof == 6
     assert osc.models.rp_manipulator().joint_types == ["revolute", "prismatic"]
     assert osc.models.macro_mini().joint_types == ["revolute", "prismatic", "prismatic"]
+    assert osc.models.puma560_gantry().joint_types == ["prismatic"] * 2 + ["revolute"] * 6
     with pytest.raises(osc.OscError, match="no bundled model"):
         osc.models.load("nope")
 

@@ -12,6 +12,7 @@
 //! | force control | [`force_control`] | §4.4.3–4.4.4, eq. 4.48–4.53 | settled force error, tangential error |
 //! | passive vs decoupling | [`passive_vs_decoupling`] | §4.3.1 vs §4.3.2 | settling times, path deviations |
 //! | robustness | [`robustness`] | §4.3.2, eq. 4.22–4.26 | tracking errors with perturbed estimates, with/without μ̂ |
+//! | macro/mini coordination | [`macro_mini`] | §7.3, eq. 7.19–7.21 | rise time, circle error, mini joint excursion for three strategies |
 //!
 //! Every scenario is a function `run(&Config) -> Result<Report>`. Each configuration holds a
 //! [`ScenarioSetup`] — the robot (a model bundled with osc by default, so that no file is read),
@@ -34,6 +35,7 @@ pub mod dynamic_consistency;
 pub mod example;
 pub mod force_control;
 pub mod goal_position;
+pub mod macro_mini;
 pub mod metrics;
 pub mod passive_vs_decoupling;
 pub mod probe;

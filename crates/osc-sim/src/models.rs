@@ -66,6 +66,11 @@ pub fn macro_mini() -> Result<Model> {
     load("macro_mini")
 }
 
+/// The PUMA 560 on a 2-axis gantry, a macro/mini rig ([`osc_models::PUMA560_GANTRY`]).
+pub fn puma560_gantry() -> Result<Model> {
+    load("puma560_gantry")
+}
+
 /// The branching test tree of the URDF loader ([`osc_models::BRANCHING_TEST`]).
 pub fn branching_test() -> Result<Model> {
     load("branching_test")

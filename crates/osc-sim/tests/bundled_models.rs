@@ -53,6 +53,7 @@ fn the_named_loaders_are_the_lookup() {
         (models::planar_3r, "planar_3r", 3),
         (models::rp_manipulator, "rp_manipulator", 2),
         (models::macro_mini, "macro_mini", 3),
+        (models::puma560_gantry, "puma560_gantry", 8),
         (models::branching_test, "branching_test", 5),
     ];
     assert_eq!(expected.len(), osc_models::NAMES.len());

@@ -41,6 +41,7 @@ Controller = Union[
     "TwoRateController",
     "TaskHierarchy",
     "SingularityAwareController",
+    "DextrousCoordination",
     "ComputedTorque",
     "JointPid",
 ]
@@ -685,6 +686,67 @@ class TrajectoryTracking(_NullSpacePosture):
     @property
     def dof(self) -> int: ...
 
+class DextrousCoordination:
+    """Dextrous dynamic coordination of a macro/mini manipulator (section 7.3, eq. 7.19-7.21):
+    whole-system trajectory tracking plus N^T Gamma0 with the mid-range attraction of the mini
+    joints (split..n), joint-limit avoidance, the dissipation -k_vq A qd and N^T g."""
+
+    def __init__(
+        self,
+        model: Model,
+        frame: Frame,
+        split: int,
+        kp: float,
+        kv: float,
+        *,
+        kp_rot: Optional[float] = None,
+        kv_rot: Optional[float] = None,
+        task: TaskSpec = None,
+        mid_range_gain: float = 0.0,
+        dissipation: float = 0.0,
+        working_lower: Optional[ArrayLike] = None,
+        working_upper: Optional[ArrayLike] = None,
+        joint_limit_margin: Optional[float] = None,
+        joint_limit_stiffness: float = 0.0,
+        gradient: Optional[str] = None,
+        orientation_error: Optional[str] = None,
+        coriolis_compensation: bool = True,
+        gravity_compensation: bool = True,
+        singularity_threshold: SingularityThreshold = ...,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        position: ArrayLike,
+        velocity: Optional[ArrayLike] = None,
+        acceleration: Optional[ArrayLike] = None,
+        orientation: Optional[ArrayLike] = None,
+        angular_velocity: Optional[ArrayLike] = None,
+        angular_acceleration: Optional[ArrayLike] = None,
+        *,
+        out: Optional[Array] = None,
+    ) -> Array: ...
+    def mid_range_potential(self, q: ArrayLike) -> float: ...
+    @property
+    def split(self) -> int: ...
+    @property
+    def mid_range(self) -> Array: ...
+    @property
+    def null_space_torque(self) -> Array: ...
+    @property
+    def unprojected_null_space_torque(self) -> Array: ...
+    @property
+    def position_error(self) -> Array: ...
+    @property
+    def orientation_error(self) -> Array: ...
+    @property
+    def force(self) -> Array: ...
+    @property
+    def state(self) -> Dict[str, Array]: ...
+    @property
+    def dof(self) -> int: ...
+
 class UnifiedMotionForce(_NullSpacePosture):
     """Unified motion and force control (eq. 4.48-4.53)."""
 
@@ -1197,6 +1259,19 @@ def scenario_fig_5_6(
     *,
     angle: Optional[float] = None,
     closed_form: Optional[bool] = None,
+    duration: Optional[float] = None,
+    dt: Optional[float] = None,
+    integrator: Optional[Integrator] = None,
+    model: Optional[Model] = None,
+) -> Dict[str, Any]: ...
+def scenario_macro_mini_coordination(
+    *,
+    step: Optional[ArrayLike] = None,
+    circle_radius: Optional[float] = None,
+    circle_frequency: Optional[float] = None,
+    mid_range_gain: Optional[float] = None,
+    dissipation: Optional[float] = None,
+    gradient: Optional[str] = None,
     duration: Optional[float] = None,
     dt: Optional[float] = None,
     integrator: Optional[Integrator] = None,

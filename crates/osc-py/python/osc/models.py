@@ -29,6 +29,7 @@ __all__ = [
     "ur5",
     "rp_manipulator",
     "macro_mini",
+    "puma560_gantry",
 ]
 
 
@@ -97,3 +98,12 @@ def macro_mini(gravity_acceleration: Optional[Sequence[float]] = None) -> Model:
     """The macro/mini manipulator of the notes (section 7.2): ``j1`` revolute, ``j2`` and
     ``j3`` prismatic; frame ``ee``."""
     return load("macro_mini", gravity_acceleration)
+
+
+def puma560_gantry(gravity_acceleration: Optional[Sequence[float]] = None) -> Model:
+    """The PUMA 560 (the :func:`puma560` model) on a 2-axis gantry, a macro/mini rig for
+    section 7.3 of the notes: ``gantry_x``, ``gantry_y`` prismatic (the heavy macro, 323.45 and
+    123.45 kg moved, 1000 and 600 N), then ``j1``..``j6`` (the mini; split index 2). Frames
+    ``base_link``, ``carriage_x``, ``carriage_y``, ``puma_base_link``, ``link1``..``link6``,
+    ``flange``."""
+    return load("puma560_gantry", gravity_acceleration)

@@ -24,6 +24,8 @@ fig_5_5                   §5.2.3, Fig. 5.5 (elbow lock)  held_position_error, f
                                                          wrist_roll_motion
 fig_5_6                   §5.2.3, Fig. 5.6 (wrist lock)  final_orientation_error,
                                                          joint_change, arm_joint_motion
+macro_mini_coordination   §7.3, eq. 7.19-7.21            per strategy: rise_time,
+                                                         circle_peak_error, mini_excursion
 ========================  =============================  ====================================
 
 The singularity scenarios (``fig_5_5``, ``fig_5_6``) run :class:`osc.SingularityAwareController`
@@ -31,6 +33,11 @@ on the PUMA 560 (§5.2, eq. 5.15-5.18); their runs also hold ``position_error`` 
 ``orientation_error`` (N, 3) and the controller's ``singular_count``, ``full_task_weight`` and
 ``min_ratio`` per sample, and they accept ``closed_form`` (the PUMA closed form, default, or the
 numeric detector) and ``distance`` (m) / ``angle`` (rad).
+
+``macro_mini_coordination`` runs the PUMA 560 on a 2-axis gantry (``osc.models.puma560_gantry``)
+with three strategies (the gantry alone, whole-system control without and with the mid-range
+potential of :class:`osc.DextrousCoordination`); its ``strategies`` entry maps each strategy's
+name to its metrics.
 """
 
 from . import _native
@@ -43,6 +50,7 @@ passive_vs_decoupling = _native.scenario_passive_vs_decoupling
 robustness = _native.scenario_robustness
 fig_5_5 = _native.scenario_fig_5_5
 fig_5_6 = _native.scenario_fig_5_6
+macro_mini_coordination = _native.scenario_macro_mini_coordination
 
 __all__ = [
     "dynamic_consistency",
@@ -53,4 +61,5 @@ __all__ = [
     "robustness",
     "fig_5_5",
     "fig_5_6",
+    "macro_mini_coordination",
 ]

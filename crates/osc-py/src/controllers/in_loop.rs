@@ -8,7 +8,8 @@ use pyo3::prelude::*;
 
 use super::reference::ReferenceKind;
 use super::{
-    decoupling::PyDynamicDecoupling, goal_position::PyGoalPositionController,
+    decoupling::PyDynamicDecoupling, dextrous_coordination::PyDextrousCoordination,
+    goal_position::PyGoalPositionController,
     hierarchy::PyTaskHierarchy, joint_space::PyComputedTorque, joint_space::PyJointPid,
     passive::PyPassiveController, singularity_aware::PySingularityAwareController,
     tracking::PyTrajectoryTracking, two_rate::PyTwoRateController,
@@ -80,6 +81,7 @@ pub(crate) fn visit_controller<V: LoopVisitor>(
         PyTwoRateController,
         PyTaskHierarchy,
         PySingularityAwareController,
+        PyDextrousCoordination,
         PyComputedTorque,
         PyJointPid,
     );

@@ -1,5 +1,6 @@
 //! Controller classes: the operational-space controllers of chapter 4 (§4.3-4.4.5), the task
-//! hierarchy of §5.1, the singularity-aware controller of §5.2 and the joint-space baselines of
+//! hierarchy of §5.1, the singularity-aware controller of §5.2, the macro/mini coordination of
+//! §7.3 and the joint-space baselines of
 //! chapter 3. One file per controller; this file holds what they share.
 //!
 //! Every class wraps one osc-core controller (an [`osc_core::Controller`]) with a copy of the
@@ -82,6 +83,7 @@ macro_rules! decoupling_getters {
 }
 
 mod decoupling;
+mod dextrous_coordination;
 mod goal_position;
 mod hierarchy;
 mod in_loop;
@@ -119,6 +121,7 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<two_rate::PyTwoRateController>()?;
     m.add_class::<hierarchy::PyTaskHierarchy>()?;
     m.add_class::<singularity_aware::PySingularityAwareController>()?;
+    m.add_class::<dextrous_coordination::PyDextrousCoordination>()?;
     m.add_class::<joint_space::PyComputedTorque>()?;
     m.add_class::<joint_space::PyJointPid>()?;
     Ok(())
