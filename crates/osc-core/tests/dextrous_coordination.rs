@@ -37,7 +37,11 @@ fn decoupling(model: &Model, selection: TaskSelection) -> DynamicDecoupling {
 }
 
 /// A coordination controller with every null-space term on.
-fn controller(model: &Model, selection: TaskSelection, form: NullSpaceGradient) -> DextrousCoordination {
+fn controller(
+    model: &Model,
+    selection: TaskSelection,
+    form: NullSpaceGradient,
+) -> DextrousCoordination {
     DextrousCoordination::new(model, decoupling(model, selection), SPLIT, gains(), gains())
         .unwrap()
         .with_mid_range_gain(3.0)
@@ -74,13 +78,19 @@ fn reference_near(model: &Model, q: &[f64], rng: &mut XorShift64Star) -> PoseRef
 }
 
 /// Dense J (m × n) of the task at q, A(q) and g(q), computed independently of the controller.
-fn dense(model: &Model, q: &[f64], selection: TaskSelection) -> (DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
+fn dense(
+    model: &Model,
+    q: &[f64],
+    selection: TaskSelection,
+) -> (DMatrix<f64>, DMatrix<f64>, DVector<f64>) {
     let mut data = model.create_data();
     let frame = model.frame_id("flange").unwrap();
     let j0 = frame_jacobian(model, &mut data, q, frame).unwrap().clone();
     let s = selection.matrix();
     let m = selection.dim();
-    let j = DMatrix::from_fn(m, model.dof(), |r, c| (0..6).map(|k| s[(r, k)] * j0[(k, c)]).sum());
+    let j = DMatrix::from_fn(m, model.dof(), |r, c| {
+        (0..6).map(|k| s[(r, k)] * j0[(k, c)]).sum()
+    });
     let a = mass_matrix(model, &mut data, q).unwrap().clone();
     let g = DVector::from_column_slice(gravity_torques(model, &mut data, q).unwrap().as_slice());
     (j, a, g)
@@ -96,7 +106,10 @@ fn the_null_space_torque_does_not_accelerate_the_end_effector() {
     let mut rng = XorShift64Star(0x7_19_21);
     let mut worst: f64 = 0.0;
     for selection in [TaskSelection::Position, TaskSelection::Pose] {
-        for form in [NullSpaceGradient::Unweighted, NullSpaceGradient::MassWeighted] {
+        for form in [
+            NullSpaceGradient::Unweighted,
+            NullSpaceGradient::MassWeighted,
+        ] {
             let mut ctl = controller(&model, selection, form);
             for _ in 0..10 {
                 let (q, qd) = random_state(&model, &mut rng);
@@ -111,7 +124,10 @@ fn the_null_space_torque_does_not_accelerate_the_end_effector() {
                 let scale = (&j * &a_inv * &g0).norm().max(1.0);
                 let residual = (&j * &a_inv * &nd).norm() / scale;
                 worst = worst.max(residual);
-                assert!(residual < 1e-10, "{selection:?} {form:?}: |J A⁻¹ Γ_nd| / |J A⁻¹ Γ0| = {residual:e}");
+                assert!(
+                    residual < 1e-10,
+                    "{selection:?} {form:?}: |J A⁻¹ Γ_nd| / |J A⁻¹ Γ0| = {residual:e}"
+                );
                 // And the projection did something: Nᵀ Γ0 ≠ Γ0 for a torque with a task part.
                 assert!((&nd - &g0).norm() > 1e-6 * g0.norm());
             }
@@ -131,9 +147,16 @@ fn the_torque_is_whole_system_tracking_plus_the_projected_gradient() {
     let mut rng = XorShift64Star(0x5_18);
     let (k_d, k_vq) = (3.0, 4.0);
     let limits = JointLimitPotential::new(&model, 0.3, 40.0).unwrap();
-    for form in [NullSpaceGradient::Unweighted, NullSpaceGradient::MassWeighted] {
+    for form in [
+        NullSpaceGradient::Unweighted,
+        NullSpaceGradient::MassWeighted,
+    ] {
         let mut ctl = controller(&model, TaskSelection::Position, form);
-        let mut tracking = TrajectoryTracking::new(decoupling(&model, TaskSelection::Position), gains(), gains());
+        let mut tracking = TrajectoryTracking::new(
+            decoupling(&model, TaskSelection::Position),
+            gains(),
+            gains(),
+        );
         let mid = ctl.mid_range().to_vec();
         for _ in 0..8 {
             let (q, qd) = random_state(&model, &mut rng);
@@ -158,12 +181,20 @@ fn the_torque_is_whole_system_tracking_plus_the_projected_gradient() {
                 NullSpaceGradient::MassWeighted => -(&a * (&grad + &band + k_vq * &qd_v)) + &g,
             };
             let got = DVector::from_column_slice(ctl.unprojected_null_space_torque());
-            assert!((&got - &expected).amax() < 1e-9 * expected.amax().max(1.0), "{form:?}: {got} vs {expected}");
+            assert!(
+                (&got - &expected).amax() < 1e-9 * expected.amax().max(1.0),
+                "{form:?}: {got} vs {expected}"
+            );
             let mut plain = vec![0.0; model.dof()];
-            tracking.torque(&model, &mut data, &input, &r, &mut plain).unwrap();
+            tracking
+                .torque(&model, &mut data, &input, &r, &mut plain)
+                .unwrap();
             for i in 0..model.dof() {
                 let diff = out[i] - plain[i] - ctl.null_space_torque()[i];
-                assert!(diff.abs() < 1e-9 * out[i].abs().max(1.0), "joint {i}: {diff:e}");
+                assert!(
+                    diff.abs() < 1e-9 * out[i].abs().max(1.0),
+                    "joint {i}: {diff:e}"
+                );
             }
             assert_eq!(ctl.task_error(), tracking.task_error());
         }
@@ -175,15 +206,27 @@ fn the_torque_is_whole_system_tracking_plus_the_projected_gradient() {
 #[test]
 fn the_mid_range_potential_is_eq_7_19() {
     let model = rig();
-    let ctl = DextrousCoordination::new(&model, decoupling(&model, TaskSelection::Position), SPLIT, gains(), gains())
-        .unwrap()
-        .with_mid_range_gain(2.5)
-        .unwrap();
+    let ctl = DextrousCoordination::new(
+        &model,
+        decoupling(&model, TaskSelection::Position),
+        SPLIT,
+        gains(),
+        gains(),
+    )
+    .unwrap()
+    .with_mid_range_gain(2.5)
+    .unwrap();
     let mid: Vec<f64> = model
         .joints()
         .iter()
         .enumerate()
-        .map(|(i, j)| if i < SPLIT { 0.0 } else { 0.5 * (j.limits.lower + j.limits.upper) })
+        .map(|(i, j)| {
+            if i < SPLIT {
+                0.0
+            } else {
+                0.5 * (j.limits.lower + j.limits.upper)
+            }
+        })
         .collect();
     assert_eq!(ctl.mid_range(), mid.as_slice());
     let mut rng = XorShift64Star(0x7_19);
@@ -198,7 +241,11 @@ fn the_mid_range_potential_is_eq_7_19() {
     // Mid-range (0, 0, −0.1, 0, 0.8, 0); the macro entries (5, −3) do not count.
     let q = [5.0, -3.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0];
     let v = 2.5 * (0.1f64.powi(2) + 0.2f64.powi(2));
-    assert!((ctl.mid_range_potential(&q) - v).abs() < 1e-12, "{}", ctl.mid_range_potential(&q));
+    assert!(
+        (ctl.mid_range_potential(&q) - v).abs() < 1e-12,
+        "{}",
+        ctl.mid_range_potential(&q)
+    );
     assert_eq!(ctl.working_range(), (&lower[..], &upper[..]));
 }
 
@@ -234,28 +281,50 @@ fn bad_inputs_are_typed_errors() {
     }
     let ok = || new(SPLIT).unwrap();
     assert_eq!(invalid_argument(ok().with_mid_range_gain(-1.0)), "k_d");
-    assert!(matches!(ok().with_mid_range_gain(f64::NAN), Err(OscError::NonFinite { .. })));
+    assert!(matches!(
+        ok().with_mid_range_gain(f64::NAN),
+        Err(OscError::NonFinite { .. })
+    ));
     assert_eq!(invalid_argument(ok().with_dissipation(-0.1)), "k_vq");
     assert!(matches!(
         ok().with_working_range(&[0.0; 5], &[1.0; 5]),
         Err(OscError::DimensionMismatch { .. })
     ));
-    assert_eq!(invalid_argument(ok().with_working_range(&[0.0; 6], &[0.0; 6])), "upper");
+    assert_eq!(
+        invalid_argument(ok().with_working_range(&[0.0; 6], &[0.0; 6])),
+        "upper"
+    );
     // A decoupling with its own posture or an estimate model.
     let posture = PostureTask::uniform(&[0.0; 8], 1.0, 1.0).unwrap();
     let with_posture = d().with_posture(posture).unwrap();
     assert_eq!(
-        invalid_argument(DextrousCoordination::new(&model, with_posture, SPLIT, gains(), gains())),
+        invalid_argument(DextrousCoordination::new(
+            &model,
+            with_posture,
+            SPLIT,
+            gains(),
+            gains()
+        )),
         "decoupling"
     );
     let with_estimate = d().with_estimate_model(&model, model.clone()).unwrap();
     assert_eq!(
-        invalid_argument(DextrousCoordination::new(&model, with_estimate, SPLIT, gains(), gains())),
+        invalid_argument(DextrousCoordination::new(
+            &model,
+            with_estimate,
+            SPLIT,
+            gains(),
+            gains()
+        )),
         "decoupling"
     );
     // A decoupling of another robot; a mini joint without limits.
     let puma = load_model_file("puma560_akb.urdf");
-    let other = DynamicDecoupling::new(&puma, Task::new(&puma, "flange", TaskSelection::Position).unwrap()).unwrap();
+    let other = DynamicDecoupling::new(
+        &puma,
+        Task::new(&puma, "flange", TaskSelection::Position).unwrap(),
+    )
+    .unwrap();
     assert!(matches!(
         DextrousCoordination::new(&model, other, SPLIT, gains(), gains()),
         Err(OscError::WorkspaceMismatch { .. })
@@ -280,22 +349,47 @@ fn bad_inputs_are_typed_errors() {
     let r = PoseReference::stationary(Vector3::zeros(), nalgebra::Matrix3::identity()).unwrap();
     let mut out = [0.0; 8];
     assert!(matches!(
-        ctl.torque(&model, &mut data, &ControlInput::new(&q[..7], &q[..7]), &r, &mut out),
+        ctl.torque(
+            &model,
+            &mut data,
+            &ControlInput::new(&q[..7], &q[..7]),
+            &r,
+            &mut out
+        ),
         Err(OscError::DimensionMismatch { .. })
     ));
     let nan = [f64::NAN; 8];
     assert!(matches!(
-        ctl.torque(&model, &mut data, &ControlInput::new(&q, &nan), &r, &mut out),
+        ctl.torque(
+            &model,
+            &mut data,
+            &ControlInput::new(&q, &nan),
+            &r,
+            &mut out
+        ),
         Err(OscError::NonFinite { .. })
     ));
     assert!(matches!(
-        ctl.torque(&model, &mut data, &ControlInput::new(&q, &q), &r, &mut out[..3]),
+        ctl.torque(
+            &model,
+            &mut data,
+            &ControlInput::new(&q, &q),
+            &r,
+            &mut out[..3]
+        ),
         Err(OscError::DimensionMismatch { .. })
     ));
     let mut pdata = puma.create_data();
-    assert!(ctl
-        .torque(&puma, &mut pdata, &ControlInput::new(&q[..6], &q[..6]), &r, &mut out[..6])
-        .is_err());
+    assert!(
+        ctl.torque(
+            &puma,
+            &mut pdata,
+            &ControlInput::new(&q[..6], &q[..6]),
+            &r,
+            &mut out[..6]
+        )
+        .is_err()
+    );
 }
 
 /// No allocation per torque, for both forms and both task kinds.
@@ -305,7 +399,10 @@ fn the_torque_does_not_allocate() {
     let mut data = model.create_data();
     let mut rng = XorShift64Star(0xA110C);
     for selection in [TaskSelection::Position, TaskSelection::Pose] {
-        for form in [NullSpaceGradient::Unweighted, NullSpaceGradient::MassWeighted] {
+        for form in [
+            NullSpaceGradient::Unweighted,
+            NullSpaceGradient::MassWeighted,
+        ] {
             let mut ctl = controller(&model, selection, form);
             let (q, qd) = random_state(&model, &mut rng);
             let r = reference_near(&model, &q, &mut rng);

@@ -68,27 +68,31 @@ def test_mid_range_and_potential(rig):
 
 
 def test_runs_in_the_simulator_and_returns_the_mini_to_mid_range(rig):
+    # Goal: the flange at the mid-range posture with the gantry at 0; start: that posture with
+    # the gantry displaced. The task moves the flange back with the mini, then the potential
+    # brings the gantry under it and the mini back to mid-range.
     c = controller(rig)
-    q0 = np.array(c.mid_range)
-    q0[2:5] += [0.3, -0.3, 0.3]
-    x0 = rig.frame_position(q0, "flange")
+    mid = np.array(c.mid_range)
+    x_goal = rig.frame_position(mid, "flange")
+    q0 = mid.copy()
+    q0[:2] = [0.15, -0.1]
     sim = osc.Simulator(rig, dt=1e-3, actuation="ideal")
     sim.set_state(q0)
-    run = sim.run(8.0, c, {"position": x0})
+    run = sim.run(12.0, c, {"position": x_goal})
     q, x = run["q"], run["x"]
     assert np.all(np.isfinite(q))
-    # The end effector held its position while the mini went back to mid-range (and the gantry
-    # moved under it).
-    assert np.max(np.abs(x - x0)) < 1e-4
-    assert np.max(np.abs(q[-1, 2:] - np.array(c.mid_range)[2:])) < 5e-3
-    assert np.max(np.abs(q[-1, :2])) > 0.05
+    assert np.max(np.abs(q[:, 2:] - mid[2:])) > 0.05  # the mini did move
+    assert np.max(np.abs(x[-1] - x_goal)) < 1e-6
+    assert np.max(np.abs(q[-1] - mid)) < 1e-4  # mini at mid-range, gantry back at 0
     # The controller came back from the loop with its last step.
-    assert np.linalg.norm(c.position_error) < 1e-4
-    # Without the dissipation the mini keeps oscillating.
+    assert np.linalg.norm(c.position_error) < 1e-6
+    # Without the dissipation the mini keeps oscillating about mid-range.
     c0 = controller(rig, dissipation=0.0)
     sim.set_state(q0)
-    run0 = sim.run(8.0, c0, {"position": x0})
-    assert np.max(np.abs(run0["q"][-2000:, 2:5] - np.array(c.mid_range)[2:5])) > 0.1
+    run0 = sim.run(12.0, c0, {"position": x_goal})
+    tail = run0["q"][-2000:, 2:] - mid[2:]
+    assert np.max(np.abs(tail)) > 0.03
+    assert np.count_nonzero(np.diff(np.sign(run0["q"][:, 3] - mid[3]))) >= 4
 
 
 @pytest.mark.parametrize(

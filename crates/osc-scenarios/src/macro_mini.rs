@@ -130,7 +130,11 @@ impl Default for MacroMiniConfig {
     fn default() -> Self {
         use std::f64::consts::FRAC_PI_2;
         // The PUMA AKB wrist limits (puma560_akb.urdf j4..j6).
-        let wrist_lower = [-1.9198621771937625, -1.7453292519943295, -4.6425758103049164];
+        let wrist_lower = [
+            -1.9198621771937625,
+            -1.7453292519943295,
+            -4.6425758103049164,
+        ];
         let wrist_upper = [2.9670597283903604, 1.7453292519943295, 4.6425758103049164];
         Self {
             setup: ScenarioSetup::new("puma560_gantry", "flange", 5.0),

@@ -3,6 +3,8 @@
 //! qualitative claims of §7.3 on the three-strategy scenario, with numeric margins.
 
 use nalgebra::Vector3;
+use osc_core::ControlInput;
+use osc_core::dynamics::forward_dynamics;
 use osc_core::macro_mini::DextrousCoordination;
 use osc_core::operational::controllers::{DynamicDecoupling, ServoGains, TrajectoryTracking};
 use osc_core::operational::reference::PoseReference;
@@ -12,8 +14,6 @@ use osc_core::{Controller, Model};
 use osc_scenarios::macro_mini::{self, MacroMiniConfig, Strategy};
 use osc_scenarios::{ScenarioReport, pose_at, smooth_start_phase};
 use osc_sim::actuation::Actuation;
-use osc_core::ControlInput;
-use osc_core::dynamics::forward_dynamics;
 use osc_sim::integrator::{IntegratorWorkspace, SecondOrderDynamics};
 use osc_sim::{ControlLoop, Integrator, Recorder, Simulator, SimulatorConfig};
 
@@ -30,8 +30,11 @@ fn working_range() -> ([f64; 6], [f64; 6]) {
 }
 
 fn decoupling(model: &Model) -> DynamicDecoupling {
-    DynamicDecoupling::new(model, Task::new(model, "flange", TaskSelection::Position).unwrap())
-        .unwrap()
+    DynamicDecoupling::new(
+        model,
+        Task::new(model, "flange", TaskSelection::Position).unwrap(),
+    )
+    .unwrap()
 }
 
 fn gains() -> ServoGains {
@@ -90,14 +93,22 @@ where
             &reference,
             &mut self.tau,
         )?;
-        qdd.copy_from_slice(forward_dynamics(self.model, &mut self.plant, q, qd, &self.tau)?.as_slice());
+        qdd.copy_from_slice(
+            forward_dynamics(self.model, &mut self.plant, q, qd, &self.tau)?.as_slice(),
+        );
         Ok(())
     }
 }
 
 /// (flange positions, joint positions) every step of the continuous-time closed loop of
 /// `controller` from rest at `q0`, for `duration` s at RK4 step `h`.
-fn run_continuous<C>(controller: C, model: &Model, q0: &[f64], duration: f64, h: f64) -> (Vec<Vector3<f64>>, Vec<Vec<f64>>)
+fn run_continuous<C>(
+    controller: C,
+    model: &Model,
+    q0: &[f64],
+    duration: f64,
+    h: f64,
+) -> (Vec<Vector3<f64>>, Vec<Vec<f64>>)
 where
     C: Controller<System = Model, Reference = PoseReference>,
 {
@@ -127,7 +138,9 @@ where
         }
         system.t = k as f64 * h;
         system.stage = 0;
-        integrator.step(Integrator::Rk4, &mut system, &mut q, &mut qd, h).unwrap();
+        integrator
+            .step(Integrator::Rk4, &mut system, &mut q, &mut qd, h)
+            .unwrap();
     }
     (xs, qs)
 }
@@ -147,35 +160,54 @@ fn the_end_effector_path_does_not_depend_on_the_null_space_torque() {
     // Start away from the mid-range so that Γ_nd works during the whole run.
     let q0 = [0.0, 0.0, 0.3, -0.25, 0.3, 0.2, 0.3, 0.4];
     let plain = TrajectoryTracking::new(decoupling(&model), gains(), ServoGains::zero());
-    let coordinated = DextrousCoordination::new(&model, decoupling(&model), SPLIT, gains(), ServoGains::zero())
-        .unwrap()
-        .with_working_range(&lo, &hi)
-        .unwrap()
-        .with_mid_range_gain(160.0)
-        .unwrap()
-        .with_joint_limit_avoidance(JointLimitPotential::new(&model, 0.15, 200.0).unwrap())
-        .unwrap()
-        .with_dissipation(4.0)
-        .unwrap();
+    let coordinated = DextrousCoordination::new(
+        &model,
+        decoupling(&model),
+        SPLIT,
+        gains(),
+        ServoGains::zero(),
+    )
+    .unwrap()
+    .with_working_range(&lo, &hi)
+    .unwrap()
+    .with_mid_range_gain(160.0)
+    .unwrap()
+    .with_joint_limit_avoidance(JointLimitPotential::new(&model, 0.15, 200.0).unwrap())
+    .unwrap()
+    .with_dissipation(4.0)
+    .unwrap();
     let (duration, h) = (2.0, 1e-3);
     let (xa, qa) = run_continuous(plain, &model, &q0, duration, h);
     let (xb, qb) = run_continuous(coordinated, &model, &q0, duration, h);
-    let worst = xa.iter().zip(&xb).map(|(a, b)| (a - b).amax()).fold(0.0, f64::max);
+    let worst = xa
+        .iter()
+        .zip(&xb)
+        .map(|(a, b)| (a - b).amax())
+        .fold(0.0, f64::max);
     let mut joint_difference: f64 = 0.0;
     for (a, b) in qa.iter().zip(&qb) {
         for (i, (u, v)) in a.iter().zip(b).enumerate() {
             joint_difference = joint_difference.max((u - v).abs());
             let limits = model.joints()[i].limits;
             for w in [u, v] {
-                assert!(*w > limits.lower && *w < limits.upper, "joint {i} left its limits: {w}");
+                assert!(
+                    *w > limits.lower && *w < limits.upper,
+                    "joint {i} left its limits: {w}"
+                );
             }
         }
     }
     // The end effector really moved (the circle), and so did the internal motion.
-    let span = xa.iter().map(|x| x.x).fold(f64::MIN, f64::max) - xa.iter().map(|x| x.x).fold(f64::MAX, f64::min);
-    println!("max |x_plain − x_coordinated| = {worst:e} m; joint paths differ by up to {joint_difference:.3} rad; x span {span:.3} m");
+    let span = xa.iter().map(|x| x.x).fold(f64::MIN, f64::max)
+        - xa.iter().map(|x| x.x).fold(f64::MAX, f64::min);
+    println!(
+        "max |x_plain − x_coordinated| = {worst:e} m; joint paths differ by up to {joint_difference:.3} rad; x span {span:.3} m"
+    );
     assert!(span > 0.05, "x span {span}");
-    assert!(joint_difference > 0.1, "the null-space torque did nothing: {joint_difference}");
+    assert!(
+        joint_difference > 0.1,
+        "the null-space torque did nothing: {joint_difference}"
+    );
     assert!(worst < 1e-9, "end-effector paths differ by {worst:e} m");
 }
 
@@ -205,14 +237,20 @@ fn the_mini_converges_to_mid_range_only_with_the_dissipation() {
     q0[1] = -0.1;
     let hold = PoseReference::stationary(x_goal, r_goal).unwrap();
     let deviation = |k_vq: f64| -> (Vec<f64>, Vec<f64>, f64) {
-        let c = DextrousCoordination::new(&model, decoupling(&model), SPLIT, gains(), ServoGains::zero())
-            .unwrap()
-            .with_working_range(&lo, &hi)
-            .unwrap()
-            .with_mid_range_gain(160.0)
-            .unwrap()
-            .with_dissipation(k_vq)
-            .unwrap();
+        let c = DextrousCoordination::new(
+            &model,
+            decoupling(&model),
+            SPLIT,
+            gains(),
+            ServoGains::zero(),
+        )
+        .unwrap()
+        .with_working_range(&lo, &hi)
+        .unwrap()
+        .with_mid_range_gain(160.0)
+        .unwrap()
+        .with_dissipation(k_vq)
+        .unwrap();
         let config = SimulatorConfig {
             step: 1e-3,
             integrator: Integrator::Rk4,
@@ -260,11 +298,19 @@ fn the_mini_converges_to_mid_range_only_with_the_dissipation() {
         peak(&undamped, tail)
     );
     assert!(early > 0.05, "the mini did move: {early}");
-    assert!(damped[last] < 1e-3 * early.max(1.0), "damped: {}", damped[last]);
+    assert!(
+        damped[last] < 1e-3 * early.max(1.0),
+        "damped: {}",
+        damped[last]
+    );
     assert!(error_damped < 1e-6, "{error_damped}");
     // Undamped: still far from mid-range at the end, and oscillating (j2's deviation changes
     // sign several times).
-    assert!(peak(&undamped, tail) > 0.2 * early, "undamped: {}", peak(&undamped, tail));
+    assert!(
+        peak(&undamped, tail) > 0.2 * early,
+        "undamped: {}",
+        peak(&undamped, tail)
+    );
     let crossings = signed.windows(2).filter(|w| w[0] * w[1] < 0.0).count();
     assert!(crossings >= 4, "j2 crossed mid-range {crossings} times");
 }
@@ -284,13 +330,25 @@ fn dextrous_coordination_is_as_fast_as_the_mini_and_keeps_it_in_range() {
     // The gantry alone is slow (force-limited), the two whole-system strategies fast, and
     // about equally fast.
     assert!(rise(macro_alone) > 1.5 * rise(dextrous), "{}", r.summary());
-    assert!((rise(whole) - rise(dextrous)).abs() < 0.2 * rise(whole), "{}", r.summary());
-    assert!(macro_alone.circle_peak_error > 3.0 * dextrous.circle_peak_error, "{}", r.summary());
+    assert!(
+        (rise(whole) - rise(dextrous)).abs() < 0.2 * rise(whole),
+        "{}",
+        r.summary()
+    );
+    assert!(
+        macro_alone.circle_peak_error > 3.0 * dextrous.circle_peak_error,
+        "{}",
+        r.summary()
+    );
     // Without the potential the mini leaves its working range and stays out of it; with it,
     // it comes back (and the gantry followed the end effector).
     assert!(whole.final_mini_excursion > 1.0, "{}", r.summary());
     assert!(dextrous.final_mini_excursion < 0.2, "{}", r.summary());
-    assert!(dextrous.mini_excursion < whole.mini_excursion, "{}", r.summary());
+    assert!(
+        dextrous.mini_excursion < whole.mini_excursion,
+        "{}",
+        r.summary()
+    );
     assert!(dextrous.macro_travel > 0.8 * 0.3605, "{}", r.summary());
     // The macro alone holds the mini near mid-range (the saturated gantry disturbs its PD).
     assert!(macro_alone.mini_excursion < 0.3, "{}", r.summary());

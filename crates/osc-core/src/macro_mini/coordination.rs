@@ -56,10 +56,13 @@ use nalgebra::Vector6;
 use crate::controller::{ControlInput, Controller};
 use crate::error::{check_len, check_vector};
 use crate::operational::controllers::{
-    DynamicDecoupling, check_gain, OrientationErrorKind, ServoGains, TrackingCommand, tracking_acceleration,
+    DynamicDecoupling, OrientationErrorKind, ServoGains, TrackingCommand, check_gain,
+    tracking_acceleration,
 };
 use crate::operational::reference::PoseReference;
-use crate::redundancy::{JointLimitPotential, NullSpacePotential, PosturePotential, null_space_torque};
+use crate::redundancy::{
+    JointLimitPotential, NullSpacePotential, PosturePotential, null_space_torque,
+};
 use crate::{Data, Model, OscError, Result};
 
 /// The form of the null-space torque Γ0 before its projection by Nᵀ (module docs).
@@ -379,7 +382,15 @@ impl DextrousCoordination {
                 null_space_torque(model, data, &potentials, self.k_vq, q, qd, &mut self.gamma0)?;
             }
             NullSpaceGradient::Unweighted => {
-                null_space_torque(model, data, &NoPotential, self.k_vq, q, qd, &mut self.gamma0)?;
+                null_space_torque(
+                    model,
+                    data,
+                    &NoPotential,
+                    self.k_vq,
+                    q,
+                    qd,
+                    &mut self.gamma0,
+                )?;
                 potentials.gradient(q, &mut self.scratch);
                 for (g, d) in self.gamma0.iter_mut().zip(&self.scratch) {
                     *g -= d;

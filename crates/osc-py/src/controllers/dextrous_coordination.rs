@@ -72,9 +72,9 @@ impl PyDextrousCoordination {
         gravity_compensation: bool,
         singularity_threshold: SingularityThreshold,
     ) -> PyResult<Self> {
-        let split: i64 = split
-            .extract()
-            .map_err(|_| osc_error("`split` must be an integer (the index of the first mini joint)"))?;
+        let split: i64 = split.extract().map_err(|_| {
+            osc_error("`split` must be an integer (the index of the first mini joint)")
+        })?;
         let n = model.model.dof();
         let split = usize::try_from(split).unwrap_or(usize::MAX);
         let arm = ControlledArm::new(&model);

@@ -9,11 +9,10 @@ use pyo3::prelude::*;
 use super::reference::ReferenceKind;
 use super::{
     decoupling::PyDynamicDecoupling, dextrous_coordination::PyDextrousCoordination,
-    goal_position::PyGoalPositionController,
-    hierarchy::PyTaskHierarchy, joint_space::PyComputedTorque, joint_space::PyJointPid,
-    passive::PyPassiveController, singularity_aware::PySingularityAwareController,
-    tracking::PyTrajectoryTracking, two_rate::PyTwoRateController,
-    unified_force::PyUnifiedMotionForce,
+    goal_position::PyGoalPositionController, hierarchy::PyTaskHierarchy,
+    joint_space::PyComputedTorque, joint_space::PyJointPid, passive::PyPassiveController,
+    singularity_aware::PySingularityAwareController, tracking::PyTrajectoryTracking,
+    two_rate::PyTwoRateController, unified_force::PyUnifiedMotionForce,
 };
 
 /// A controller class that runs in the simulators' loop.
