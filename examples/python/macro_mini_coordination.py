@@ -12,7 +12,8 @@ A PUMA 560 (the mini, 6 joints) stands on a heavy 2-axis gantry (the macro: 323 
 
 Writes ``macro_mini_coordination.png``: for the step (left) and the circle (right), the
 end-effector error |x - x_d| and the mini's joint excursion max_i |q_i - q_mid,i| / h_i (1 = the
-edge of its working range) against time, and prints the rise time, the circle's peak error and
+edge of its working range) against time (the two whole-system strategies have the same
+end-effector error: the null-space torque does not disturb it), and prints the rise time, the circle's peak error and
 the mini's excursion of each strategy.
 
 Usage: python examples/python/macro_mini_coordination.py [out_dir]
@@ -58,8 +59,11 @@ def main(argv=None):
             run = s["runs"][f"{key}_{motion}"]
             t = run["t"]
             error = np.linalg.norm(run["position_error"], axis=1)
-            osc.plot.time_series(t, error, labels=[label], ax=axes[0, col])
-            osc.plot.time_series(t, excursion(run["q"]), labels=[label], ax=axes[1, col])
+            style = "--" if key == "whole_system" else "-"  # on the step it hides under "dextrous"
+            for row, y in ((0, error), (1, excursion(run["q"]))):
+                osc.plot.time_series(t, y, labels=[label], ax=axes[row, col])
+                axes[row, col].lines[-1].set_linestyle(style)
+                axes[row, col].legend(fontsize="small")
         axes[0, col].set_ylabel("end-effector error |x - x_d| [m]")
         axes[1, col].set_ylabel("mini joint excursion (1 = edge of range)")
         axes[1, col].axhline(1.0, color="0.4", linestyle="--", linewidth=1.0)

@@ -167,7 +167,13 @@ impl PyDextrousCoordination {
     fn mid_range_potential(&self, q: &Bound<'_, PyAny>) -> PyResult<f64> {
         let q = arrays::vector(q, "q", Some(self.arm.model.dof()))?;
         arrays::check_finite("q", &q)?;
-        Ok(self.controller.mid_range_potential(&q))
+        let v = self.controller.mid_range_potential(&q);
+        if !v.is_finite() {
+            return Err(osc_error(format!(
+                "the mid-range potential overflows at this `q` (V = {v})"
+            )));
+        }
+        Ok(v)
     }
 
     /// Nᵀ Γ0 (n) of the last step: Γ_nd of eq. 7.21 with the limit avoidance, the
