@@ -147,3 +147,15 @@ def test_scenario_reproduces_the_claims_of_section_7_3():
         osc.scenarios.macro_mini_coordination(gradient="nope")
     with pytest.raises(osc.OscError):
         osc.scenarios.macro_mini_coordination(step=[0.1, 0.2])
+
+
+def test_rapier_simulator_runs_the_controller(rig):
+    c = controller(rig)
+    mid = np.array(c.mid_range)
+    x = rig.frame_position(mid, "flange")
+    sim = osc.RapierSimulator(rig, dt=1e-3)
+    sim.set_state(mid)
+    run = sim.run(0.2, c, {"position": x + [0.02, 0.0, 0.0]})
+    assert np.all(np.isfinite(run["q"]))
+    # The flange moved towards the goal (rapier's integrator differs from the ABA's).
+    assert run["x"][-1][0] - x[0] > 0.01

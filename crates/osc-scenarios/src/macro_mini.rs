@@ -129,13 +129,17 @@ pub struct MacroMiniConfig {
 impl Default for MacroMiniConfig {
     fn default() -> Self {
         use std::f64::consts::FRAC_PI_2;
-        // The PUMA AKB wrist limits (puma560_akb.urdf j4..j6).
+        // The PUMA AKB wrist limits (puma560_akb.urdf j4..j6: −110°..170°, ±100°, ±266°).
         let wrist_lower = [
-            -1.9198621771937625,
-            -1.7453292519943295,
-            -4.6425758103049164,
+            -110f64.to_radians(),
+            -100f64.to_radians(),
+            -266f64.to_radians(),
         ];
-        let wrist_upper = [2.9670597283903604, 1.7453292519943295, 4.6425758103049164];
+        let wrist_upper = [
+            170f64.to_radians(),
+            100f64.to_radians(),
+            266f64.to_radians(),
+        ];
         Self {
             setup: ScenarioSetup::new("puma560_gantry", "flange", 5.0),
             split: 2,
@@ -335,7 +339,7 @@ impl Controller for MacroAlone {
 #[derive(Debug, Clone)]
 pub enum RigController {
     /// [`Strategy::MacroAlone`].
-    Macro(MacroAlone),
+    Macro(Box<MacroAlone>),
     /// [`Strategy::WholeSystem`] and [`Strategy::Dextrous`].
     Coordination(Box<DextrousCoordination>),
 }
@@ -397,14 +401,14 @@ pub fn strategy_controller(
     strategy: Strategy,
 ) -> Result<RigController> {
     Ok(match strategy {
-        Strategy::MacroAlone => RigController::Macro(MacroAlone::new(
+        Strategy::MacroAlone => RigController::Macro(Box::new(MacroAlone::new(
             model,
             &config.setup.frame,
             config.split,
             &config.initial_q()[config.split..],
             config.gains,
             config.mini_hold_frequency,
-        )?),
+        )?)),
         Strategy::WholeSystem => {
             RigController::Coordination(Box::new(coordination_controller(model, config, false)?))
         }
@@ -537,7 +541,8 @@ pub fn run(config: &MacroMiniConfig) -> Result<MacroMiniReport> {
     let (x0, _) = pose_at(&model, frame, &q0)?;
     let step = Vector3::from(config.step);
     let distance = step.norm();
-    if !(distance > 0.0) || !(config.circle_radius > 0.0 && config.circle_frequency > 0.0) {
+    let positive = distance > 0.0 && config.circle_radius > 0.0 && config.circle_frequency > 0.0;
+    if !positive {
         return Err(SimError::InvalidParameter {
             name: "step",
             reason: "the step, the circle radius and frequency must be positive".into(),
