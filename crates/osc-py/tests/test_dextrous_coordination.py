@@ -155,7 +155,8 @@ def test_rapier_simulator_runs_the_controller(rig):
     x = rig.frame_position(mid, "flange")
     sim = osc.RapierSimulator(rig, dt=1e-3)
     sim.set_state(mid)
-    run = sim.run(0.2, c, {"position": x + [0.02, 0.0, 0.0]})
+    run = sim.run(0.5, c, {"position": x + [0.02, 0.0, 0.0]})
     assert np.all(np.isfinite(run["q"]))
-    # The flange moved towards the goal (rapier's integrator differs from the ABA's).
+    # The flange moved towards the goal: 80 % of the way for ω = 6 rad/s (rapier integrates
+    # differently from the ABA simulator, hence the loose bound).
     assert run["x"][-1][0] - x[0] > 0.01
