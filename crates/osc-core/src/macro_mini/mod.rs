@@ -1,4 +1,5 @@
-//! Chapter 7 of the notes, §7.1–7.2: kinematics and dynamics of macro/mini structures.
+//! Chapter 7 of the notes: kinematics and dynamics of macro/mini structures (§7.1–7.2) and
+//! their dextrous dynamic coordination (§7.3, [`DextrousCoordination`]).
 //!
 //! A serial combination of two manipulators: the *macro* (joints 0 .. n_M, attached to the
 //! ground) carries the *mini* (joints n_M .. n). [`MacroMini`] splits any [`crate::Model`] at
@@ -13,6 +14,8 @@
 //!   angular blocks (eq. 7.14–7.17, Corollary 2.1) by [`MacroMini::block`].
 //!
 //! [`ThreeDofExample`] builds the 3-dof arm of the notes' example (Fig. 7.3).
+//! [`DextrousCoordination`] controls a macro/mini system as one redundant arm with the
+//! null-space pull of the mini joints to mid-range (eq. 7.19–7.21).
 //!
 //! # Lemma 2 from the LᵀDL factor
 //!
@@ -63,8 +66,10 @@
 //! singularity of the mini, Λ_m⁻¹ loses rank and Λ_m does not exist
 //! ([`MacroMini::mini_inertia`] reports it); its inverse and the decomposition always do.
 
+mod coordination;
 mod decomposition;
 mod three_dof;
 
+pub use coordination::{DextrousCoordination, NullSpaceGradient};
 pub use decomposition::{BlockDecomposition, MacroMini, OperationalBlock};
 pub use three_dof::ThreeDofExample;
