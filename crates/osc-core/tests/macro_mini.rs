@@ -258,13 +258,18 @@ fn on_carriages(model: &Model, name: &str, axes: &[Vector3<f64>], masses: &[f64]
     b.build().unwrap()
 }
 
-/// The PUMA 560 (AKB) on an x–y gantry (40 kg and 25 kg carriages): `models/puma560_gantry.urdf`
-/// does not exist in this branch, so the rig is built here.
+/// The PUMA 560 (AKB) on its x–y gantry as shipped: `models/puma560_gantry.urdf` (joints
+/// gantry_x, gantry_y, j1 .. j6; split 2).
 fn puma_on_gantry() -> Model {
+    load_model_file("puma560_gantry.urdf")
+}
+
+/// The same PUMA on light carriages (40 kg and 25 kg) built here, a second rig for Lemma 2.
+fn puma_on_light_gantry() -> Model {
     let puma = load_model_file("puma560_akb.urdf");
     on_carriages(
         &puma,
-        "puma560_gantry",
+        "puma560_light_gantry",
         &[Vector3::x(), Vector3::y()],
         &[40.0, 25.0],
     )
@@ -511,30 +516,34 @@ fn lemma_2_on_the_panda_split_at_joint_1() {
 
 #[test]
 fn lemma_2_on_a_puma_on_a_gantry() {
-    let rig = puma_on_gantry();
-    assert_eq!(rig.dof(), 8);
-    let mut rng = XorShift64Star(0x7a11_0003);
-    let mut worst: f64 = 0.0;
-    for _ in 0..200 {
-        let q = random_q(&rig, &mut rng);
-        worst = worst.max(check_lemma_2(
-            &rig,
-            2,
-            "flange",
-            TaskSelection::Pose,
-            &q,
-            1e-10,
-        ));
-        worst = worst.max(check_lemma_2(
-            &rig,
-            1,
-            "flange",
-            TaskSelection::Pose,
-            &q,
-            1e-10,
-        ));
+    for rig in [puma_on_gantry(), puma_on_light_gantry()] {
+        assert_eq!(rig.dof(), 8);
+        let mut rng = XorShift64Star(0x7a11_0003);
+        let mut worst: f64 = 0.0;
+        for _ in 0..200 {
+            let q = random_q(&rig, &mut rng);
+            worst = worst.max(check_lemma_2(
+                &rig,
+                2,
+                "flange",
+                TaskSelection::Pose,
+                &q,
+                1e-10,
+            ));
+            worst = worst.max(check_lemma_2(
+                &rig,
+                1,
+                "flange",
+                TaskSelection::Pose,
+                &q,
+                1e-10,
+            ));
+        }
+        eprintln!(
+            "Lemma 2, {}: largest relative deviation {worst:.2e}",
+            rig.name()
+        );
     }
-    eprintln!("Lemma 2, PUMA on gantry: largest relative deviation {worst:.2e}");
 }
 
 // ---------------------------------------------------------------------------------------------
