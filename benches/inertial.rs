@@ -76,7 +76,9 @@ fn bench_inertial(c: &mut Criterion) {
     group.bench_function("effective_mass_recursive", |b| {
         b.iter(|| {
             let q = &states[next()];
-            props.update_from_configuration(&model, &mut data, q).unwrap();
+            props
+                .update_from_configuration(&model, &mut data, q)
+                .unwrap();
             black_box(props.effective_mass(&u).unwrap())
         })
     });
@@ -92,7 +94,9 @@ fn bench_inertial(c: &mut Criterion) {
     group.bench_function("blocks", |b| {
         b.iter(|| {
             let q = &states[next()];
-            props.update_from_configuration(&model, &mut data, q).unwrap();
+            props
+                .update_from_configuration(&model, &mut data, q)
+                .unwrap();
             black_box((
                 props.linear_inertia_inverse(),
                 props.angular_inertia_inverse(),
@@ -105,7 +109,9 @@ fn bench_inertial(c: &mut Criterion) {
     group.bench_function("principal_axes", |b| {
         b.iter(|| {
             let q = &states[next()];
-            props.update_from_configuration(&model, &mut data, q).unwrap();
+            props
+                .update_from_configuration(&model, &mut data, q)
+                .unwrap();
             black_box((
                 props.principal_axes(InertialBlock::Linear).unwrap(),
                 props.principal_axes(InertialBlock::Angular).unwrap(),
@@ -115,7 +121,9 @@ fn bench_inertial(c: &mut Criterion) {
     group.bench_function("belted_ellipsoid", |b| {
         b.iter(|| {
             let q = &states[next()];
-            props.update_from_configuration(&model, &mut data, q).unwrap();
+            props
+                .update_from_configuration(&model, &mut data, q)
+                .unwrap();
             props
                 .ellipsoid(
                     InertialBlock::Linear,

@@ -77,13 +77,13 @@ pub mod control;
 pub mod controller;
 pub mod dynamics;
 mod error;
+pub mod inertial;
 pub mod kinematics;
+pub mod macro_mini;
 pub mod model;
 pub mod operational;
 pub mod redundancy;
 pub mod singularity;
-pub mod inertial;
-pub mod macro_mini;
 pub mod spatial;
 
 pub use controller::{ControlInput, Controller};

@@ -32,5 +32,5 @@ mod task_dynamics;
 
 pub use recursive_inverse_inertia::recursive_inverse_inertia;
 pub use task::{Task, TaskSelection};
-pub use task_dynamics::{InversionPolicy, TaskConditioning, TaskDynamics};
 pub(crate) use task_dynamics::cholesky_inverse;
+pub use task_dynamics::{InversionPolicy, TaskConditioning, TaskDynamics};

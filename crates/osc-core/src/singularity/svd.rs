@@ -397,11 +397,22 @@ mod tests {
             let u = svd.left.view((0, 0), (k, k)).into_owned();
             let v = svd.right.view((0, 0), (k, k)).into_owned();
             let eye = nalgebra::DMatrix::<f64>::identity(k, k);
-            assert!((u.transpose() * &u - &eye).amax() < 1e-13, "trial {trial}: UᵀU");
-            assert!((v.transpose() * &v - &eye).amax() < 1e-13, "trial {trial}: VᵀV");
-            let sigma = nalgebra::DMatrix::from_fn(k, k, |i, j| {
-                if i == j { svd.singular_values[i] } else { 0.0 }
-            });
+            assert!(
+                (u.transpose() * &u - &eye).amax() < 1e-13,
+                "trial {trial}: UᵀU"
+            );
+            assert!(
+                (v.transpose() * &v - &eye).amax() < 1e-13,
+                "trial {trial}: VᵀV"
+            );
+            let sigma =
+                nalgebra::DMatrix::from_fn(
+                    k,
+                    k,
+                    |i, j| {
+                        if i == j { svd.singular_values[i] } else { 0.0 }
+                    },
+                );
             let rebuilt = &u * sigma * v.transpose();
             assert!(
                 (rebuilt - block).amax() <= 1e-13 * scale,
@@ -416,7 +427,11 @@ mod tests {
     fn small_svd_left_vector_of_a_null_singular_value() {
         let mut a = Matrix6::<f64>::zeros();
         // Rows 0..2 independent, row 3 = row 0 + row 1: left null vector (1, 1, 0, −1)/√3.
-        let rows = [[1.0, 2.0, 0.5, -1.0], [0.0, 1.0, 3.0, 2.0], [2.0, -1.0, 1.0, 0.5]];
+        let rows = [
+            [1.0, 2.0, 0.5, -1.0],
+            [0.0, 1.0, 3.0, 2.0],
+            [2.0, -1.0, 1.0, 0.5],
+        ];
         for (r, row) in rows.iter().enumerate() {
             for c in 0..4 {
                 a[(r, c)] = row[c];
@@ -468,7 +483,10 @@ mod tests {
                         }
                     }
                 }
-                assert!((rebuilt - &a).amax() < 1e-13 * a.amax().max(1.0), "{m}×{n}: U Σ Vᵀ");
+                assert!(
+                    (rebuilt - &a).amax() < 1e-13 * a.amax().max(1.0),
+                    "{m}×{n}: U Σ Vᵀ"
+                );
             }
         }
     }
