@@ -51,12 +51,10 @@
 //! end effector's dynamics untouched, so that with exact estimates and no saturation the end
 //! effector moves as with the plain whole-system controller.
 
-use nalgebra::Vector6;
-
 use crate::controller::{ControlInput, Controller};
 use crate::error::{check_len, check_vector};
 use crate::operational::controllers::{
-    DynamicDecoupling, OrientationErrorKind, ServoGains, TrackingCommand, check_gain,
+    DynamicDecoupling, OrientationErrorKind, ServoGains, TrackingCommand, check_gain, select,
     tracking_acceleration,
 };
 use crate::operational::reference::PoseReference;
@@ -445,9 +443,8 @@ impl Controller for DextrousCoordination {
             &self.rotation,
             self.orientation_error,
         )?;
-        let e = (&self.last.position_error, &self.last.orientation_error);
-        self.errors = [e.0.x, e.0.y, e.0.z, e.1.x, e.1.y, e.1.z];
-        let f_star = select(&self.decoupling, &self.last.acceleration);
+        self.errors = self.last.errors();
+        let f_star = select(&self.decoupling.task().selection, &self.last.acceleration);
         let m = self.decoupling.dim();
         self.decoupling.decoupled_torque(&f_star[..m], None, out)?;
         self.null_space.fill(0.0);
@@ -464,16 +461,6 @@ impl Controller for DextrousCoordination {
     fn task_error(&self) -> &[f64] {
         &self.errors
     }
-}
-
-/// The task components S F*₆ of the decoupling's task (first m entries).
-fn select(decoupling: &DynamicDecoupling, x: &Vector6<f64>) -> [f64; 6] {
-    let selection = &decoupling.task().selection;
-    let mut out = [0.0; 6];
-    for (r, o) in out.iter_mut().enumerate().take(selection.dim()) {
-        *o = selection.select(r, x.as_slice());
-    }
-    out
 }
 
 /// 1 ≤ split < n.

@@ -9,7 +9,7 @@ use crate::controller::{ControlInput, Controller};
 use crate::dynamics::update_joint_space_model;
 use crate::error::check_len;
 use crate::operational::controllers::{OrientationErrorKind, ServoGains, check_gain};
-use crate::operational::controllers::{goal_force, state_from_kinematics};
+use crate::operational::controllers::{goal_force, select, state_from_kinematics};
 use crate::operational::reference::PoseSetPoint;
 use crate::operational::{Task, TaskDynamics, TaskSelection};
 use crate::redundancy::PostureTask;
@@ -397,11 +397,10 @@ impl Controller for SingularityAwareController {
             &w,
             || Ok(delta_phi),
         )?;
-        let (mut e, mut f_star) = ([0.0; 6], [0.0; 6]);
-        for r in 0..m {
-            e[r] = self.task.selection.select(r, e6.as_slice());
-            f_star[r] = self.task.selection.select(r, f6.as_slice());
-        }
+        let (e, f_star) = (
+            select(&self.task.selection, &e6),
+            select(&self.task.selection, &f6),
+        );
         self.task_error = e;
         // The singular directions inside their neighbourhoods.
         let k = self.analysis.update_from_kinematics(

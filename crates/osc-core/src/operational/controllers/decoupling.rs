@@ -110,7 +110,7 @@ pub(crate) fn state_from_kinematics(
 
 /// The task components S x₆ of an operational 6-vector (first `selection.dim()` entries).
 #[inline]
-pub(super) fn select(selection: &TaskSelection, x: &Vector6<f64>) -> [f64; 6] {
+pub(crate) fn select(selection: &TaskSelection, x: &Vector6<f64>) -> [f64; 6] {
     let mut out = [0.0; 6];
     for (r, o) in out.iter_mut().enumerate().take(selection.dim()) {
         *o = selection.select(r, x.as_slice());

@@ -49,8 +49,8 @@ mod trajectory_tracking;
 mod two_rate;
 mod unified_force;
 
-pub(crate) use decoupling::state_from_kinematics;
 pub use decoupling::{DynamicDecoupling, OperationalState, TaskCommand};
+pub(crate) use decoupling::{select, state_from_kinematics};
 pub use goal_position::GoalPositionController;
 pub(crate) use goal_position::goal_force;
 pub use passive::PassiveController;

@@ -23,7 +23,7 @@ pub struct TrackingCommand {
 
 impl TrackingCommand {
     /// (x_p − x_pd; δΦ) as 6 numbers, the task error a loop records.
-    pub(super) fn errors(&self) -> [f64; 6] {
+    pub(crate) fn errors(&self) -> [f64; 6] {
         let (e, p) = (&self.position_error, &self.orientation_error);
         [e.x, e.y, e.z, p.x, p.y, p.z]
     }
