@@ -22,6 +22,8 @@
 //!   extremes, the ellipsoid and the belted ellipsoid.
 //! * [`macro_mini`]: §7.1–7.2, macro/mini structures: the composed Jacobian J0 = [V J_M, J_m]
 //!   and the decomposition Λ0⁻¹ = Λ_m⁻¹ + Λ̄_C of the reduced inertial properties.
+//! * [`multi_arm`]: chapter 8, multi-arm systems: the rig (arms, bases, grasps, held object),
+//!   the augmented object and the distribution of its wrench among the arms.
 //!
 //! Every per-cycle function takes `&Model` and `&mut Data` and performs no heap allocation.
 //!
@@ -81,6 +83,7 @@ pub mod inertial;
 pub mod kinematics;
 pub mod macro_mini;
 pub mod model;
+pub mod multi_arm;
 pub mod operational;
 pub mod redundancy;
 pub mod singularity;
