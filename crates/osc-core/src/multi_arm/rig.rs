@@ -6,6 +6,8 @@ use std::ops::Range;
 use nalgebra::Vector3;
 
 use crate::controller::ControlledSystem;
+use crate::error::check_vector;
+use crate::kinematics::frame_pose;
 use crate::spatial::{SpatialInertia, Transform};
 use crate::{Data, FrameId, Model, OscError, Result};
 
@@ -97,6 +99,100 @@ impl MultiArmRig {
             gravity_acceleration,
             offsets,
         })
+    }
+
+    /// A rig whose loops close at the stacked configuration `q` with the object frame at
+    /// `world_to_object` (world_T_O): each arm's `object_to_grasp` is replaced by
+    /// `world_T_O⁻¹ · world_T_base · base_T_grasp(q_i)`, so `q` and that object pose are a
+    /// consistent state of the closed chain.
+    ///
+    /// Errors: those of [`MultiArmRig::new`]; [`OscError::DimensionMismatch`] /
+    /// [`OscError::InvalidArgument`] for a `q` of the wrong length or with non-finite entries;
+    /// [`OscError::InvalidArgument`] for a non-rigid `world_to_object`.
+    pub fn from_configuration(
+        arms: Vec<RigArm>,
+        object: RigObject,
+        gravity_acceleration: Vector3<f64>,
+        q: &[f64],
+        world_to_object: &Transform,
+    ) -> Result<Self> {
+        let mut rig = Self::new(arms, object, gravity_acceleration)?;
+        check_vector("q", q, rig.dof())?;
+        check_transform(0, "world_to_object", world_to_object).map_err(|_| {
+            OscError::InvalidArgument {
+                argument: "world_to_object",
+                reason: "not a finite rigid transform".into(),
+            }
+        })?;
+        let object_inverse = world_to_object.inverse();
+        let mut poses = vec![Transform::identity(); rig.arm_count()];
+        rig.grasp_poses(&mut rig.create_data(), q, &mut poses)?;
+        for (arm, pose) in rig.arms.iter_mut().zip(&poses) {
+            arm.object_to_grasp = object_inverse * *pose;
+        }
+        Ok(rig)
+    }
+
+    /// world_T_grasp of every arm at the stacked configuration `q` (into `out`, one per arm):
+    /// `world_T_base · base_T_grasp(q_i)`. No allocation.
+    ///
+    /// Errors: [`OscError::DimensionMismatch`] / [`OscError::InvalidArgument`] for a `q` of the
+    /// wrong length or with non-finite entries, [`OscError::InvalidArgument`] for an `out`
+    /// without one entry per arm; [`OscError::WorkspaceMismatch`] for a
+    /// workspace of another rig.
+    pub fn grasp_poses(&self, data: &mut RigData, q: &[f64], out: &mut [Transform]) -> Result<()> {
+        check_vector("q", q, self.dof())?;
+        if out.len() != self.arms.len() || data.arms.len() != self.arms.len() {
+            return Err(OscError::InvalidArgument {
+                argument: "out",
+                reason: format!(
+                    "expected one pose and one workspace per arm ({}), got {} and {}",
+                    self.arms.len(),
+                    out.len(),
+                    data.arms.len()
+                ),
+            });
+        }
+        for (i, (arm, pose)) in self.arms.iter().zip(out.iter_mut()).enumerate() {
+            let local = frame_pose(
+                &arm.model,
+                &mut data.arms[i],
+                &q[self.joint_range(i)],
+                arm.grasp_frame,
+            )?;
+            *pose = arm.base * local;
+        }
+        Ok(())
+    }
+
+    /// The largest loop-closure error at the stacked configuration `q` and object pose
+    /// `world_to_object`: (position error in m, orientation error in rad) over the arms, between
+    /// each arm's grasp frame and its placement `world_T_O · O_T_grasp` on the object. `poses`
+    /// (one per arm) receives the arms' grasp poses. No allocation.
+    pub fn closure_error(
+        &self,
+        data: &mut RigData,
+        q: &[f64],
+        world_to_object: &Transform,
+        poses: &mut [Transform],
+    ) -> Result<(f64, f64)> {
+        self.grasp_poses(data, q, poses)?;
+        let mut worst = (0.0_f64, 0.0_f64);
+        for (arm, pose) in self.arms.iter().zip(poses.iter()) {
+            let target = *world_to_object * arm.object_to_grasp;
+            let dp = (pose.translation - target.translation).norm();
+            let r = target.rotation.transpose() * pose.rotation;
+            let sin = 0.5
+                * Vector3::new(
+                    r[(2, 1)] - r[(1, 2)],
+                    r[(0, 2)] - r[(2, 0)],
+                    r[(1, 0)] - r[(0, 1)],
+                )
+                .norm();
+            let angle = sin.atan2(0.5 * (r.trace() - 1.0));
+            worst = (worst.0.max(dp), worst.1.max(angle));
+        }
+        Ok(worst)
     }
 
     /// The arms, in the rig's order.
