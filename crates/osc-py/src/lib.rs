@@ -19,6 +19,7 @@
 //! * `inertial.rs`: the inertial properties of chapter 6 (effective mass and inertia, their
 //!   extremes, ellipsoid and belted ellipsoid), methods of `osc.Model`;
 //! * `macro_mini.rs`: macro/mini structures of §7.1–7.2 (`osc.MacroMini`);
+//! * `multi_arm.rs`: multi-arm systems of chapter 8 (`osc.MultiArmRig`);
 //! * `controllers/`: the controller classes (one file each), their references and their place
 //!   in the simulators' loop;
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
@@ -59,6 +60,8 @@ mod model;
 #[cfg(not(doctest))]
 mod models;
 #[cfg(not(doctest))]
+mod multi_arm;
+#[cfg(not(doctest))]
 mod operational;
 #[cfg(not(doctest))]
 mod rapier_simulator;
@@ -96,6 +99,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     representations::register(m)?;
     singularity::register(m)?;
     macro_mini::register(m)?;
+    multi_arm::register(m)?;
     controllers::register(m)?;
     simulator::register(m)?;
     scenarios::register(m)?;

@@ -121,6 +121,11 @@ PUMA = osc.models.puma560()
 PUMA_CLOSED = osc.PumaSingularities(PUMA)
 Q_PUMA = np.array([0.3, 0.5, 0.1, 0.4, 0.05, 0.2])
 MACRO_MINI = osc.MacroMini(PANDA, 1, "flange")
+Q_RIG = np.array([0.1, -0.6, 0.4, 0.2, 0.7, -0.3, -0.2, -0.5, 0.5, 0.1, 0.6, 0.4])
+OBJECT_POSE = np.eye(4)
+RIG = osc.MultiArmRig.from_configuration(
+    [PUMA, PUMA], [np.eye(4), np.diag([-1.0, -1.0, 1.0, 1.0]) + np.eye(4, k=3) * 0.9], ["flange", "flange"],
+    Q_RIG, OBJECT_POSE, 2.0)
 
 
 def function_calls():
@@ -154,6 +159,9 @@ def function_calls():
     yield "PumaSingularities.reduced_jacobian", lambda q, f: PUMA_CLOSED.reduced_jacobian(PUMA, q, f, ["elbow", "head"]), [vec(6, Q_PUMA), FRAME]
     yield "MacroMini", lambda f: osc.MacroMini(PANDA, 1, f), [FRAME]
     yield "MacroMini.update", MACRO_MINI.update, [vec(N)]
+    yield "MultiArmRig.grasp_poses", RIG.grasp_poses, [vec(12, Q_RIG)]
+    yield "MultiArmRig.closure_error", RIG.closure_error, [vec(12, Q_RIG), mat(4, 4, OBJECT_POSE)]
+    yield "MultiArmRig.from_configuration", lambda q, x: osc.MultiArmRig.from_configuration([PUMA, PUMA], [np.eye(4), np.eye(4)], ["flange", 7], q, x, 2.0), [vec(12, Q_RIG), mat(4, 4, OBJECT_POSE)]
 
 
 def controller_calls():

@@ -624,6 +624,64 @@ class MacroMini:
         mini_inertia_inverse, coupling_inertia_inverse (3, 3), inertia, mini_inertia (or None)."""
 
 # -- controllers --------------------------------------------------------------------------
+class MultiArmRig:
+    """N arms placed in a world frame that rigidly hold one object (chapter 8): bases
+    world_T_base, grasp frames, grasp placements O_T_grasp in the object frame O (origin = the
+    operational point), the object's mass, centre of mass and inertia in O, world gravity.
+    Stacked q, q̇, Γ follow the rig's arm order; wrenches are [f; n] in world axes."""
+
+    def __init__(
+        self,
+        models: Sequence[Model],
+        bases: Sequence[ArrayLike],
+        grasp_frames: Sequence[Frame],
+        object_to_grasp: Sequence[ArrayLike],
+        object_mass: float,
+        object_com: Optional[ArrayLike] = None,
+        object_inertia: Optional[ArrayLike] = None,
+        gravity_acceleration: Optional[ArrayLike] = None,
+    ) -> None:
+        """OscError for lists of different lengths, no arm, an unknown grasp frame, a
+        non-rigid transform, non-finite numbers, object_mass ≤ 0, an unphysical inertia."""
+    @staticmethod
+    def from_configuration(
+        models: Sequence[Model],
+        bases: Sequence[ArrayLike],
+        grasp_frames: Sequence[Frame],
+        q: ArrayLike,
+        object_pose: ArrayLike,
+        object_mass: float,
+        object_com: Optional[ArrayLike] = None,
+        object_inertia: Optional[ArrayLike] = None,
+        gravity_acceleration: Optional[ArrayLike] = None,
+    ) -> "MultiArmRig":
+        """A rig whose loops close at the stacked q with O at object_pose (4, 4)."""
+    @property
+    def arm_count(self) -> int: ...
+    @property
+    def dof(self) -> int: ...
+    def joint_range(self, i: int) -> Tuple[int, int]:
+        """(start, stop) of arm i's joints in the stacked vectors."""
+    def arm_model(self, i: int) -> Model:
+        """Arm i's model, with world gravity rotated into its base frame."""
+    def base(self, i: int) -> Array:
+        """world_T_base of arm i (4, 4)."""
+    def grasp_frame(self, i: int) -> str: ...
+    def object_to_grasp(self, i: int) -> Array:
+        """O_T_grasp of arm i (4, 4)."""
+    @property
+    def object_mass(self) -> float: ...
+    @property
+    def object_com(self) -> Array: ...
+    @property
+    def object_inertia(self) -> Array: ...
+    @property
+    def gravity_acceleration(self) -> Array: ...
+    def grasp_poses(self, q: ArrayLike) -> Array:
+        """world_T_grasp of every arm at the stacked q: (N, 4, 4)."""
+    def closure_error(self, q: ArrayLike, object_pose: ArrayLike) -> Tuple[float, float]:
+        """(position error m, orientation error rad), the worst over the arms."""
+
 class _NullSpacePosture:
     def set_posture(
         self,
