@@ -953,12 +953,116 @@ fn error_link_with_two_parents() {
 }
 
 #[test]
-fn error_mimic_joint() {
+fn mimic_joints_load_as_independent_joints_with_a_warning() {
+    let plain = Model::from_urdf_str(&two_link("")).unwrap();
+    assert!(plain.warnings().is_empty(), "{:?}", plain.warnings());
     let xml = two_link("").replace(
         "<child link=\"l2\"/>",
-        "<child link=\"l2\"/><mimic joint=\"j1\" multiplier=\"2\"/>",
+        "<child link=\"l2\"/><mimic joint=\"j1\" multiplier=\"2\" offset=\"0.1\"/>",
     );
-    expect_error(&xml, &["`j2`", "mimic"]);
+    let mimic = Model::from_urdf_str(&xml).unwrap();
+    // The same model (two independent coordinates) ...
+    assert_eq!(mimic.dof(), 2);
+    let q = [0.4, -1.1];
+    assert_eq!(mass_matrix_of(&mimic, &q), mass_matrix_of(&plain, &q));
+    // ... with the coupling reported, in strict mode as well.
+    let strict = Model::from_urdf_str_with(&xml, &UrdfOptions::strict()).unwrap();
+    for m in [&mimic, &strict] {
+        assert_eq!(m.warnings().len(), 1);
+        let w = &m.warnings()[0];
+        assert!(
+            w.contains("`j2` mimics joint `j1`")
+                && w.contains("multiplier 2")
+                && w.contains("offset 0.1"),
+            "{w}"
+        );
+    }
+}
+
+#[test]
+fn visual_collision_gazebo_and_material_elements_are_never_parsed() {
+    // Geometry that urdf-rs alone rejects ("missing field `filename`"), as in iCub and Romeo,
+    // and a top-level material with a texture without a file name.
+    let junk = "<visual><geometry><mesh/></geometry><material name=\"m\"><texture/></material></visual>\
+                <collision><geometry><mesh/></geometry></collision>";
+    let xml = two_link("<gazebo reference=\"l1\"><material>Gazebo/Grey</material><mesh/></gazebo>")
+        .replacen(
+            "<link name=\"l1\">",
+            &format!("<link name=\"l1\">{junk}"),
+            1,
+        )
+        .replacen(
+            "xmlns:drake=\"http://drake.mit.edu\">",
+            "xmlns:drake=\"http://drake.mit.edu\"><material name=\"grey\"><texture/></material>",
+            1,
+        );
+    assert!(
+        xml.contains("<texture/>") && xml.contains("<mesh/>"),
+        "{xml}"
+    );
+    let model = Model::from_urdf_str(&xml).unwrap();
+    let plain = Model::from_urdf_str(&two_link("")).unwrap();
+    let q = [0.3, 0.7];
+    assert_eq!(mass_matrix_of(&model, &q), mass_matrix_of(&plain, &q));
+    assert!(model.warnings().is_empty());
+}
+
+#[test]
+fn error_xml_nested_too_deep_instead_of_a_stack_overflow() {
+    // 15 000 levels: urdf-rs's recursive descent would overflow the stack.
+    let deep = format!(
+        "<robot name=\"d\"><link name=\"a\"/>{}{}</robot>",
+        "<x>".repeat(15_000),
+        "</x>".repeat(15_000)
+    );
+    expect_error(&deep, &["levels deep"]);
+    let in_link = format!(
+        "<robot name=\"d\"><link name=\"a\">{}{}</link></robot>",
+        "<x>".repeat(15_000),
+        "</x>".repeat(15_000)
+    );
+    expect_error(&in_link, &["levels deep"]);
+}
+
+#[test]
+fn rounding_level_inertia_violations_are_repaired_and_reported() {
+    // TIAGo's `base_antenna_left_link` (mass 1e-6 kg): principal moments
+    // (9.087e-8, −3.535e-8, 3.501e-8), a violation far below 1e-6 kg·m².
+    let tiago = "ixx=\"0.00000002371\" ixy=\"0.00000006119\" ixz=\"0.00000001179\" \
+                 iyy=\"0.00000002833\" iyz=\"0.00000000774\" izz=\"0.00000003849\"";
+    let xml = two_link("").replacen(
+        "ixx=\"0.01\" ixy=\"0\" ixz=\"0\" iyy=\"0.02\" iyz=\"0\" izz=\"0.02\"",
+        tiago,
+        1,
+    );
+    assert!(xml.contains("0.00000006119"), "{xml}");
+    let model = Model::from_urdf_str(&xml).unwrap();
+    assert_eq!(model.warnings().len(), 1);
+    let w = &model.warnings()[0];
+    assert!(
+        w.contains("`l1`") && w.contains("-3.53") && w.contains("repaired"),
+        "{w}"
+    );
+    // The repaired tensor is the PSD projection: principal moments (9.087e-8, 0, 3.501e-8).
+    let about_com = model.inertia(0).inertia_com();
+    let eig = about_com.symmetric_eigenvalues();
+    let mut e = [eig[0], eig[1], eig[2]];
+    e.sort_by(f64::total_cmp);
+    assert!(e[0].abs() < 1e-16, "{e:?}"); // 0, up to I_o − m c c recovering I_c
+    assert!(
+        (e[1] - 3.500846e-8).abs() < 1e-13 && (e[2] - 9.087010e-8).abs() < 1e-13,
+        "{e:?}"
+    );
+    // Strict mode rejects it, naming the option.
+    let message = expect_error_with(
+        &xml,
+        &UrdfOptions::strict(),
+        &["`l1`", "reject_rounded_inertias"],
+    );
+    assert!(message.contains("rounding"), "{message}");
+    // A real violation (−0.01 kg·m², far above both tolerances) is still an error.
+    let negative = two_link("").replacen("ixx=\"0.01\"", "ixx=\"-0.01\"", 1);
+    expect_error(&negative, &["`l1`", "not physical"]);
 }
 
 #[test]
@@ -1018,9 +1122,13 @@ fn error_transmission_naming_an_unknown_joint() {
         "<drake:rotor_inertia value=\"0.1\"/>",
     ));
     expect_error(&xml, &["`t9`", "`j9`"]);
-    // Even without drake tags, a transmission must name a joint of the file.
+    // Without drake tags osc reads nothing from it: it is ignored with a warning, as ROS's
+    // urdfdom ignores transmissions (TALOS's one-arm file keeps the transmissions of the
+    // whole robot).
     let xml = two_link(&transmission("t8", "j8", ""));
-    expect_error(&xml, &["`t8`", "`j8`"]);
+    let model = Model::from_urdf_str(&xml).unwrap();
+    assert_eq!(model.warnings().len(), 1);
+    assert!(model.warnings()[0].contains("`t8`") && model.warnings()[0].contains("`j8`"));
     // A rotor on a fixed joint cannot be honoured.
     let xml = robot(
         &[

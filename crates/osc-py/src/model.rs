@@ -435,12 +435,15 @@ impl PyModel {
     /// from the root link (for a chain: from the base to the tip); fixed joints merge their
     /// link's inertia into the parent body and keep the link as a frame. Rotor inertias come from
     /// Drake-style `<transmission>` tags (`drake:rotor_inertia`, `drake:gear_ratio`), friction
-    /// from `<dynamics>`. Meshes are never loaded.
+    /// from `<dynamics>`. Meshes are never loaded; visual, collision, gazebo and material
+    /// elements are not parsed. `<mimic>` joints load as independent joints, and an inertia
+    /// tensor with a rounding-level negative principal moment (≤ max(1e-6 · trace, 1e-6 kg·m²))
+    /// is repaired; both are listed in `model.warnings`.
     ///
     /// Args:
     ///     path: the file (str or os.PathLike).
     ///     strict: also reject inertia tensors violating the triangle inequality (the published
-    ///         PUMA 560 data do).
+    ///         PUMA 560 data do) and those the rounding repair would fix.
     ///     gravity_acceleration: the gravity acceleration g0 in the base frame (3; default
     ///         (0, 0, -9.81) m/s²).
     ///
@@ -598,6 +601,14 @@ impl PyModel {
     #[getter]
     fn name(&self) -> &str {
         self.model.name()
+    }
+
+    /// What the loader changed or interpreted (a list of sentences): an inertia tensor repaired
+    /// from a rounding-level violation, a `<mimic>` joint loaded as an independent joint.
+    /// Empty for a model taken exactly as written.
+    #[getter]
+    fn warnings(&self) -> Vec<String> {
+        self.model.warnings().to_vec()
     }
 
     /// Number of degrees of freedom n (the length of q).

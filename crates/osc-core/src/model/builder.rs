@@ -28,6 +28,7 @@ pub struct ModelBuilder {
     inertias: Vec<SpatialInertia>,
     frames: Vec<Frame>,
     gravity_acceleration: Vector3<f64>,
+    warnings: Vec<String>,
 }
 
 impl ModelBuilder {
@@ -40,6 +41,7 @@ impl ModelBuilder {
             inertias: Vec::new(),
             frames: Vec::new(),
             gravity_acceleration: DEFAULT_GRAVITY_ACCELERATION,
+            warnings: Vec::new(),
         }
     }
 
@@ -227,7 +229,14 @@ impl ModelBuilder {
             frames: self.frames,
             gravity_acceleration: self.gravity_acceleration,
             supports,
+            warnings: self.warnings,
         })
+    }
+
+    /// Records what a loader changed or interpreted (reported by [`Model::warnings`]).
+    pub fn add_warning(&mut self, warning: impl Into<String>) -> &mut Self {
+        self.warnings.push(warning.into());
+        self
     }
 
     fn joint_mut(&mut self, joint: usize) -> Result<&mut Joint> {

@@ -60,12 +60,21 @@ pub struct Model {
     pub(crate) gravity_acceleration: Vector3<f64>,
     /// `supports[i]`: bodies on the path from the base to body i, in increasing order, i included.
     pub(crate) supports: Vec<Vec<usize>>,
+    /// What a loader changed or interpreted on the way (see [`Model::warnings`]).
+    pub(crate) warnings: Vec<String>,
 }
 
 impl Model {
     /// Robot name.
     pub fn name(&self) -> &str {
         &self.name
+    }
+
+    /// What the loader changed or interpreted while building the model, one sentence each:
+    /// an inertia tensor repaired from a rounding-level violation, a `<mimic>` joint loaded as
+    /// an independent joint (see [`urdf`]). Empty for a model taken exactly as written.
+    pub fn warnings(&self) -> &[String] {
+        &self.warnings
     }
 
     /// Number of degrees of freedom n (= number of joints = length of q).

@@ -16,24 +16,42 @@
 //! * Joints `revolute`, `continuous` (revolute without position limits) and `prismatic`, with
 //!   any `<origin xyz rpy>` (R = Rz(yaw) Ry(pitch) Rx(roll), [`Transform::from_xyz_rpy`]) and any
 //!   non-zero `<axis>` (normalised). `fixed` joints merge their child link into the nearest
-//!   moving ancestor (see below). `floating`, `planar`, `spherical` joints and `<mimic>` are
-//!   rejected with an error naming the joint.
+//!   moving ancestor (see below). `floating`, `planar`, `spherical` joints are rejected with an
+//!   error naming the joint.
+//! * `<mimic>`: a mimicking joint is loaded as an **independent** joint, as Pinocchio and
+//!   MuJoCo's URDF import do without their mimic options, so that the joint order and count
+//!   match other tools (the Panda's two finger joints are two coordinates). The coupling
+//!   q_j = multiplier · q_k + offset is not enforced; [`Model::warnings`] names each such joint
+//!   with its leader, multiplier and offset.
 //! * `<inertial>`: mass, COM = `origin xyz`, and the tensor rotated into the link frame,
 //!   I_link = R I Rᵀ with R from `origin rpy`. Links without `<inertial>` are massless. Inertias
 //!   are validated ([`SpatialInertia::from_com`]): non-negative mass and a symmetric positive
 //!   semi-definite tensor always; the triangle inequalities of principal moments only with
 //!   [`UrdfOptions::require_triangle_inequality`], because the published PUMA 560 data set
-//!   violates them.
+//!   violates them. **Rounding repair:** a symmetric tensor whose most negative principal moment
+//!   λ_min is a rounding-level violation, |λ_min| ≤ max(10⁻⁶ · tr I, 10⁻⁶ kg·m²) — the
+//!   resolution of a file that prints inertias to six decimals; TIAGo's antenna links (mass
+//!   10⁻⁶ kg, λ_min = −3.5·10⁻⁸) are the case met in practice — is repaired by setting its
+//!   negative principal moments to zero (I = V max(Λ, 0) Vᵀ), and the repair is reported in
+//!   [`Model::warnings`]. A larger violation is an error, and
+//!   [`UrdfOptions::reject_rounded_inertias`] (set by [`UrdfOptions::strict`]) rejects the
+//!   rounding-level ones too.
 //! * `<limit>`: see [the limit rules](#joint-limits).
 //! * `<dynamics damping friction>` → [`Joint::damping`](super::Joint::damping) and
 //!   [`Joint::friction`](super::Joint::friction).
 //! * Rotor inertia, Drake's convention: in a `<transmission>`, the `<joint name=…>` element names
 //!   the joint, and its `<actuator>` may hold `<drake:rotor_inertia value="J"/>` and
 //!   `<drake:gear_ratio value="G"/>` (G defaults to 1 as in Drake). The joint gets the armature
-//!   G²·J (added to A_ii). Transmissions without `drake:rotor_inertia` set nothing, but every
-//!   transmission must name a joint of the file.
+//!   G²·J (added to A_ii). Transmissions without `drake:rotor_inertia` set nothing; one of them
+//!   that names a joint not in the file is ignored with a warning (ROS's urdfdom ignores
+//!   transmissions; TALOS's one-arm file keeps those of the whole robot), while a rotor inertia
+//!   for an unknown joint is an error.
 //! * Visuals, collisions, meshes, materials, `<gazebo>` and other tags are ignored; mesh file
-//!   names are never resolved.
+//!   names are never resolved. They are removed before the XML reaches urdf-rs, so that an
+//!   element osc does not read cannot fail the load for a missing attribute (iCub's and Romeo's
+//!   `<texture/>` without `filename`, which ROS's urdfdom accepts). The XML may nest at most
+//!   [`MAX_XML_DEPTH`] elements deep (a typed error beyond: a deeper document would exhaust the
+//!   parser's stack).
 //! * Gravity is the default (0, 0, −9.81).
 //!
 //! # Joint order (the order of q)
@@ -85,6 +103,14 @@ use crate::{OscError, Result};
 /// The source name used in errors for URDF given as a string.
 pub const STRING_SOURCE: &str = "<string>";
 
+/// The deepest element nesting the loader accepts (a URDF needs about 6 levels).
+pub const MAX_XML_DEPTH: usize = 256;
+
+/// Tolerances of the rounding repair of inertia tensors (module docs): relative to the trace
+/// and absolute (kg·m²).
+const INERTIA_ROUNDING_RELATIVE: f64 = 1e-6;
+const INERTIA_ROUNDING_ABSOLUTE: f64 = 1e-6;
+
 /// Options of the URDF loader.
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct UrdfOptions {
@@ -95,14 +121,19 @@ pub struct UrdfOptions {
     /// Corke's set, do, and such a tensor still gives a positive (semi-)definite A(q). Negative
     /// mass, negative principal moments and asymmetric tensors are rejected in any case.
     pub require_triangle_inequality: bool,
+    /// Reject an inertia tensor with a rounding-level negative principal moment instead of
+    /// repairing it (module docs). Default `false` (repaired, with a warning).
+    pub reject_rounded_inertias: bool,
 }
 
 impl UrdfOptions {
     /// The strict options: every inertia must pass [`SpatialInertia::from_com`] unchanged
-    /// (see [`UrdfOptions::require_triangle_inequality`]).
+    /// (see [`UrdfOptions::require_triangle_inequality`] and
+    /// [`UrdfOptions::reject_rounded_inertias`]).
     pub fn strict() -> Self {
         Self {
             require_triangle_inequality: true,
+            reject_rounded_inertias: true,
         }
     }
 }
@@ -151,8 +182,9 @@ pub fn load_urdf_str(xml: &str, source_name: &str, options: &UrdfOptions) -> Res
         source_name: source_name.to_string(),
         message,
     };
+    let kept = strip_unused_elements(xml).map_err(fail)?;
     let robot =
-        urdf_rs::read_from_string(xml).map_err(|e| fail(format!("cannot parse the XML: {e}")))?;
+        urdf_rs::read_from_string(&kept).map_err(|e| fail(format!("cannot parse the XML: {e}")))?;
     let transmissions = parse_transmissions(xml).map_err(fail)?;
     build(&robot, &transmissions, options).map_err(fail)
 }
@@ -184,6 +216,9 @@ fn build(
     }
     let tree = resolve_tree(robot)?;
     let mut builder = ModelBuilder::new(robot.name.clone());
+    for warning in robot.joints.iter().filter_map(mimic_warning) {
+        builder.add_warning(warning);
+    }
 
     // Depth-first pre-order walk; the stack holds joints still to visit, the next one on top.
     // Every link is given its attachment: the body it is rigid with and its pose in that body.
@@ -253,13 +288,83 @@ fn check_joint_supported(joint: &urdf_rs::Joint) -> std::result::Result<(), Stri
             joint.name
         ));
     }
-    if let Some(mimic) = &joint.mimic {
-        return Err(format!(
-            "joint `{}` mimics joint `{}`: mimic joints are not supported",
-            joint.name, mimic.joint
-        ));
-    }
     Ok(())
+}
+
+/// The warning for a `<mimic>` joint loaded as an independent joint.
+fn mimic_warning(joint: &urdf_rs::Joint) -> Option<String> {
+    joint.mimic.as_ref().map(|mimic| {
+        format!(
+            "joint `{}` mimics joint `{}` (multiplier {}, offset {}): loaded as an independent \
+             joint, the coupling is not enforced",
+            joint.name,
+            mimic.joint,
+            mimic.multiplier.unwrap_or(1.0),
+            mimic.offset.unwrap_or(0.0)
+        )
+    })
+}
+
+/// `xml` without the elements osc never reads — `<visual>`, `<collision>` and `<gazebo>`
+/// anywhere, `<material>` directly under `<robot>` — so that their contents cannot fail the
+/// parse; rejects a nesting deeper than [`MAX_XML_DEPTH`]. One linear pass.
+fn strip_unused_elements(xml: &str) -> std::result::Result<std::borrow::Cow<'_, str>, String> {
+    let mut reader = quick_xml::Reader::from_str(xml);
+    let mut depth = 0usize;
+    // (depth at which the skipped element opened, byte offset where it starts)
+    let mut skipping: Option<(usize, usize)> = None;
+    let mut removed: Vec<(usize, usize)> = Vec::new();
+    loop {
+        let start = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
+        let event = reader
+            .read_event()
+            .map_err(|e| format!("cannot parse the XML: {e}"))?;
+        let end = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
+        let unused = |name: &[u8], depth: usize| {
+            matches!(name, b"visual" | b"collision" | b"gazebo")
+                || (name == b"material" && depth == 1)
+        };
+        match event {
+            Event::Start(e) => {
+                if skipping.is_none() && unused(e.name().as_ref(), depth) {
+                    skipping = Some((depth, start));
+                }
+                depth += 1;
+                if depth > MAX_XML_DEPTH {
+                    return Err(format!(
+                        "the XML nests elements more than {MAX_XML_DEPTH} levels deep"
+                    ));
+                }
+            }
+            Event::Empty(e) => {
+                if skipping.is_none() && unused(e.name().as_ref(), depth) {
+                    removed.push((start, end));
+                }
+            }
+            Event::End(_) => {
+                depth = depth.saturating_sub(1);
+                if let Some((d, from)) = skipping
+                    && d == depth
+                {
+                    removed.push((from, end));
+                    skipping = None;
+                }
+            }
+            Event::Eof => break,
+            _ => {}
+        }
+    }
+    if removed.is_empty() {
+        return Ok(std::borrow::Cow::Borrowed(xml));
+    }
+    let mut kept = String::with_capacity(xml.len());
+    let mut at = 0;
+    for (from, to) in removed {
+        kept.push_str(xml.get(at..from).unwrap_or_default());
+        at = to;
+    }
+    kept.push_str(xml.get(at..).unwrap_or_default());
+    Ok(std::borrow::Cow::Owned(kept))
 }
 
 /// Index of a link known to exist (checked by [`resolve_tree`]).
@@ -408,7 +513,7 @@ fn add_moving_joint(
         ));
     }
     let child = &robot.links[link_index(robot, &joint.child.link)];
-    let inertia = link_inertia(child, options)?;
+    let inertia = link_inertia(child, options, builder)?;
     let body = builder
         .add_joint(
             name.clone(),
@@ -445,7 +550,7 @@ fn attach_link(
     let l = &robot.links[link];
     if !moved_by_joint {
         // Validated even when it is dropped on the fixed base.
-        let inertia = link_inertia(l, options)?;
+        let inertia = link_inertia(l, options, builder)?;
         if let Some(b) = body {
             builder
                 .add_inertia(b, inertia.transformed(&pose))
@@ -463,6 +568,7 @@ fn attach_link(
 fn link_inertia(
     link: &urdf_rs::Link,
     options: &UrdfOptions,
+    builder: &mut ModelBuilder,
 ) -> std::result::Result<SpatialInertia, String> {
     let inertial = &link.inertial;
     let i = &inertial.inertia;
@@ -476,8 +582,28 @@ fn link_inertia(
         return Err(format!("link `{}`: non-finite inertial origin", link.name));
     }
     let frame = Transform::from_xyz_rpy(xyz, rpy);
-    let rotated = frame.rotation * tensor * frame.rotation.transpose();
     let mass = inertial.mass.value;
+    let tensor = match rounding_repair(&tensor) {
+        Some((repaired, before, after)) if mass.is_finite() && mass >= 0.0 => {
+            if options.reject_rounded_inertias {
+                return Err(format!(
+                    "link `{}`: inertia tensor with principal moments ({:.6e}, {:.6e}, {:.6e}) is \
+                     not positive semi-definite (a rounding-level violation, which \
+                     UrdfOptions::reject_rounded_inertias = false repairs)",
+                    link.name, before[0], before[1], before[2]
+                ));
+            }
+            builder.add_warning(format!(
+                "link `{}`: inertia tensor with principal moments ({:.6e}, {:.6e}, {:.6e}) \
+                 repaired to ({:.6e}, {:.6e}, {:.6e}) (a rounding-level violation of positive \
+                 semi-definiteness)",
+                link.name, before[0], before[1], before[2], after[0], after[1], after[2]
+            ));
+            repaired
+        }
+        _ => tensor,
+    };
+    let rotated = frame.rotation * tensor * frame.rotation.transpose();
     match SpatialInertia::from_com(mass, frame.translation, rotated) {
         Ok(inertia) => Ok(inertia),
         Err(e) => {
@@ -500,6 +626,38 @@ fn link_inertia(
             Err(format!("link `{}`: {}{hint}", link.name, model_message(&e)))
         }
     }
+}
+
+/// For a finite symmetric tensor with a negative principal moment within the rounding
+/// tolerance (module docs) but beyond [`SpatialInertia::from_com`]'s own (−1e-9 relative):
+/// the tensor with its negative principal moments set to zero, and the principal moments
+/// before and after. `None` for any other tensor.
+fn rounding_repair(tensor: &Matrix3<f64>) -> Option<(Matrix3<f64>, [f64; 3], [f64; 3])> {
+    if tensor.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let scale = tensor.amax().max(1e-300);
+    if (tensor - tensor.transpose()).amax() > 1e-9 * scale {
+        return None;
+    }
+    let sym = (tensor + tensor.transpose()) * 0.5;
+    let eigen = sym.symmetric_eigen();
+    let lowest = eigen.eigenvalues.min();
+    let trace = sym.trace().abs();
+    let tolerance = (INERTIA_ROUNDING_RELATIVE * trace).max(INERTIA_ROUNDING_ABSOLUTE);
+    if lowest >= -1e-9 * scale || lowest < -tolerance {
+        return None;
+    }
+    let before = [
+        eigen.eigenvalues[0],
+        eigen.eigenvalues[1],
+        eigen.eigenvalues[2],
+    ];
+    let clipped = eigen.eigenvalues.map(|v| v.max(0.0));
+    let repaired =
+        eigen.eigenvectors * Matrix3::from_diagonal(&clipped) * eigen.eigenvectors.transpose();
+    let repaired = (repaired + repaired.transpose()) * 0.5;
+    Some((repaired, before, [clipped[0], clipped[1], clipped[2]]))
 }
 
 /// Symmetric to 1e-9 relative and no principal moment below −1e-9 relative (the tolerances of
@@ -550,12 +708,17 @@ fn apply_transmissions(
             }
             continue;
         };
-        let body = *body_of_joint.get(joint.as_str()).ok_or_else(|| {
-            format!(
+        let Some(&body) = body_of_joint.get(joint.as_str()) else {
+            let message = format!(
                 "transmission `{}` names joint `{joint}`, which is not in the file",
                 t.name
-            )
-        })?;
+            );
+            if t.rotor_inertia.is_some() || t.gear_ratio.is_some() {
+                return Err(message);
+            }
+            builder.add_warning(format!("{message}: ignored"));
+            continue;
+        };
         let Some(rotor_inertia) = t.rotor_inertia else {
             continue;
         };

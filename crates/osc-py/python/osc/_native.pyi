@@ -107,6 +107,9 @@ class Model:
     @property
     def name(self) -> str: ...
     @property
+    def warnings(self) -> List[str]:
+        """What the loader changed or interpreted (repaired inertias, mimic joints)."""
+    @property
     def dof(self) -> int:
         """Number of degrees of freedom n."""
     @property
