@@ -476,8 +476,14 @@ fn out_buffer(out: &Bound<'_, PyAny>, shape: &[usize]) -> PyResult<(*mut f64, us
     }
 }
 
+thread_local! {
+    /// Staging buffer of [`write_out`]: a result is checked here before it reaches `out=`.
+    static STAGING: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// Fills the float64, C-contiguous, aligned, writeable array `out` of shape `shape` with
-/// `fill` (row-major order), then checks that every entry is finite.
+/// `fill` (row-major order) when every entry is finite; otherwise raises and leaves `out`
+/// unchanged (the result is staged in a per-thread buffer first).
 #[inline]
 fn write_out(
     out: &Bound<'_, PyAny>,
@@ -486,21 +492,28 @@ fn write_out(
     fill: impl FnOnce(&mut [f64]),
 ) -> PyResult<()> {
     let (data, len) = out_buffer(out, shape)?;
-    // SAFETY: `data` holds `len` float64 values (checked shape of a C-contiguous, aligned,
-    // writeable array). The slice lives only inside this function, while the GIL is held, and
-    // every input was copied out of numpy before (so no other reference to this buffer is in
-    // use).
-    let slice: &mut [f64] = if len == 0 {
-        &mut []
-    } else {
-        unsafe { std::slice::from_raw_parts_mut(data, len) }
-    };
-    fill(slice);
-    if all_finite(slice) {
-        Ok(())
-    } else {
-        Err(non_finite_result(name))
+    if len == 0 {
+        fill(&mut []);
+        return Ok(());
     }
+    STAGING.with(|staging| {
+        let mut staging = staging
+            .try_borrow_mut()
+            .map_err(|_| osc_error(format!("`{name}`: internal error, result buffer in use")))?;
+        if staging.len() < len {
+            staging.resize(len, 0.0);
+        }
+        let staged = &mut staging[..len];
+        fill(staged);
+        if !all_finite(staged) {
+            return Err(non_finite_result(name));
+        }
+        // SAFETY: `data` holds `len` float64 values (checked shape of a C-contiguous, aligned,
+        // writeable array), written only here, while the GIL is held; every input was copied
+        // out of numpy before, so `staged` does not alias it.
+        unsafe { std::ptr::copy_nonoverlapping(staged.as_ptr(), data, len) };
+        Ok(())
+    })
 }
 
 /// A new uninitialised float64 C-ordered array of shape `shape` (at most 4 dimensions), filled

@@ -391,3 +391,22 @@ def test_state_survives_errors():
         with pytest.raises(osc.OscError):
             m.mass_matrix(bad)
     np.testing.assert_array_equal(m.mass_matrix(Q), ref)
+
+
+def test_out_array_is_unchanged_when_the_result_is_not_finite():
+    """A result that overflows raises and leaves the caller's `out=` array as it was."""
+    m = osc.models.panda()
+    huge = np.full(N, 1e200)  # finite input, b(q, q̇) ~ q̇² overflows
+    for call, shape in (
+        (lambda out: m.inverse_dynamics(Q, huge, np.zeros(N), out=out), (N,)),
+        (lambda out: m.nonlinear_effects(Q, huge, out=out), (N,)),
+    ):
+        out = np.arange(float(np.prod(shape))).reshape(shape)
+        before = out.copy()
+        with pytest.raises(osc.OscError, match="finite"):
+            call(out)
+        np.testing.assert_array_equal(out, before)
+    # and a good call still writes it.
+    out = np.zeros(N)
+    m.inverse_dynamics(Q, np.zeros(N), np.zeros(N), out=out)
+    np.testing.assert_allclose(out, m.gravity_torques(Q), atol=1e-12)
