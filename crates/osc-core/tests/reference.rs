@@ -464,3 +464,42 @@ fn invalid_trajectories_are_reported() {
         p
     );
 }
+
+#[test]
+fn goal_velocity_saturates_without_overflow() {
+    // A goal 1e160 m away: |e|² overflows, but the command is still V_max along e.
+    let x = Vector3::new(0.1, -0.2, 0.3);
+    let far = Vector3::new(1e160, 2e160, -2e160);
+    let v = goal_velocity(&x, &far, 100.0, 20.0, 0.5).unwrap();
+    assert!((v.norm() - 0.5).abs() < 1e-15, "{v}");
+    assert!(
+        (v.normalize() - Vector3::new(1.0, 2.0, -2.0) / 3.0).norm() < 1e-15,
+        "{v}"
+    );
+    // k_p = 1e156 (k_p/k_v · |e| overflows): the same saturated command, not k_p = 0.
+    let near = x + Vector3::new(0.0, 0.0, 1e-3);
+    let v = goal_velocity(&x, &near, 1e156, 1e-10, 0.5).unwrap();
+    assert!((v - Vector3::new(0.0, 0.0, 0.5)).norm() < 1e-15, "{v}");
+    // Positions at ±1e308 (x_g − x itself overflows).
+    let v = goal_velocity(
+        &Vector3::new(-1e308, 0.0, 0.0),
+        &Vector3::new(1e308, 0.0, 0.0),
+        1.0,
+        1.0,
+        2.0,
+    )
+    .unwrap();
+    assert_eq!(v, Vector3::new(2.0, 0.0, 0.0));
+    // No speed limit (V_max = f64::MAX) and an overflowing product: finite, along e.
+    let v = goal_velocity(&x, &far, 1e200, 1.0, f64::MAX).unwrap();
+    assert!(
+        v.iter().all(|c| c.is_finite()) && v.y > 0.0 && v.z < 0.0,
+        "{v}"
+    );
+    // Below the limit the law is unchanged: (k_p/k_v)(x_g − x).
+    let v = goal_velocity(&x, &near, 100.0, 20.0, 0.5).unwrap();
+    assert!((v - Vector3::new(0.0, 0.0, 5e-3)).norm() < 1e-17, "{v}");
+    // The angular law likewise.
+    let w = goal_angular_velocity(&Vector3::new(0.0, 3.0, 0.0), 1e300, 1e-300, 1.5).unwrap();
+    assert!((w - Vector3::new(0.0, -1.5, 0.0)).norm() < 1e-15, "{w}");
+}

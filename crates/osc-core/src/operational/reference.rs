@@ -74,16 +74,25 @@ fn check_goal_gains(k_p: f64, k_v: f64, limit_name: &'static str, limit: f64) ->
     Ok(())
 }
 
-/// ν v with ν = sat(limit/|v|) (eq. 4.32): v itself if |v| ≤ limit, else v scaled to length
-/// `limit`. Defined at v = 0 (ν = 1) without dividing by zero.
-#[inline]
-fn limit_magnitude(v: Vector3<f64>, limit: f64) -> Vector3<f64> {
-    let norm = v.norm();
-    if norm <= limit {
-        v
-    } else {
-        v * sat(limit / norm)
+/// `ratio · (to − from)` with its magnitude limited to `limit`, without overflow: the direction
+/// and the magnitude are formed separately (the difference halved, then scaled by its largest
+/// component), so a goal 1e160 m away or a gain ratio of 1e156 give a velocity of magnitude
+/// `limit` along the error instead of a norm that overflows to ∞ and a zero command.
+fn limited_gain_times_difference(
+    ratio: f64,
+    to: &Vector3<f64>,
+    from: &Vector3<f64>,
+    limit: f64,
+) -> Vector3<f64> {
+    let half = to * 0.5 - from * 0.5; // finite for finite inputs
+    let scale = half.amax();
+    if scale == 0.0 || ratio == 0.0 {
+        return Vector3::zeros();
     }
+    let unit = half / scale; // largest component ±1
+    let length = unit.norm(); // in [1, √3]
+    let magnitude = (ratio * (2.0 * scale) * length).min(limit);
+    unit * (magnitude / length)
 }
 
 /// The commanded velocity ν ẋ_d of the speed-limited goal law (eq. 4.30–4.32):
@@ -105,7 +114,7 @@ pub fn goal_velocity(
     check_finite("x", x.as_slice())?;
     check_finite("x_goal", x_goal.as_slice())?;
     check_goal_gains(k_p, k_v, "v_max", v_max)?;
-    Ok(limit_magnitude((k_p / k_v) * (x_goal - x), v_max))
+    Ok(limited_gain_times_difference(k_p / k_v, x_goal, x, v_max))
 }
 
 /// The commanded angular velocity of the speed-limited goal law for orientation: the analogue
@@ -126,7 +135,12 @@ pub fn goal_angular_velocity(
 ) -> Result<Vector3<f64>> {
     check_finite("delta_phi", delta_phi.as_slice())?;
     check_goal_gains(k_p, k_v, "omega_max", omega_max)?;
-    Ok(limit_magnitude(-(k_p / k_v) * delta_phi, omega_max))
+    Ok(limited_gain_times_difference(
+        k_p / k_v,
+        &Vector3::zeros(),
+        delta_phi,
+        omega_max,
+    ))
 }
 
 /// The i-th 3-block (s_i) of a stacked 9-vector (s1; s2; s3).
