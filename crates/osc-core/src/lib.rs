@@ -78,6 +78,7 @@
 pub mod control;
 pub mod controller;
 pub mod dynamics;
+mod eigen;
 mod error;
 pub mod inertial;
 pub mod kinematics;

@@ -40,7 +40,7 @@ impl PrincipalAxes {
 pub fn principal_axes_from_inverse(inverse: &Matrix3<f64>) -> Result<PrincipalAxes> {
     check_finite("inverse", inverse.as_slice())?;
     let symmetric = (inverse + inverse.transpose()) * 0.5;
-    let eig = symmetric.symmetric_eigen();
+    let eig = crate::eigen::symmetric_eigen("inverse", &symmetric)?;
     // Decreasing eigenvalues of Λ⁻¹ = increasing effective values.
     let mut order = [0usize, 1, 2];
     order.sort_by(|&a, &b| eig.eigenvalues[b].total_cmp(&eig.eigenvalues[a]));

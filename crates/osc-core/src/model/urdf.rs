@@ -641,7 +641,7 @@ fn rounding_repair(tensor: &Matrix3<f64>) -> Option<(Matrix3<f64>, [f64; 3], [f6
         return None;
     }
     let sym = (tensor + tensor.transpose()) * 0.5;
-    let eigen = sym.symmetric_eigen();
+    let eigen = crate::eigen::symmetric_eigen("inertia", &sym).ok()?;
     let lowest = eigen.eigenvalues.min();
     let trace = sym.trace().abs();
     let tolerance = (INERTIA_ROUNDING_RELATIVE * trace).max(INERTIA_ROUNDING_ABSOLUTE);

@@ -78,7 +78,7 @@ impl TaskSelection {
                 reason: "a specification matrix must be a symmetric projector".into(),
             });
         }
-        let eig = sym.symmetric_eigen();
+        let eig = crate::eigen::symmetric_eigen("omega", &sym)?;
         let directions: Vec<Vector6<f64>> = (0..6)
             .filter(|&i| eig.eigenvalues[i] > 0.5)
             .map(|i| eig.eigenvectors.column(i).into_owned())

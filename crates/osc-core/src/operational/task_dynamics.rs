@@ -400,7 +400,7 @@ impl TaskDynamics {
         }
         // Λ⁻¹ singular to working precision (σ̂_min = 0, ε = σ0): damped inverse of the m × m
         // block from the eigen-decomposition (the identity padding maps to itself).
-        let eig = scaled.symmetric_eigen();
+        let eig = crate::eigen::symmetric_eigen("task inertia inverse Λ⁻¹", &scaled)?;
         let mut sigma = eig.eigenvalues;
         let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
         for i in 0..6 {
@@ -484,7 +484,7 @@ impl TaskDynamics {
     /// Eigenvalues of Λ⁻¹ in increasing order (diagnostic: computes an eigen-decomposition).
     pub fn inertia_inverse_eigenvalues(&self, out: &mut [f64]) -> Result<()> {
         check_len("out", out, self.m)?;
-        let eig = self.inertia_inverse.symmetric_eigen();
+        let eig = crate::eigen::symmetric_eigen("task inertia inverse Λ⁻¹", &self.inertia_inverse)?;
         let mut k = 0;
         for i in 0..6 {
             if eig.eigenvectors.column(i).rows(self.m, 6 - self.m).amax() < 0.5 && k < self.m {
