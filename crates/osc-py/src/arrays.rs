@@ -405,6 +405,26 @@ pub(crate) fn matrix3(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f6
     Ok(Matrix3::from_row_slice(&row_major))
 }
 
+/// Reads a rotation argument (3 × 3): osc-core's one validation of rotations
+/// (`rotation_argument`): a matrix within 2e-6 of a rotation (float32, six printed decimals) is
+/// accepted and re-orthonormalised; anything else (zeros, scaled, det −1, non-finite) raises,
+/// naming the argument.
+pub(crate) fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f64>> {
+    let m = matrix3(obj, name)?;
+    check_finite(name, m.as_slice())?;
+    validated_rotation(&m, name)
+}
+
+/// [`rotation`] for a matrix already read.
+pub(crate) fn validated_rotation(m: &Matrix3<f64>, name: &str) -> PyResult<Matrix3<f64>> {
+    osc_core::spatial::representation::rotation_argument("rotation", m).map_err(|e| match e {
+        osc_core::OscError::InvalidArgument { reason, .. } => {
+            osc_error(format!("`{name}` is not a rotation: {reason}"))
+        }
+        other => osc_error(format!("`{name}`: {other}")),
+    })
+}
+
 /// Reads a vector of finite values (the bindings check this themselves where the core does
 /// not, e.g. for constructor parameters).
 pub(crate) fn check_finite(name: &str, values: &[f64]) -> PyResult<()> {

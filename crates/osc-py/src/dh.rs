@@ -1,6 +1,6 @@
 //! `Model.from_dh`: Denavit–Hartenberg tables given as Python rows (tuples or dicts).
 
-use nalgebra::{Matrix3, Matrix4, Vector3};
+use nalgebra::{Matrix3, Vector3};
 use osc_core::Model;
 use osc_core::model::dh::{DhRow, StandardDhRow, from_modified_dh, from_standard_dh};
 use osc_core::model::{JointKind, JointLimits};
@@ -220,8 +220,18 @@ fn standard_row(row: &Bound<'_, PyAny>, i: usize, strict: bool) -> PyResult<Stan
 pub(crate) fn transform_arg(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Transform> {
     let m = arrays::matrix(obj, name, 4, 4)?;
     arrays::check_finite(name, m.as_slice())?;
-    let h = Matrix4::from_fn(|r, c| m[(r, c)]);
-    Transform::from_homogeneous(&h).map_err(|e| osc_error(format!("`{name}`: {e}")))
+    let last_row = [m[(3, 0)], m[(3, 1)], m[(3, 2)], m[(3, 3)]];
+    if last_row != [0.0, 0.0, 0.0, 1.0] {
+        return Err(osc_error(format!(
+            "`{name}` is not a homogeneous transform: its last row is {last_row:?}, not [0, 0, 0, 1]"
+        )));
+    }
+    let rotation = Matrix3::from_fn(|r, c| m[(r, c)]);
+    let rotation = arrays::validated_rotation(&rotation, name)?;
+    Ok(Transform::new(
+        rotation,
+        Vector3::new(m[(0, 3)], m[(1, 3)], m[(2, 3)]),
+    ))
 }
 
 /// Builds the model of a DH table.

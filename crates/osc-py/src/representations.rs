@@ -116,7 +116,7 @@ pub(crate) fn rotation_to_coordinates<'py>(
     rep: &Bound<'py, PyAny>,
 ) -> Out<'py> {
     let rep = args::orientation_representation(rep)?;
-    let r = arrays::matrix3(r, "r")?;
+    let r = arrays::rotation(r, "r")?;
     let mut x = [0.0; 9];
     let m = orientation_coordinates(rep, &r, &mut x).py()?;
     arrays::output_vector(py, "rotation_to_coordinates", &x[..m], None)
@@ -142,7 +142,7 @@ pub(crate) fn coordinates_to_rotation<'py>(
 ///     OscError: at the singularity s33 = ±1 (θ = 0 or π), where ψ and φ are not separable.
 #[pyfunction]
 pub(crate) fn rotation_to_euler_angles<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
-    let r = arrays::matrix3(r, "r")?;
+    let r = arrays::rotation(r, "r")?;
     arrays::check_finite("r", r.as_slice())?;
     let a = EulerAngles::from_rotation(&r).py()?;
     arrays::output_vector(py, "rotation_to_euler_angles", &a.to_array(), None)
@@ -167,7 +167,7 @@ pub(crate) fn rotation_to_euler_parameters<'py>(
     py: Python<'py>,
     r: &Bound<'py, PyAny>,
 ) -> Out<'py> {
-    let r = arrays::matrix3(r, "r")?;
+    let r = arrays::rotation(r, "r")?;
     arrays::check_finite("r", r.as_slice())?;
     let l = EulerParameters::from_rotation(&r).py()?;
     arrays::output_vector(py, "rotation_to_euler_parameters", &l.to_array(), None)
@@ -206,7 +206,7 @@ pub(crate) fn rotation_to_direction_cosines<'py>(
     py: Python<'py>,
     r: &Bound<'py, PyAny>,
 ) -> Out<'py> {
-    let r = arrays::matrix3(r, "r")?;
+    let r = arrays::rotation(r, "r")?;
     arrays::check_finite("r", r.as_slice())?;
     let x = DirectionCosines::from_rotation(&r);
     arrays::output_vector(
@@ -237,7 +237,7 @@ pub(crate) fn axis_angle_to_rotation<'py>(
 /// The rotation vector θ u (3, θ ∈ [0, π]) of the rotation matrix `r`: exp(θ û) = r.
 #[pyfunction]
 pub(crate) fn rotation_vector<'py>(py: Python<'py>, r: &Bound<'py, PyAny>) -> Out<'py> {
-    let r = arrays::matrix3(r, "r")?;
+    let r = arrays::rotation(r, "r")?;
     let v = core_rotation_vector(&r).py()?;
     arrays::output_vector(py, "rotation_vector", v.as_slice(), None)
 }
@@ -262,8 +262,8 @@ pub(crate) fn orientation_error<'py>(
     kind: Option<&Bound<'py, PyAny>>,
 ) -> Out<'py> {
     let kind = args::orientation_error_kind(kind)?;
-    let r = arrays::matrix3(r, "r")?;
-    let r_d = arrays::matrix3(r_d, "r_d")?;
+    let r = arrays::rotation(r, "r")?;
+    let r_d = arrays::rotation(r_d, "r_d")?;
     let e = kind.delta_phi(&r, &r_d).py()?;
     arrays::output_vector(py, "orientation_error", e.as_slice(), None)
 }
@@ -350,7 +350,7 @@ pub(crate) fn direction_cosine_rates_py<'py>(
     omega: &Bound<'py, PyAny>,
     omega_dot: &Bound<'py, PyAny>,
 ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
-    let r = arrays::matrix3(r, "r")?;
+    let r = arrays::rotation(r, "r")?;
     let w = arrays::vector3(omega, "omega")?;
     let wd = arrays::vector3(omega_dot, "omega_dot")?;
     let (xd, xdd) = direction_cosine_rates(&r, &w, &wd).py()?;
@@ -386,11 +386,11 @@ pub(crate) fn selection_matrices<'py>(
     let motion = axes_arg(motion_axes, "motion_axes")?;
     let rotation = axes_arg(rotation_axes, "rotation_axes")?;
     let rf = force_frame
-        .map(|f| arrays::matrix3(f, "force_frame"))
+        .map(|f| arrays::rotation(f, "force_frame"))
         .transpose()?
         .unwrap_or_else(nalgebra::Matrix3::identity);
     let rm = moment_frame
-        .map(|f| arrays::matrix3(f, "moment_frame"))
+        .map(|f| arrays::rotation(f, "moment_frame"))
         .transpose()?
         .unwrap_or_else(nalgebra::Matrix3::identity);
     let s = SelectionMatrices::from_frames(&rf, motion, &rm, rotation).py()?;

@@ -155,3 +155,39 @@ def test_skew():
     v = np.array([1.0, -2.0, 3.0])
     w = np.array([0.5, 0.1, -0.7])
     np.testing.assert_allclose(osc.skew(v) @ w, np.cross(v, w), atol=1e-15)
+
+
+ROTATION_FUNCTIONS = [
+    ("rotation_to_euler_parameters", osc.rotation_to_euler_parameters),
+    ("rotation_to_euler_angles", osc.rotation_to_euler_angles),
+    ("rotation_to_direction_cosines", osc.rotation_to_direction_cosines),
+    ("rotation_to_coordinates", lambda r: osc.rotation_to_coordinates(r, "euler_parameters")),
+    ("rotation_vector", osc.rotation_vector),
+    ("orientation_error", lambda r: osc.orientation_error(r, np.eye(3))),
+    ("orientation_error(r_d)", lambda r: osc.orientation_error(np.eye(3), r)),
+]
+
+
+@pytest.mark.parametrize("name, f", ROTATION_FUNCTIONS, ids=[n for n, _ in ROTATION_FUNCTIONS])
+def test_every_rotation_argument_is_validated(name, f):
+    """One validation for every rotation argument: what is not a rotation raises, a rotation
+    in float32 or rounded to six decimals is accepted and re-orthonormalised."""
+    r = osc.axis_angle_to_rotation([1.0, 2.0, 3.0], 0.7)
+    for bad in (np.zeros((3, 3)), 2.0 * r, r @ np.diag([1.0, 1.0, -1.0]), np.outer([1.0, 0, 0], [1.0, 0, 0])):
+        with pytest.raises(osc.OscError, match="not a rotation"):
+            f(bad)
+    exact = f(r)
+    for near in (r.astype(np.float32), np.round(r, 6)):
+        np.testing.assert_allclose(f(near), exact, atol=1e-5)
+
+
+def test_near_rotations_are_re_orthonormalised_to_the_nearest_rotation():
+    r = osc.axis_angle_to_rotation([0.0, 0.6, 0.8], 1.1)
+    rounded = np.round(r, 6)
+    lam = osc.rotation_to_euler_parameters(rounded)
+    assert abs(np.linalg.norm(lam) - 1.0) < 1e-15
+    back = osc.euler_parameters_to_rotation(lam)
+    np.testing.assert_allclose(back.T @ back, np.eye(3), atol=1e-15)
+    np.testing.assert_allclose(back, r, atol=2e-6)
+    # An exact rotation is used as given (bit for bit the same result as before).
+    np.testing.assert_array_equal(osc.rotation_to_direction_cosines(r), osc.rotation_to_direction_cosines(r.copy()))

@@ -134,7 +134,7 @@ fn uses_orientation(selection: &TaskSelection) -> bool {
 /// otherwise.
 fn orientation(entry: Entry<'_, '_>, selection: &TaskSelection) -> PyResult<Matrix3<f64>> {
     match entry("orientation")? {
-        Some(r) => arrays::matrix3(&r, "orientation"),
+        Some(r) => arrays::rotation(&r, "orientation"),
         None if !uses_orientation(selection) => Ok(Matrix3::identity()),
         None => Err(osc_error(
             "`orientation` (3 × 3 rotation matrix) is required for a task that controls the \

@@ -106,11 +106,11 @@ impl PyUnifiedMotionForce {
             .transpose()?
             .unwrap_or([true; 3]);
         let rf = force_frame
-            .map(|f| arrays::matrix3(f, "force_frame"))
+            .map(|f| arrays::rotation(f, "force_frame"))
             .transpose()?
             .unwrap_or_else(Matrix3::identity);
         let rm = moment_frame
-            .map(|f| arrays::matrix3(f, "moment_frame"))
+            .map(|f| arrays::rotation(f, "moment_frame"))
             .transpose()?
             .unwrap_or_else(Matrix3::identity);
         let attachment = match attachment {

@@ -360,6 +360,44 @@ pub fn orientation_from_coordinates(
     }
 }
 
+/// Largest admissible entry of |SᵀS − I| (and of |det S − 1|) for a rotation given by a user
+/// ([`rotation_argument`]): a float32 rotation (errors ~1e-7) or one printed to six decimals
+/// (~1e-6) is a rotation, a scaled, rank-deficient or reflected matrix is not.
+pub const ROTATION_INPUT_TOLERANCE: f64 = 2e-6;
+
+/// The one validation of a rotation argument: finite, and within [`ROTATION_INPUT_TOLERANCE`]
+/// of a rotation (entry-wise |SᵀS − I| and |det S − 1|). A matrix within
+/// [`ROTATION_TOLERANCE`] is returned unchanged; one farther (but within the input tolerance)
+/// is re-orthonormalised to the nearest rotation ([`DirectionCosines::to_rotation_projected`]).
+///
+/// Errors: [`OscError::NonFinite`], [`OscError::InvalidArgument`] naming `argument` for
+/// anything that is not a rotation (zeros, ×2, det −1, rank-deficient).
+///
+/// ```
+/// use nalgebra::{Matrix3, Rotation3, Vector3};
+/// use osc_core::spatial::representation::rotation_argument;
+/// let r = *Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3).matrix();
+/// let rounded = r.map(|v| (v * 1e6).round() / 1e6); // six printed decimals
+/// let fixed = rotation_argument("r", &rounded).unwrap();
+/// assert!((fixed.transpose() * fixed - Matrix3::identity()).amax() < 1e-15);
+/// assert!((fixed - r).amax() < 1e-6);
+/// assert!(rotation_argument("r", &(r * 2.0)).is_err());
+/// assert!(rotation_argument("r", &Matrix3::zeros()).is_err());
+/// assert!(rotation_argument("r", &Matrix3::from_diagonal(&Vector3::new(1.0, 1.0, -1.0))).is_err());
+/// ```
+pub fn rotation_argument(argument: &'static str, r: &Matrix3<f64>) -> Result<Matrix3<f64>> {
+    if check_rotation(argument, r, ROTATION_TOLERANCE).is_ok() {
+        return Ok(*r);
+    }
+    check_rotation(argument, r, ROTATION_INPUT_TOLERANCE)?;
+    DirectionCosines::from_rotation(r)
+        .to_rotation_projected()
+        .map_err(|e| OscError::InvalidArgument {
+            argument,
+            reason: e.to_string(),
+        })
+}
+
 /// Checks that `r` is a rotation matrix: finite, |SᵀS − I| ≤ `tolerance` entry-wise and
 /// |det S − 1| ≤ `tolerance`.
 pub(crate) fn check_rotation(
