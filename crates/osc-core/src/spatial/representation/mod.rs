@@ -377,7 +377,7 @@ pub const ROTATION_INPUT_TOLERANCE: f64 = 2e-6;
 /// use nalgebra::{Matrix3, Rotation3, Vector3};
 /// use osc_core::spatial::representation::rotation_argument;
 /// let r = *Rotation3::from_axis_angle(&Vector3::z_axis(), 0.3).matrix();
-/// let rounded = r.map(|v| (v * 1e6).round() / 1e6); // six printed decimals
+/// let rounded = r.map(|v: f64| (v * 1e6).round() / 1e6); // six printed decimals
 /// let fixed = rotation_argument("r", &rounded).unwrap();
 /// assert!((fixed.transpose() * fixed - Matrix3::identity()).amax() < 1e-15);
 /// assert!((fixed - r).amax() < 1e-6);
