@@ -1025,6 +1025,31 @@ fn error_xml_nested_too_deep_instead_of_a_stack_overflow() {
 }
 
 #[test]
+fn error_what_used_to_be_accepted_silently() {
+    let base = two_link("");
+    // An empty or blank link name (also in strict mode).
+    let blank = base
+        .replace("name=\"l1\"", "name=\" \"")
+        .replace("link=\"l1\"", "link=\" \"");
+    assert!(blank.contains("name=\" \""), "{blank}");
+    expect_error(&blank, &["empty name"]);
+    expect_error_with(&blank, &UrdfOptions::strict(), &["empty name"]);
+    // Text before the XML declaration, or after the robot.
+    expect_error(&format!("hello {base}"), &["text outside"]);
+    expect_error(&format!("{base} trailing"), &["text outside"]);
+    // A second <robot> element.
+    expect_error(
+        &format!("{base}<robot name=\"x\"><link name=\"a\"/></robot>"),
+        &["second top-level"],
+    );
+    // mass = 1e308 (A would overflow to 6e306 and a joint would "move no inertia").
+    let heavy = base.replacen("<mass value=\"1\"/>", "<mass value=\"1e308\"/>", 1);
+    expect_error(&heavy, &["`l1`", "1e308", "plausible"]);
+    // Whitespace, comments and the declaration around the robot stay fine.
+    Model::from_urdf_str(&format!("\n  <!-- a comment -->\n{base}\n<!-- end -->\n")).unwrap();
+}
+
+#[test]
 fn rounding_level_inertia_violations_are_repaired_and_reported() {
     // TIAGo's `base_antenna_left_link` (mass 1e-6 kg): principal moments
     // (9.087e-8, −3.535e-8, 3.501e-8), a violation far below 1e-6 kg·m².

@@ -51,7 +51,8 @@
 //!   element osc does not read cannot fail the load for a missing attribute (iCub's and Romeo's
 //!   `<texture/>` without `filename`, which ROS's urdfdom accepts). The XML may nest at most
 //!   [`MAX_XML_DEPTH`] elements deep (a typed error beyond: a deeper document would exhaust the
-//!   parser's stack).
+//!   parser's stack), must hold exactly one top-level element and no text outside it, names no
+//!   link or joint with an empty name, and no link heavier than [`MAX_LINK_MASS`].
 //! * Gravity is the default (0, 0, −9.81).
 //!
 //! # Joint order (the order of q)
@@ -102,6 +103,10 @@ use crate::{OscError, Result};
 
 /// The source name used in errors for URDF given as a string.
 pub const STRING_SOURCE: &str = "<string>";
+
+/// The largest link mass the loader accepts (kg). Heavier links are a units or typing error
+/// (`mass="1e308"` would make A(q) overflow-prone and every other link's inertia vanish in it).
+pub const MAX_LINK_MASS: f64 = 1e9;
 
 /// The deepest element nesting the loader accepts (a URDF needs about 6 levels).
 pub const MAX_XML_DEPTH: usize = 256;
@@ -314,6 +319,7 @@ fn strip_unused_elements(xml: &str) -> std::result::Result<std::borrow::Cow<'_, 
     // (depth at which the skipped element opened, byte offset where it starts)
     let mut skipping: Option<(usize, usize)> = None;
     let mut removed: Vec<(usize, usize)> = Vec::new();
+    let mut roots = 0usize;
     loop {
         let start = usize::try_from(reader.buffer_position()).unwrap_or(usize::MAX);
         let event = reader
@@ -324,6 +330,22 @@ fn strip_unused_elements(xml: &str) -> std::result::Result<std::borrow::Cow<'_, 
             matches!(name, b"visual" | b"collision" | b"gazebo")
                 || (name == b"material" && depth == 1)
         };
+        match &event {
+            Event::Start(_) | Event::Empty(_) if depth == 0 => {
+                roots += 1;
+                if roots > 1 {
+                    return Err(
+                        "the XML has a second top-level element after `<robot>` (one robot per \
+                         file)"
+                            .into(),
+                    );
+                }
+            }
+            Event::Text(t) if depth == 0 && t.iter().any(|b| !b.is_ascii_whitespace()) => {
+                return Err("the XML has text outside the `<robot>` element".into());
+            }
+            _ => {}
+        }
         match event {
             Event::Start(e) => {
                 if skipping.is_none() && unused(e.name().as_ref(), depth) {
@@ -381,6 +403,18 @@ fn link_index(robot: &urdf_rs::Robot, name: &str) -> usize {
 fn resolve_tree(robot: &urdf_rs::Robot) -> std::result::Result<Tree, String> {
     if robot.links.is_empty() {
         return Err("the robot has no links".into());
+    }
+    if let Some(i) = robot.links.iter().position(|l| l.name.trim().is_empty()) {
+        return Err(format!(
+            "link {} (in file order, from 1) has an empty name",
+            i + 1
+        ));
+    }
+    if let Some(j) = robot.joints.iter().position(|j| j.name.trim().is_empty()) {
+        return Err(format!(
+            "joint {} (in file order, from 1) has an empty name",
+            j + 1
+        ));
     }
     let mut links: HashMap<&str, usize> = HashMap::new();
     for (i, link) in robot.links.iter().enumerate() {
@@ -583,6 +617,13 @@ fn link_inertia(
     }
     let frame = Transform::from_xyz_rpy(xyz, rpy);
     let mass = inertial.mass.value;
+    if mass.is_finite() && mass > MAX_LINK_MASS {
+        return Err(format!(
+            "link `{}`: mass {mass:e} kg is not a plausible link mass (at most {MAX_LINK_MASS:e} \
+             kg: beyond it A(q) loses every digit of the lighter links)",
+            link.name
+        ));
+    }
     let tensor = match rounding_repair(&tensor) {
         Some((repaired, before, after)) if mass.is_finite() && mass >= 0.0 => {
             if options.reject_rounded_inertias {
