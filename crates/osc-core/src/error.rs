@@ -82,6 +82,16 @@ pub enum OscError {
 /// Result alias used throughout osc-core.
 pub type Result<T> = std::result::Result<T, OscError>;
 
+/// A number for a message: plain for magnitudes in [1e-4, 1e9) (and 0), scientific otherwise,
+/// so that 1e300 is not printed as a 301-digit integer.
+pub(crate) fn number(v: f64) -> String {
+    if v == 0.0 || (1e-4..1e9).contains(&v.abs()) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
 /// Checks that `values` has `expected` entries, all finite.
 #[inline]
 pub(crate) fn check_vector(argument: &'static str, values: &[f64], expected: usize) -> Result<()> {

@@ -1195,3 +1195,14 @@ fn error_missing_file_names_the_path() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn error_messages_name_the_joint_once() {
+    let xml = two_link("").replacen(
+        "<axis xyz=\"0 0 1\"/>",
+        "<axis xyz=\"0 0 1\"/><limit lower=\"5\" upper=\"1\" effort=\"1\" velocity=\"1\"/>",
+        1,
+    );
+    let message = expect_error(&xml, &["`j1`", "lower limit 5"]);
+    assert_eq!(message.matches("joint `j1`").count(), 1, "{message}");
+}

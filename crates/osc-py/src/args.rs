@@ -342,6 +342,13 @@ pub(crate) fn resolve_frame(model: &Model, frame: &Bound<'_, PyAny>) -> PyResult
         model.frame(id).py()?;
         return Ok(id);
     }
+    if !frame.is_instance_of::<pyo3::types::PyBool>()
+        && let Ok(index) = frame.extract::<i64>()
+    {
+        return Err(osc_error(format!(
+            "`frame` index must be ≥ 0 (frames are numbered from 0), got {index}"
+        )));
+    }
     Err(osc_error(format!(
         "`frame` must be a frame name (str) or index (int), got {}",
         frame

@@ -378,6 +378,15 @@ pub(crate) fn matrix_any(
         rows.unwrap_or(array.shape()[0]),
         cols.unwrap_or(array.shape()[1]),
     );
+    if (r, c) != (array.shape()[0], array.shape()[1]) {
+        let dim = |d: Option<usize>| d.map_or("any".to_string(), |d| d.to_string());
+        return Err(osc_error(format!(
+            "`{name}` must have shape ({}, {}), got an array of shape {}",
+            dim(rows),
+            dim(cols),
+            shape_string(array.shape())
+        )));
+    }
     let mut row_major = vec![0.0; r * c];
     copy_f64(&array, name, &[r, c], &mut row_major)?;
     Ok(DMatrix::from_row_slice(r, c, &row_major))
@@ -419,7 +428,7 @@ pub(crate) fn rotation(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<Matrix3<f
 pub(crate) fn validated_rotation(m: &Matrix3<f64>, name: &str) -> PyResult<Matrix3<f64>> {
     osc_core::spatial::representation::rotation_argument("rotation", m).map_err(|e| match e {
         osc_core::OscError::InvalidArgument { reason, .. } => {
-            osc_error(format!("`{name}` is not a rotation: {reason}"))
+            osc_error(format!("`{name}`: {reason}"))
         }
         other => osc_error(format!("`{name}`: {other}")),
     })

@@ -410,3 +410,19 @@ def test_out_array_is_unchanged_when_the_result_is_not_finite():
     out = np.zeros(N)
     m.inverse_dynamics(Q, np.zeros(N), np.zeros(N), out=out)
     np.testing.assert_allclose(out, m.gravity_torques(Q), atol=1e-12)
+
+
+def test_messages_name_the_argument_and_the_actual_problem():
+    m = osc.models.panda()
+    q = np.zeros(N)
+    cases = [
+        (lambda: m.jacobian(q, -1), "`frame` index must be ≥ 0 (frames are numbered from 0), got -1"),
+        (lambda: m.task_inertia(q, "flange", task=np.zeros((6, 2))), "shape (any, 6), got an array of shape (6, 2)"),
+        (lambda: osc.PassiveController(m, "flange", -1e300, 1.0), "got -1e300"),
+        (lambda: osc.rotation_vector(np.zeros((3, 3))), "`r`: not a rotation matrix"),
+    ]
+    for call, message in cases:
+        with pytest.raises(osc.OscError) as info:
+            call()
+        assert message in str(info.value), str(info.value)
+        assert len(str(info.value)) < 300, str(info.value)

@@ -178,7 +178,10 @@ fn check_options(o: &InverseKinematicsOptions) -> Result<()> {
         if !value.is_finite() || value <= 0.0 {
             return Err(OscError::InvalidArgument {
                 argument,
-                reason: format!("must be finite and > 0, got {value}"),
+                reason: format!(
+                    "must be finite and > 0, got {}",
+                    crate::error::number(value)
+                ),
             });
         }
     }

@@ -58,7 +58,7 @@ impl ThreeDofExample {
             if !(v > 0.0 && v.is_finite()) {
                 return Err(OscError::InvalidArgument {
                     argument,
-                    reason: format!("must be finite and > 0, got {v}"),
+                    reason: format!("must be finite and > 0, got {}", crate::error::number(v)),
                 });
             }
         }

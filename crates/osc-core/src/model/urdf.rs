@@ -557,14 +557,14 @@ fn add_moving_joint(
             axis / norm,
             inertia,
         )
-        .map_err(|e| format!("joint `{name}`: {}", model_message(&e)))?;
+        .map_err(|e| joint_message(name, &e))?;
     builder
         .set_limits(body, joint_limits(joint))
-        .map_err(|e| format!("joint `{name}`: {}", model_message(&e)))?;
+        .map_err(|e| joint_message(name, &e))?;
     if let Some(dynamics) = &joint.dynamics {
         builder
             .set_friction(body, dynamics.damping, dynamics.friction)
-            .map_err(|e| format!("joint `{name}`: {}", model_message(&e)))?;
+            .map_err(|e| joint_message(name, &e))?;
     }
     Ok(body)
 }
@@ -876,6 +876,16 @@ fn number_attribute(
             "transmission `{}`: drake:{what} value `{text}` is not a finite number",
             t.name
         )),
+    }
+}
+
+/// "joint `name`: …" for a builder error about joint `name`, which may already start so.
+fn joint_message(name: &str, e: &OscError) -> String {
+    let message = model_message(e);
+    let prefix = format!("joint `{name}`: ");
+    match message.strip_prefix(&prefix) {
+        Some(rest) => format!("{prefix}{rest}"),
+        None => format!("{prefix}{message}"),
     }
 }
 

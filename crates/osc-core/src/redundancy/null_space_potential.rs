@@ -50,7 +50,10 @@ impl PosturePotential {
         if let Some(k) = stiffness.iter().find(|k| **k < 0.0) {
             return Err(OscError::InvalidArgument {
                 argument: "stiffness",
-                reason: format!("stiffnesses must be non-negative, got {k}"),
+                reason: format!(
+                    "stiffnesses must be non-negative, got {}",
+                    crate::error::number(*k)
+                ),
             });
         }
         Ok(Self {

@@ -157,7 +157,7 @@ pub(crate) fn check_gain(argument: &'static str, value: f64) -> Result<()> {
     if value < 0.0 {
         return Err(OscError::InvalidArgument {
             argument,
-            reason: format!("must be non-negative, got {value}"),
+            reason: format!("must be non-negative, got {}", crate::error::number(value)),
         });
     }
     Ok(())
