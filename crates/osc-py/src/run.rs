@@ -28,6 +28,10 @@ use crate::controllers::{LoopController, LoopVisitor, visit_controller};
 use crate::errors::{IntoSimResult, osc_error};
 use crate::reports::{readings_dict, recorder_dict};
 
+/// Plant steps between two checks for Ctrl-C in a long GIL-free `step(tau, steps)` (about
+/// 10–50 ms of computation for the bundled arms).
+pub(crate) const STEPS_PER_SIGNAL_CHECK: u64 = 10_000;
+
 /// What a run hands back: the recorded series (or the error that ended the run) and the loop,
 /// whose controller the Python object takes back.
 type Executed<'py, C, S> = (PyResult<Bound<'py, PyDict>>, ControlLoop<C, S>);

@@ -330,3 +330,28 @@ def test_python_controller_errors_stop_the_run():
             sim.run(0.01, bad)
     with pytest.raises(osc.OscError, match="callable"):
         sim.run(0.01, 42)
+
+
+@pytest.mark.parametrize("make", [
+    lambda m: osc.Simulator(m, dt=1e-3),
+    lambda m: osc.RapierSimulator(m, dt=1e-3),
+], ids=["Simulator", "RapierSimulator"])
+def test_ctrl_c_interrupts_a_long_step_with_a_consistent_state(make):
+    import _thread
+    import threading
+    import time
+
+    sim = make(osc.models.panda())
+    timer = threading.Timer(0.3, _thread.interrupt_main)
+    timer.start()
+    t0 = time.perf_counter()
+    with pytest.raises(KeyboardInterrupt):
+        sim.step(None, 10**9)
+    elapsed = time.perf_counter() - t0
+    timer.cancel()
+    assert elapsed < 5.0, elapsed
+    # The state is that of a completed step: t is a whole number of steps, q finite.
+    steps = sim.t / 1e-3
+    assert abs(steps - round(steps)) < 1e-6 and steps > 0
+    assert np.all(np.isfinite(sim.q)) and np.all(np.isfinite(sim.qd))
+    sim.step(None, 10)  # and the simulator keeps working
