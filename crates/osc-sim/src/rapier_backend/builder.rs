@@ -27,6 +27,7 @@
 use nalgebra::{Matrix3, SymmetricEigen, Vector3};
 use osc_core::Model;
 use osc_core::model::JointKind;
+use osc_core::spatial::Transform;
 use rapier3d_f64::math::{Pose, Rotation, Vector};
 use rapier3d_f64::prelude::{
     GenericJointBuilder, JointAxesMask, JointAxis, MassProperties, MultibodyJointHandle,
@@ -84,7 +85,7 @@ fn axis_basis(axis: &Vector3<f64>) -> Rotation {
 
 /// Mass properties of one body for rapier: mass, COM and the principal frame of the inertia
 /// tensor about the COM (both in the body frame), from a nalgebra symmetric eigendecomposition.
-fn mass_properties(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> MassProperties {
+pub(crate) fn mass_properties(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> MassProperties {
     let sym = (inertia_com + inertia_com.transpose()) * 0.5;
     let eigen = SymmetricEigen::new(sym);
     let mut axes = eigen.eigenvectors;
@@ -189,6 +190,72 @@ pub fn insert_model(
         coords,
         local_coms,
     })
+}
+
+/// Makes a multibody inserted by [`insert_model`] ready to be stepped and written
+/// (`../shared/notes/crates.md` §2, "GOTCHA"s), and fills `layout.dofs`:
+///
+/// * the fixed base is placed at `base` (world_T_base; the identity for a single-arm plant)
+///   before the root is collapsed, which reads the root pose from that rigid body;
+/// * the builder's mass properties are moved into the bodies' local mass properties (rapier
+///   does it only when a step handles user changes; until then the links are massless with
+///   their COMs at the origin, which would corrupt the Jacobians of the first forward
+///   kinematics and any M(q) read before stepping);
+/// * GOTCHA 1: the 6-dof free root becomes the fixed base (`forward_kinematics(bodies, true)`);
+/// * GOTCHA 2: rapier's default damping (0.1 on every angular dof) is zeroed, or replaced by the
+///   model's `Joint::damping` when `model_damping`; `Joint::armature` goes to rapier's armature.
+pub(crate) fn prepare_multibody(
+    model: &Model,
+    world: &mut PhysicsWorld,
+    layout: &mut MultibodyLayout,
+    base: &Transform,
+    model_damping: bool,
+) -> Result<()> {
+    let n = model.dof();
+    let PhysicsWorld {
+        bodies,
+        colliders,
+        multibody_joints,
+        ..
+    } = world;
+    bodies
+        .get_mut(layout.base)
+        .ok_or_else(|| missing("base body"))?
+        .set_position(transform_to_rapier(base), true);
+    for handle in &layout.bodies {
+        if let Some(rb) = bodies.get_mut(*handle) {
+            rb.recompute_mass_properties_from_colliders(colliders);
+        }
+    }
+    let (mb, _) = multibody_joints
+        .get_mut(layout.joints[0])
+        .ok_or_else(|| missing("multibody"))?;
+    mb.forward_kinematics(bodies, true);
+    if mb.ndofs() != n {
+        return Err(crate::SimError::Backend {
+            backend: "rapier",
+            message: format!(
+                "the multibody has {} dofs after collapsing its root, expected {n}",
+                mb.ndofs()
+            ),
+        });
+    }
+    layout.dofs = layout
+        .link_ids
+        .iter()
+        .map(|id| mb.link(*id).map(|l| l.assembly_id()))
+        .collect::<Option<Vec<_>>>()
+        .ok_or_else(|| missing("multibody link"))?;
+    mb.damping_mut().fill(0.0);
+    mb.armature_mut().fill(0.0);
+    for (i, joint) in model.joints().iter().enumerate() {
+        let dof = layout.dofs[i];
+        mb.armature_mut()[dof] = joint.armature;
+        if model_damping {
+            mb.damping_mut()[dof] = joint.damping;
+        }
+    }
+    Ok(())
 }
 
 /// The error for a rapier object that the plant created and that is gone (never expected).

@@ -11,6 +11,10 @@
 //! * [`contact_forces`]: rapier's contact impulses on the tool balls read back after every
 //!   step as a [`crate::contact::ContactState`] (F_contact of eq. 4.49, base frame), and the
 //!   wrist force/torque sensor fed with it.
+//! * `multibody_state`: q, q̇ of one multibody written and read in osc's order.
+//! * [`rig`]: [`RapierRig`] — a closed-chain multi-arm rig (ch. 8): each arm a multibody at its
+//!   base, the object a free rigid body, every grasp a fixed impulse joint; grasp wrenches read
+//!   back from the joint impulses.
 //! * [`conversions`]: nalgebra ↔ glam.
 //!
 //! Errors are the crate's [`crate::SimError`] (backend failures: `SimError::Backend`).
@@ -20,9 +24,14 @@ pub mod colliders;
 pub mod contact_forces;
 pub mod conversions;
 pub mod joint_torques;
+mod multibody_state;
 pub mod plant;
 pub mod plant_trait;
+pub mod rig;
 
 pub use builder::{BuildOptions, MultibodyLayout};
 pub use contact_forces::ToolCollider;
 pub use plant::{RapierOptions, RapierPlant, TorqueRefresh};
+pub use rig::{
+    DEFAULT_PGS_ITERATIONS, LoopClosureError, ObjectTrajectory, RapierRig, TrajectoryDifference,
+};

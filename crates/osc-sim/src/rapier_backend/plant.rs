@@ -32,14 +32,14 @@
 //! and then q ← q + h v (semi-implicit Euler). Its error against an exact solution is O(h), and
 //! only h matters.
 
-use nalgebra::{DMatrix, DVector, Vector3};
+use nalgebra::{DMatrix, Vector3};
 use osc_core::kinematics::point_jacobian;
 use osc_core::spatial::Transform;
 use osc_core::{Data, FrameId, Model, OscError};
-use rapier3d_f64::math::Vector;
 use rapier3d_f64::prelude::{Multibody, PhysicsWorld, RigidBodyHandle};
 
-use super::builder::{BuildOptions, MultibodyLayout, insert_model, missing};
+use super::builder::{BuildOptions, MultibodyLayout, insert_model, missing, prepare_multibody};
+use super::multibody_state::{read_joint_state, write_joint_state};
 use super::contact_forces::{ContactReadback, ToolCollider};
 use super::conversions::{transform_from_rapier, vector_to_rapier};
 use super::joint_torques::JointWrenches;
@@ -94,6 +94,33 @@ impl RapierOptions {
             build: BuildOptions::default(),
         }
     }
+}
+
+/// rapier's step length and internal substeps for `options` ([`TorqueRefresh`]): one rapier
+/// step of dt with `substeps` internal substeps, or one rapier step of dt / substeps with one.
+pub(crate) fn configure_steps(world: &mut PhysicsWorld, options: &RapierOptions) {
+    match options.torque_refresh {
+        TorqueRefresh::PerStep => {
+            world.integration_parameters.dt = options.dt;
+            world.integration_parameters.num_solver_iterations = options.substeps;
+        }
+        TorqueRefresh::PerSubstep => {
+            world.integration_parameters.dt = options.dt / options.substeps as f64;
+            world.integration_parameters.num_solver_iterations = 1;
+        }
+    }
+}
+
+/// Checks `dt` (positive, finite) and `substeps` (≥ 1).
+pub(crate) fn check_options(options: &RapierOptions) -> Result<()> {
+    check_positive("dt", options.dt)?;
+    if options.substeps == 0 {
+        return Err(SimError::InvalidParameter {
+            name: "substeps",
+            reason: "must be at least 1".into(),
+        });
+    }
+    Ok(())
 }
 
 /// An osc [`Model`] built as a rapier multibody with a fixed root, stepped with joint torques.
@@ -213,7 +240,7 @@ impl std::fmt::Debug for RapierPlant {
 
 /// The plant's multibody (the layout's handles were returned by this world and are never
 /// removed).
-fn multibody_of<'w>(world: &'w PhysicsWorld, layout: &MultibodyLayout) -> Result<&'w Multibody> {
+pub(crate) fn multibody_of<'w>(world: &'w PhysicsWorld, layout: &MultibodyLayout) -> Result<&'w Multibody> {
     world
         .multibody_joints
         .get(layout.joints[0])
@@ -231,75 +258,19 @@ impl RapierPlant {
 
     /// Builds `model` with explicit [`RapierOptions`].
     pub fn with_options(model: &Model, options: RapierOptions) -> Result<Self> {
-        check_positive("dt", options.dt)?;
-        if options.substeps == 0 {
-            return Err(SimError::InvalidParameter {
-                name: "substeps",
-                reason: "must be at least 1".into(),
-            });
-        }
+        check_options(&options)?;
         let n = model.dof();
         let mut world = PhysicsWorld::new();
         world.gravity = vector_to_rapier(&model.gravity_acceleration());
-        match options.torque_refresh {
-            TorqueRefresh::PerStep => {
-                world.integration_parameters.dt = options.dt;
-                world.integration_parameters.num_solver_iterations = options.substeps;
-            }
-            TorqueRefresh::PerSubstep => {
-                world.integration_parameters.dt = options.dt / options.substeps as f64;
-                world.integration_parameters.num_solver_iterations = 1;
-            }
-        }
+        configure_steps(&mut world, &options);
         let mut layout = insert_model(model, &mut world, &options.build)?;
-        {
-            let PhysicsWorld {
-                bodies,
-                colliders,
-                multibody_joints,
-                ..
-            } = &mut world;
-            // rapier moves the builder's "additional" mass properties into the body's local
-            // mass properties only when the pipeline handles user changes (first `step`).
-            // Until then the links are massless with their COMs at the origin, which would
-            // corrupt the Jacobians of the first forward kinematics and any M(q) read before
-            // stepping.
-            for handle in &layout.bodies {
-                if let Some(rb) = bodies.get_mut(*handle) {
-                    rb.recompute_mass_properties_from_colliders(colliders);
-                }
-            }
-            let (mb, _) = multibody_joints
-                .get_mut(layout.joints[0])
-                .ok_or_else(|| missing("multibody"))?;
-            // GOTCHA 1: turn the 6-dof free root into the fixed base before touching q.
-            mb.forward_kinematics(bodies, true);
-            if mb.ndofs() != n {
-                return Err(SimError::Backend {
-                    backend: "rapier",
-                    message: format!(
-                        "the multibody has {} dofs after collapsing its root, expected {n}",
-                        mb.ndofs()
-                    ),
-                });
-            }
-            layout.dofs = layout
-                .link_ids
-                .iter()
-                .map(|id| mb.link(*id).map(|l| l.assembly_id()))
-                .collect::<Option<Vec<_>>>()
-                .ok_or_else(|| missing("multibody link"))?;
-            // GOTCHA 2: rapier's default damping is 0.1 on every angular dof.
-            mb.damping_mut().fill(0.0);
-            mb.armature_mut().fill(0.0);
-            for (i, joint) in model.joints().iter().enumerate() {
-                let dof = layout.dofs[i];
-                mb.armature_mut()[dof] = joint.armature;
-                if options.model_damping {
-                    mb.damping_mut()[dof] = joint.damping;
-                }
-            }
-        }
+        prepare_multibody(
+            model,
+            &mut world,
+            &mut layout,
+            &Transform::identity(),
+            options.model_damping,
+        )?;
         let mut plant = Self {
             model: model.clone(),
             options,
@@ -407,7 +378,6 @@ impl RapierPlant {
     }
 
     fn write_state(&mut self, q: &[f64], qd: &[f64]) -> Result<()> {
-        let n = self.model.dof();
         let PhysicsWorld {
             bodies,
             multibody_joints,
@@ -416,35 +386,7 @@ impl RapierPlant {
         let (mb, _) = multibody_joints
             .get_mut(self.layout.joints[0])
             .ok_or_else(|| missing("multibody"))?;
-        // Coordinates are only writable by increments: first back to exactly 0, then to q
-        // (x + (−x) = 0 and 0 + q = q are exact in floating point).
-        for i in 0..n {
-            let link = mb
-                .link(self.layout.link_ids[i])
-                .ok_or_else(|| missing("multibody link"))?;
-            self.displacement[self.layout.dofs[i]] = -link.joint.coords()[self.layout.coords[i]];
-        }
-        mb.apply_displacements(&self.displacement);
-        for (&dof, &qi) in self.layout.dofs.iter().zip(q) {
-            self.displacement[dof] = qi;
-        }
-        mb.apply_displacements(&self.displacement);
-        {
-            let mut v = mb.generalized_velocity_mut();
-            for (&dof, &qdi) in self.layout.dofs.iter().zip(qd) {
-                v[dof] = qdi;
-            }
-        }
-        mb.forward_kinematics(bodies, false);
-        mb.update_rigid_bodies(bodies, true);
-        let velocities: DVector<f64> = mb.generalized_velocity().into_owned();
-        for i in 0..n {
-            let twist = mb.body_jacobian(self.layout.link_ids[i]) * &velocities;
-            if let Some(rb) = bodies.get_mut(self.layout.bodies[i]) {
-                rb.set_linvel(Vector::new(twist[0], twist[1], twist[2]), true);
-                rb.set_angvel(Vector::new(twist[3], twist[4], twist[5]), true);
-            }
-        }
+        write_joint_state(mb, bodies, &self.layout, q, qd, &mut self.displacement)?;
         self.read_state()
     }
 
@@ -551,15 +493,7 @@ impl RapierPlant {
     /// Copies q and q̇ out of the multibody.
     fn read_state(&mut self) -> Result<()> {
         let mb = multibody_of(&self.world, &self.layout)?;
-        let velocities = mb.generalized_velocity();
-        for i in 0..self.model.dof() {
-            let link = mb
-                .link(self.layout.link_ids[i])
-                .ok_or_else(|| missing("multibody link"))?;
-            self.q[i] = link.joint.coords()[self.layout.coords[i]];
-            self.qd[i] = velocities[self.layout.dofs[i]];
-        }
-        Ok(())
+        read_joint_state(mb, &self.layout, &mut self.q, &mut self.qd)
     }
 
     /// Pose of body i in the base frame, as rapier's rigid body holds it (the osc body frame,
