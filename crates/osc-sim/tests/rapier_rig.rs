@@ -19,7 +19,10 @@ use osc_core::kinematics::{frame_jacobian, frame_pose};
 use osc_core::multi_arm::{MultiArmRig, RigArm, RigObject};
 use osc_core::spatial::{SpatialInertia, Transform};
 use osc_sim::SimError;
-use osc_sim::rapier_backend::{RapierOptions, RapierRig, TorqueRefresh};
+use osc_sim::rapier_backend::{
+    DEFAULT_PGS_ITERATIONS, LoopClosureError, ObjectTrajectory, RapierOptions, RapierRig,
+    TorqueRefresh,
+};
 
 const G: f64 = 9.81;
 
@@ -62,12 +65,7 @@ fn puma_rig(n: usize, r: f64, phi0: f64, inertia: SpatialInertia) -> (MultiArmRi
             object_to_grasp: object_pose.inverse() * *grasp,
         })
         .collect();
-    let rig = MultiArmRig::new(
-        arms,
-        RigObject { inertia },
-        Vector3::new(0.0, 0.0, -G),
-    )
-    .unwrap();
+    let rig = MultiArmRig::new(arms, RigObject { inertia }, Vector3::new(0.0, 0.0, -G)).unwrap();
     let q = (0..n).flat_map(|_| Q_ARM).collect();
     (rig, q)
 }
@@ -112,7 +110,14 @@ fn three_pumas_plate() -> (MultiArmRig, Vec<f64>) {
 fn osc_grasp_pose(rig: &MultiArmRig, q: &[f64], i: usize) -> Transform {
     let arm = rig.arm(i);
     let mut data = Data::new(&arm.model);
-    arm.base * frame_pose(&arm.model, &mut data, &q[rig.joint_range(i)], arm.grasp_frame).unwrap()
+    arm.base
+        * frame_pose(
+            &arm.model,
+            &mut data,
+            &q[rig.joint_range(i)],
+            arm.grasp_frame,
+        )
+        .unwrap()
 }
 
 /// The static load distribution: every arm carries 1/N of the object's weight at the object's
@@ -136,7 +141,9 @@ fn hold(rig: &MultiArmRig, q: &[f64], object_pose: &Transform) -> (Vec<f64>, Vec
         let hb = DVector::from_column_slice(&[fb.x, fb.y, fb.z, nb.x, nb.y, nb.z]);
         let mut data = Data::new(&arm.model);
         let g = gravity_torques(&arm.model, &mut data, qi).unwrap().clone();
-        let j = frame_jacobian(&arm.model, &mut data, qi, arm.grasp_frame).unwrap().clone();
+        let j = frame_jacobian(&arm.model, &mut data, qi, arm.grasp_frame)
+            .unwrap()
+            .clone();
         let t = g + j.transpose() * hb;
         tau[rig.joint_range(i)].copy_from_slice(t.as_slice());
         wrenches.push(h);
@@ -153,7 +160,10 @@ fn options(substeps: usize, refresh: TorqueRefresh) -> RapierOptions {
 
 #[test]
 fn the_loop_is_closed_at_the_start_and_the_state_reads_back() {
-    for (name, (rig, q)) in [("2 PUMAs", two_pumas_box()), ("3 PUMAs", three_pumas_plate())] {
+    for (name, (rig, q)) in [
+        ("2 PUMAs", two_pumas_box()),
+        ("3 PUMAs", three_pumas_plate()),
+    ] {
         let sim = RapierRig::new(&rig, options(4, TorqueRefresh::PerStep), &q).unwrap();
         assert_eq!(sim.q(), q.as_slice());
         assert!(sim.qd().iter().all(|v| *v == 0.0));
@@ -167,8 +177,14 @@ fn the_loop_is_closed_at_the_start_and_the_state_reads_back() {
                 .max((rapier.rotation - osc.rotation).amax());
             assert!(fk < 1e-9, "{name} arm {i}: grasp pose rapier vs osc {fk:e}");
             let e = sim.loop_closure_error(i).unwrap();
-            println!("{name} arm {i}: FK {fk:.1e}, closure at t = 0 {:.1e} m {:.1e} rad", e.position, e.orientation);
-            assert!(e.position < 1e-9 && e.orientation < 1e-9, "{name} arm {i}: {e:?}");
+            println!(
+                "{name} arm {i}: FK {fk:.1e}, closure at t = 0 {:.1e} m {:.1e} rad",
+                e.position, e.orientation
+            );
+            assert!(
+                e.position < 1e-9 && e.orientation < 1e-9,
+                "{name} arm {i}: {e:?}"
+            );
         }
         assert!(sim.object_twist().unwrap().amax() < 1e-12);
         assert!(sim.grasp_wrenches().iter().all(|h| h.amax() == 0.0));
@@ -184,11 +200,15 @@ fn the_loop_is_closed_at_the_start_and_the_state_reads_back() {
 fn static_hold_grasp_wrenches_match_the_imposed_distribution() {
     // (refresh, substeps, PGS iterations, bound on the per-step jitter of Σ f_z / m g)
     let cases = [
-        (TorqueRefresh::PerSubstep, 4, 4, 1e-6),
+        (TorqueRefresh::PerSubstep, 4, DEFAULT_PGS_ITERATIONS, 1e-6),
+        (TorqueRefresh::PerStep, 4, DEFAULT_PGS_ITERATIONS, 1e-6),
+        (TorqueRefresh::PerStep, 10, DEFAULT_PGS_ITERATIONS, 1e-6),
         (TorqueRefresh::PerStep, 4, 4, 1e-6),
-        (TorqueRefresh::PerStep, 10, 4, 1e-6),
     ];
-    for (name, (rig, q)) in [("2 PUMAs + box", two_pumas_box()), ("3 PUMAs + plate", three_pumas_plate())] {
+    for (name, (rig, q)) in [
+        ("2 PUMAs + box", two_pumas_box()),
+        ("3 PUMAs + plate", three_pumas_plate()),
+    ] {
         for (refresh, substeps, pgs, jitter_bound) in cases {
             let mut sim = RapierRig::new(&rig, options(substeps, refresh), &q).unwrap();
             sim.set_pgs_iterations(pgs).unwrap();
@@ -223,17 +243,24 @@ fn static_hold_grasp_wrenches_match_the_imposed_distribution() {
                  mean |n_i − n_i*| ≤ {dn:.2e} N·m, drift {drift:.2e} m",
                 mean_sum_z - mg
             );
-            assert!((mean_sum_z - mg).abs() < 1e-7 * mg, "{name}: mean Σ f_z − mg = {:e}", mean_sum_z - mg);
-            assert!(df < 1e-5 && dn < 1e-5, "{name}: mean grasp wrench off by {df:e} N, {dn:e} N·m");
+            assert!(
+                (mean_sum_z - mg).abs() < 1e-7 * mg,
+                "{name}: mean Σ f_z − mg = {:e}",
+                mean_sum_z - mg
+            );
+            assert!(
+                df < 1e-5 && dn < 1e-5,
+                "{name}: mean grasp wrench off by {df:e} N, {dn:e} N·m"
+            );
             assert!(jitter < jitter_bound * mg, "{name}: jitter {jitter:e} N");
             assert!(drift < 1e-6, "{name}: the held object drifted {drift:e} m");
         }
     }
 }
 
-/// Why [`osc_sim::rapier_backend::DEFAULT_PGS_ITERATIONS`] is 4: with rapier's default single
-/// Gauss–Seidel sweep per substep the three-arm hold is unstable at 1 kHz × 4 (if rapier's
-/// solver improves, this test fails and the default can be revisited).
+/// Why [`DEFAULT_PGS_ITERATIONS`] is 16: with rapier's default single Gauss–Seidel sweep per
+/// substep the three-arm hold is unstable at 1 kHz × 4 (if rapier's solver improves, this test
+/// fails and the default can be revisited). 4 sweeps: see `three_pumas_need_more_than_4_pgs_sweeps_in_motion`.
 #[test]
 fn one_pgs_sweep_per_substep_does_not_hold_three_pumas() {
     let (rig, q) = three_pumas_plate();
@@ -244,11 +271,19 @@ fn one_pgs_sweep_per_substep_does_not_hold_three_pumas() {
     let mut worst = 0.0_f64;
     for _ in 0..300 {
         sim.step(&tau, None).unwrap();
-        worst = worst.max(sim.grasp_wrenches().iter().map(|h| h.amax()).fold(0.0, f64::max));
+        worst = worst.max(
+            sim.grasp_wrenches()
+                .iter()
+                .map(|h| h.amax())
+                .fold(0.0, f64::max),
+        );
     }
     let drift = (sim.object_pose().unwrap().translation - pose0.translation).norm();
     println!("3 PUMAs, 1 PGS sweep, 0.3 s: drift {drift:.2e} m, max |h_i| {worst:.2e}");
-    assert!(drift > 1e-2 && worst > 1e3, "drift {drift:e} m, |h| {worst:e}");
+    assert!(
+        drift > 1e-2 && worst > 1e3,
+        "drift {drift:e} m, |h| {worst:e}"
+    );
     assert!(sim.set_pgs_iterations(0).is_err());
 }
 
@@ -257,7 +292,10 @@ fn one_pgs_sweep_per_substep_does_not_hold_three_pumas() {
 /// step (PerSubstep: every substep's impulse is read, in the solver's own bases).
 #[test]
 fn limp_arms_object_momentum_balances_gravity_and_grasp_forces() {
-    for (name, (rig, q)) in [("2 PUMAs + box", two_pumas_box()), ("3 PUMAs + plate", three_pumas_plate())] {
+    for (name, (rig, q)) in [
+        ("2 PUMAs + box", two_pumas_box()),
+        ("3 PUMAs + plate", three_pumas_plate()),
+    ] {
         let mut sim = RapierRig::new(&rig, options(4, TorqueRefresh::PerSubstep), &q).unwrap();
         let m = rig.object().inertia.mass;
         let g0 = rig.gravity_acceleration();
@@ -268,16 +306,25 @@ fn limp_arms_object_momentum_balances_gravity_and_grasp_forces() {
         for _ in 0..300 {
             sim.step(&tau, None).unwrap();
             let v = sim.object_twist().unwrap().fixed_rows::<3>(0).into_owned();
-            let f: Vector3<f64> = sim.grasp_wrenches().iter().map(|h| h.fixed_rows::<3>(0).into_owned()).sum();
+            let f: Vector3<f64> = sim
+                .grasp_wrenches()
+                .iter()
+                .map(|h| h.fixed_rows::<3>(0).into_owned())
+                .sum();
             residual = residual.max((m * (v - v_prev) / 1e-3 - (m * g0 + f)).amax());
             grasp = grasp.max(f.amax());
             v_prev = v;
         }
         let fall = z0 - sim.object_pose().unwrap().translation.z;
-        println!("{name}, limp 0.3 s: fell {fall:.3} m, max |Σ f_i| {grasp:.2} N, momentum residual {residual:.2e} N");
+        println!(
+            "{name}, limp 0.3 s: fell {fall:.3} m, max |Σ f_i| {grasp:.2} N, momentum residual {residual:.2e} N"
+        );
         assert!(fall > 0.01, "{name}: the object must fall, fell {fall} m");
         assert!(grasp > 1.0, "{name}: the arms must act on the object");
-        assert!(residual < 1e-9 * m * G, "{name}: momentum residual {residual:e} N");
+        assert!(
+            residual < 1e-9 * m * G,
+            "{name}: momentum residual {residual:e} N"
+        );
     }
 }
 
@@ -288,14 +335,22 @@ fn limp_arms_object_momentum_balances_gravity_and_grasp_forces() {
 #[test]
 fn loop_closure_error_at_1khz_with_4_and_10_substeps() {
     let mut rows = Vec::new();
-    for (name, (rig, q)) in [("2 PUMAs + box", two_pumas_box()), ("3 PUMAs + plate", three_pumas_plate())] {
+    for (name, (rig, q)) in [
+        ("2 PUMAs + box", two_pumas_box()),
+        ("3 PUMAs + plate", three_pumas_plate()),
+    ] {
         for motion in ["limp", "shaken"] {
             for substeps in [4, 10] {
-                let mut sim = RapierRig::new(&rig, options(substeps, TorqueRefresh::PerStep), &q).unwrap();
+                let mut sim =
+                    RapierRig::new(&rig, options(substeps, TorqueRefresh::PerStep), &q).unwrap();
                 let pose0 = sim.object_pose().unwrap();
                 let (hold_tau, _) = hold(&rig, &q, &pose0);
-                let tau = if motion == "limp" { vec![0.0; rig.dof()] } else { hold_tau };
-                let mut worst = osc_sim::rapier_backend::LoopClosureError::default();
+                let tau = if motion == "limp" {
+                    vec![0.0; rig.dof()]
+                } else {
+                    hold_tau
+                };
+                let mut worst = LoopClosureError::default();
                 for k in 0..3000 {
                     let t = k as f64 * 1e-3;
                     let w = if motion == "limp" {
@@ -316,9 +371,139 @@ fn loop_closure_error_at_1khz_with_4_and_10_substeps() {
             }
         }
     }
+    // Bounds ≈ 2–3 × the errors measured with rapier3d-f64 0.36.1 (16 PGS sweeps per substep).
+    let bound =
+        |name: &str, motion: &str, substeps: usize| match (name.starts_with('2'), motion, substeps)
+        {
+            (true, "limp", 4) => (1.5e-5, 4e-5),
+            (true, "limp", _) => (2.5e-6, 6e-6),
+            (true, _, 4) => (1e-5, 2e-5),
+            (true, _, _) => (2e-6, 3e-6),
+            (false, "limp", 4) => (2e-4, 5e-4),
+            (false, "limp", _) => (3e-5, 6e-5),
+            (false, _, 4) => (5e-6, 1e-5),
+            (false, _, _) => (1e-6, 2e-6),
+        };
     for (name, motion, substeps, worst, travel) in rows {
-        let (p, r) = if substeps == 4 { (1e-4, 1e-3) } else { (2e-5, 2e-4) };
-        assert!(travel > 1e-3, "{name} {motion}: the object must move ({travel} m)");
-        assert!(worst.position < p && worst.orientation < r, "{name} {motion} ×{substeps}: {worst:?}");
+        let (p, r) = bound(name, motion, substeps);
+        assert!(
+            travel > 1e-3,
+            "{name} {motion}: the object must move ({travel} m)"
+        );
+        assert!(
+            worst.position < p && worst.orientation < r,
+            "{name} {motion} ×{substeps}: {worst:?}"
+        );
     }
+}
+
+/// (b) of the loop-closure test with 4 PGS sweeps per substep: the three-arm loop blows up
+/// within the 3 s (with the default 16 it stays closed to ~1e-6 m, previous test).
+#[test]
+fn three_pumas_need_more_than_4_pgs_sweeps_in_motion() {
+    let (rig, q) = three_pumas_plate();
+    let mut sim = RapierRig::new(&rig, options(4, TorqueRefresh::PerStep), &q).unwrap();
+    sim.set_pgs_iterations(4).unwrap();
+    let pose0 = sim.object_pose().unwrap();
+    let (tau, _) = hold(&rig, &q, &pose0);
+    let mut worst = LoopClosureError::default();
+    for k in 0..3000 {
+        let t = k as f64 * 1e-3;
+        let s = 10.0 * (2.0 * PI * t).sin();
+        sim.step(
+            &tau,
+            Some(&Vector6::new(s, 0.0, s, 0.0, 0.0, (3.0 * PI * t).sin())),
+        )
+        .unwrap();
+        worst = worst.max(sim.max_loop_closure_error().unwrap());
+    }
+    println!(
+        "3 PUMAs shaken, 4 PGS sweeps, 1 kHz × 4, 3 s: closure ≤ {:.2e} m {:.2e} rad",
+        worst.position, worst.orientation
+    );
+    assert!(worst.position > 1e-4, "{worst:?}");
+}
+
+/// The open-loop recording: one sample at t₀ and one per step; the same run twice is identical
+/// (rapier is deterministic); the same run at ×4, ×10 and ×40 substeps converges (rapier is first
+/// order in h = dt / substeps). This is the function to run against osc-sim's own closed-chain
+/// integrator on the same rig, torques and initial state.
+#[test]
+fn open_loop_recording_is_deterministic_and_converges_with_substeps() {
+    let (rig, q) = two_pumas_box();
+    let pose0 = RapierRig::new(&rig, options(4, TorqueRefresh::PerStep), &q)
+        .unwrap()
+        .object_pose()
+        .unwrap();
+    let (hold_tau, _) = hold(&rig, &q, &pose0);
+    // The hold torques plus 10 N·m sin(2π t) on every arm's joint 1: the box swings.
+    let torques = |_: usize, t: f64, out: &mut [f64]| {
+        out.copy_from_slice(&hold_tau);
+        out[0] += 10.0 * (2.0 * PI * t).sin();
+        out[6] += 10.0 * (2.0 * PI * t).sin();
+    };
+    let run = |substeps: usize| {
+        let mut sim = RapierRig::new(&rig, options(substeps, TorqueRefresh::PerStep), &q).unwrap();
+        sim.run_open_loop(1000, torques).unwrap()
+    };
+    let a = run(4);
+    assert_eq!(a.len(), 1001);
+    assert_eq!(a.time[0], 0.0);
+    assert!((a.time[1000] - 1.0).abs() < 1e-12);
+    assert_eq!(a.grasp_wrenches[1].len(), 2);
+    let same = a.difference(&run(4)).unwrap();
+    assert_eq!(
+        (same.position, same.orientation),
+        (0.0, 0.0),
+        "rapier must be deterministic"
+    );
+    let b = run(10);
+    let c = run(40);
+    let travel = (0..a.len())
+        .map(|k| (a.position(k) - a.position(0)).norm())
+        .fold(0.0, f64::max);
+    let (d4, d10) = (a.difference(&c).unwrap(), b.difference(&c).unwrap());
+    println!(
+        "2 PUMAs, 1 s open loop (box up to {travel:.3} m from start): ×4 vs ×40 {:.2e} m {:.2e} rad, ×10 vs ×40 {:.2e} m {:.2e} rad",
+        d4.position, d4.orientation, d10.position, d10.orientation
+    );
+    assert!(travel > 1e-2, "the box must move ({travel} m)");
+    assert!(
+        d10.position < d4.position,
+        "first-order convergence: {d4:?} {d10:?}"
+    );
+    assert!(d4.position < 3e-5 && d10.position < 1e-5, "{d4:?} {d10:?}");
+    assert!(a.difference(&ObjectTrajectory::default()).is_err());
+}
+
+#[test]
+fn bad_input_is_a_typed_error() {
+    let (rig, q) = two_pumas_box();
+    assert!(matches!(
+        RapierRig::new(&rig, options(0, TorqueRefresh::PerStep), &q),
+        Err(SimError::InvalidParameter {
+            name: "substeps",
+            ..
+        })
+    ));
+    assert!(matches!(
+        RapierRig::new(&rig, RapierOptions::new(-1e-3, 4), &q),
+        Err(SimError::InvalidParameter { name: "dt", .. })
+    ));
+    assert!(RapierRig::new(&rig, options(4, TorqueRefresh::PerStep), &q[..6]).is_err());
+    let mut sim = RapierRig::new(&rig, options(4, TorqueRefresh::PerStep), &q).unwrap();
+    assert!(matches!(sim.step(&[0.0; 11], None), Err(SimError::Core(_))));
+    let nan = Vector6::new(f64::NAN, 0.0, 0.0, 0.0, 0.0, 0.0);
+    assert!(matches!(
+        sim.step(&[0.0; 12], Some(&nan)),
+        Err(SimError::Core(_))
+    ));
+    let mut bad_q = q.clone();
+    bad_q[3] = f64::INFINITY;
+    assert!(sim.set_state(&bad_q, &[0.0; 12]).is_err());
+    assert!(sim.loop_closure_error(2).is_err());
+    assert!(sim.arm_grasp_pose(5).is_err());
+    // Nothing above changed the state.
+    assert_eq!(sim.q(), q.as_slice());
+    assert_eq!(sim.time(), 0.0);
 }

@@ -85,7 +85,11 @@ fn axis_basis(axis: &Vector3<f64>) -> Rotation {
 
 /// Mass properties of one body for rapier: mass, COM and the principal frame of the inertia
 /// tensor about the COM (both in the body frame), from a nalgebra symmetric eigendecomposition.
-pub(crate) fn mass_properties(mass: f64, com: &Vector3<f64>, inertia_com: &Matrix3<f64>) -> MassProperties {
+pub(crate) fn mass_properties(
+    mass: f64,
+    com: &Vector3<f64>,
+    inertia_com: &Matrix3<f64>,
+) -> MassProperties {
     let sym = (inertia_com + inertia_com.transpose()) * 0.5;
     let eigen = SymmetricEigen::new(sym);
     let mut axes = eigen.eigenvectors;

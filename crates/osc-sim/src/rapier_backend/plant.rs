@@ -39,10 +39,10 @@ use osc_core::{Data, FrameId, Model, OscError};
 use rapier3d_f64::prelude::{Multibody, PhysicsWorld, RigidBodyHandle};
 
 use super::builder::{BuildOptions, MultibodyLayout, insert_model, missing, prepare_multibody};
-use super::multibody_state::{read_joint_state, write_joint_state};
 use super::contact_forces::{ContactReadback, ToolCollider};
 use super::conversions::{transform_from_rapier, vector_to_rapier};
 use super::joint_torques::JointWrenches;
+use super::multibody_state::{read_joint_state, write_joint_state};
 use crate::actuation::Actuation;
 use crate::contact::ContactState;
 use crate::error::{Result, SimError, check_positive, check_vector};
@@ -240,7 +240,10 @@ impl std::fmt::Debug for RapierPlant {
 
 /// The plant's multibody (the layout's handles were returned by this world and are never
 /// removed).
-pub(crate) fn multibody_of<'w>(world: &'w PhysicsWorld, layout: &MultibodyLayout) -> Result<&'w Multibody> {
+pub(crate) fn multibody_of<'w>(
+    world: &'w PhysicsWorld,
+    layout: &MultibodyLayout,
+) -> Result<&'w Multibody> {
     world
         .multibody_joints
         .get(layout.joints[0])

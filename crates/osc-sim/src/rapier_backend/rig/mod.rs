@@ -28,12 +28,12 @@ pub mod open_loop;
 use nalgebra::{Vector3, Vector6};
 use osc_core::multi_arm::MultiArmRig;
 use osc_core::spatial::Transform;
-use rapier3d_f64::prelude::{
-    FixedJointBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle,
-};
+use rapier3d_f64::prelude::{FixedJointBuilder, PhysicsWorld, RigidBodyBuilder, RigidBodyHandle};
 
 use super::builder::{MultibodyLayout, insert_model, mass_properties, missing, prepare_multibody};
-use super::conversions::{transform_from_rapier, transform_to_rapier, vector_from_rapier, vector_to_rapier};
+use super::conversions::{
+    transform_from_rapier, transform_to_rapier, vector_from_rapier, vector_to_rapier,
+};
 use super::joint_torques::JointWrenches;
 use super::multibody_state::{read_joint_state, write_joint_state};
 use super::plant::{RapierOptions, TorqueRefresh, check_options, configure_steps, multibody_of};
@@ -41,13 +41,13 @@ use crate::error::{Result, SimError, check_vector};
 use grasp_wrenches::{GraspJoint, GraspWrenchReadback};
 pub use open_loop::{ObjectTrajectory, TrajectoryDifference};
 
-/// rapier's PGS iterations per substep used by a new [`RapierRig`]: 4, not rapier's default 1.
-/// With one Gauss–Seidel sweep per substep the 18 grasp rows of three PUMAs holding a plate
-/// (held at rest by gravity-compensating torques, 1 kHz × 4) oscillate and blow up (grasp
-/// forces of 1e5 N, the plate drifting 0.4 m in 0.3 s); with 4 sweeps the same rig holds still
-/// (drift 1.3e-7 m), and the two-PUMA rig's step-to-step force jitter drops from 4.8 N to 0.26 N
-/// (`tests/rapier_rig.rs`).
-pub const DEFAULT_PGS_ITERATIONS: usize = 4;
+/// rapier's PGS iterations per substep used by a new [`RapierRig`]: 16, not rapier's default 1.
+/// Measured at 1 kHz × 4 (`tests/rapier_rig.rs`): with one Gauss–Seidel sweep per substep the
+/// 18 grasp rows of three PUMAs holding a plate at rest (gravity-compensating torques) blow up
+/// within 0.3 s (grasp forces of 1e6 N, the plate drifting 0.4 m); with 4 sweeps the rig holds
+/// still but blows up after about 1.2 s of motion (joint rates of 100 rad/s, the loop open by
+/// mm); with 16 sweeps it stays closed to about 2e-6 m over 3 s of motion.
+pub const DEFAULT_PGS_ITERATIONS: usize = 16;
 
 /// The loop-closure error of one grasp: the distance between the arm's grasp frame and the
 /// object's grasp placement `world_T_O · O_T_grasp`.
@@ -108,7 +108,11 @@ impl std::fmt::Debug for RapierRig {
 
 /// The angle of the rotation R (rad), accurate for small angles: atan2(|vee(R − Rᵀ)|/2·2, tr R − 1).
 pub(crate) fn rotation_angle(r: &nalgebra::Matrix3<f64>) -> f64 {
-    let s = Vector3::new(r[(2, 1)] - r[(1, 2)], r[(0, 2)] - r[(2, 0)], r[(1, 0)] - r[(0, 1)]);
+    let s = Vector3::new(
+        r[(2, 1)] - r[(1, 2)],
+        r[(0, 2)] - r[(2, 0)],
+        r[(1, 0)] - r[(0, 1)],
+    );
     s.norm().atan2(r.trace() - 1.0)
 }
 
@@ -293,12 +297,12 @@ impl RapierRig {
     }
 
     fn grasp(&self, i: usize) -> Result<&GraspJoint> {
-        self.grasps.get(i).ok_or_else(|| {
-            SimError::InvalidParameter {
+        self.grasps
+            .get(i)
+            .ok_or_else(|| SimError::InvalidParameter {
                 name: "arm",
                 reason: format!("the rig has {} arms, got index {i}", self.grasps.len()),
-            }
-        })
+            })
     }
 
     /// The loop-closure error of grasp i at the current poses.
@@ -339,7 +343,10 @@ impl RapierRig {
         let arm_pose = transform_from_rapier(arm_rb.position());
         let arm_com = vector_from_rapier(arm_rb.center_of_mass());
         let (v_com, w) = if arm_rb.is_dynamic() {
-            (vector_from_rapier(arm_rb.linvel()), vector_from_rapier(arm_rb.angvel()))
+            (
+                vector_from_rapier(arm_rb.linvel()),
+                vector_from_rapier(arm_rb.angvel()),
+            )
         } else {
             (Vector3::zeros(), Vector3::zeros())
         };
@@ -378,7 +385,12 @@ impl RapierRig {
     }
 
     /// Object pose world_T_O and COM velocity v_c, angular velocity ω.
-    fn write_object(&mut self, pose: &Transform, v_com: &Vector3<f64>, w: &Vector3<f64>) -> Result<()> {
+    fn write_object(
+        &mut self,
+        pose: &Transform,
+        v_com: &Vector3<f64>,
+        w: &Vector3<f64>,
+    ) -> Result<()> {
         let rb = self
             .world
             .bodies
@@ -471,7 +483,12 @@ impl RapierRig {
             .iter()
             .position(|v| !v.is_finite())
             .map(|j| ("q", j))
-            .or_else(|| self.qd.iter().position(|v| !v.is_finite()).map(|j| ("qd", j)));
+            .or_else(|| {
+                self.qd
+                    .iter()
+                    .position(|v| !v.is_finite())
+                    .map(|j| ("qd", j))
+            });
         let object_bad = {
             let rb = self.object_body()?;
             let p = rb.position().translation;
@@ -505,7 +522,9 @@ impl RapierRig {
     /// rapier's projected Gauss–Seidel iterations per substep
     /// (`IntegrationParameters::num_internal_pgs_iterations`).
     pub fn pgs_iterations(&self) -> usize {
-        self.world.integration_parameters.num_internal_pgs_iterations
+        self.world
+            .integration_parameters
+            .num_internal_pgs_iterations
     }
 
     /// Sets rapier's PGS iterations per substep (≥ 1; [`DEFAULT_PGS_ITERATIONS`] by default).
@@ -516,7 +535,9 @@ impl RapierRig {
                 reason: "must be at least 1".into(),
             });
         }
-        self.world.integration_parameters.num_internal_pgs_iterations = iterations;
+        self.world
+            .integration_parameters
+            .num_internal_pgs_iterations = iterations;
         Ok(())
     }
 
