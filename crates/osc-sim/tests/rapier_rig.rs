@@ -507,3 +507,52 @@ fn bad_input_is_a_typed_error() {
     assert_eq!(sim.q(), q.as_slice());
     assert_eq!(sim.time(), 0.0);
 }
+
+/// The moments read back in motion: with the arms limp, the object's angular momentum about its
+/// COM changes by the grasp moments transported to the COM, Σ (n_i + (p_i − c) × f_i), less the
+/// gyroscopic term: I_w (ω(t + h) − ω(t)) / h + ω × I_w ω = Σ … per substep (1 kHz × 1,
+/// PerSubstep, so every sample is one solver substep). A factor 2 on rapier's angular rows or
+/// a wrong reference point for the moments would leave a residual of the size of the moments.
+#[test]
+fn limp_arms_object_angular_momentum_balances_the_grasp_moments() {
+    for (name, (rig, q)) in [
+        ("2 PUMAs + box", two_pumas_box()),
+        ("3 PUMAs + plate", three_pumas_plate()),
+    ] {
+        let mut sim = RapierRig::new(&rig, options(1, TorqueRefresh::PerSubstep), &q).unwrap();
+        let tau = vec![0.0; rig.dof()];
+        let ic = rig.object().inertia.inertia_com();
+        let (mut residual, mut moment) = (0.0_f64, 0.0_f64);
+        for _ in 0..300 {
+            let pose = sim.object_pose().unwrap();
+            let w0 = sim.object_twist().unwrap().fixed_rows::<3>(3).into_owned();
+            let iw = pose.rotation * ic * pose.rotation.transpose();
+            sim.step(&tau, None).unwrap();
+            let w1 = sim.object_twist().unwrap().fixed_rows::<3>(3).into_owned();
+            let c = sim
+                .object_pose()
+                .unwrap()
+                .transform_point(&rig.object().inertia.com());
+            let mut about_com = Vector3::zeros();
+            for (i, h) in sim.grasp_wrenches().iter().enumerate() {
+                let p = sim.object_grasp_pose(i).unwrap().translation;
+                about_com +=
+                    h.fixed_rows::<3>(3) + (p - c).cross(&h.fixed_rows::<3>(0).into_owned());
+            }
+            let r = iw * (w1 - w0) / 1e-3 + w0.cross(&(iw * w0)) - about_com;
+            residual = residual.max(r.amax());
+            moment = moment.max(about_com.amax());
+        }
+        println!(
+            "{name}, limp 0.3 s at 1 kHz × 1: max |Σ moments about c| {moment:.2e} N·m, angular residual {residual:.2e} N·m"
+        );
+        assert!(
+            moment > 1e-2,
+            "{name}: the grasps must exert moments ({moment} N·m)"
+        );
+        assert!(
+            residual < 2e-5 * moment,
+            "{name}: angular residual {residual:e} N·m"
+        );
+    }
+}

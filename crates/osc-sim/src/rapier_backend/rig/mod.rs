@@ -14,8 +14,12 @@
 //!   simulator of the same rig.
 //!
 //! rapier's joints are velocity-level constraints with a position correction (ERP ≈ 1 per
-//! substep for the default joint softness): the loop does not close exactly. The loop-closure
-//! error ([`RapierRig::loop_closure_error`]) is measured in `tests/rapier_rig.rs`.
+//! substep for the default joint softness), solved by projected Gauss–Seidel
+//! ([`DEFAULT_PGS_ITERATIONS`] sweeps per substep): the loop does not close exactly. The
+//! loop-closure error ([`RapierRig::loop_closure_error`]) measured in `tests/rapier_rig.rs`
+//! over 3 s of motion at 1 kHz: two PUMAs and a box ≤ 5.2e-6 m / 1.5e-5 rad with 4 substeps,
+//! ≤ 8.3e-7 m / 2.4e-6 rad with 10; three PUMAs and a plate ≤ 9.7e-5 m / 2.2e-4 rad (falling
+//! limp) and ≤ 1.8e-6 m (shaken while held) with 4 substeps, ≤ 1.0e-5 m with 10.
 //!
 //! Actuation is ideal (the joints receive exactly the commanded torques); there are no
 //! colliders (no contact, no self-collision). rapier allocates inside its step (its
@@ -106,7 +110,8 @@ impl std::fmt::Debug for RapierRig {
     }
 }
 
-/// The angle of the rotation R (rad), accurate for small angles: atan2(|vee(R − Rᵀ)|/2·2, tr R − 1).
+/// The angle θ of the rotation R (rad), accurate for small angles: with s = vee(R − Rᵀ),
+/// sin θ = |s| / 2 and cos θ = (tr R − 1) / 2, so θ = atan2(|s|, tr R − 1).
 pub(crate) fn rotation_angle(r: &nalgebra::Matrix3<f64>) -> f64 {
     let s = Vector3::new(
         r[(2, 1)] - r[(1, 2)],
