@@ -446,7 +446,12 @@ fn open_loop_recording_is_deterministic_and_converges_with_substeps() {
         let mut sim = RapierRig::new(&rig, options(substeps, TorqueRefresh::PerStep), &q).unwrap();
         sim.run_open_loop(1000, torques).unwrap()
     };
+    let start = std::time::Instant::now();
     let a = run(4);
+    println!(
+        "2 PUMAs, 1 kHz × 4: {:.1} µs per step (wall, this build profile, incl. recording)",
+        start.elapsed().as_secs_f64() * 1e3
+    );
     assert_eq!(a.len(), 1001);
     assert_eq!(a.time[0], 0.0);
     assert!((a.time[1000] - 1.0).abs() < 1e-12);

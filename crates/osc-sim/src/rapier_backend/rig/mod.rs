@@ -8,7 +8,7 @@
 //!   = the grasp frame's placement on that body) and the object (frame 2 = `O_T_grasp`), so the
 //!   loop closes where `osc_core::multi_arm` says it does;
 //! * joint torques go through the single-arm action–reaction wrenches
-//!   ([`super::joint_torques`]), the state through [`super::multibody_state`];
+//!   ([`super::joint_torques`]), the state through the same functions as the single-arm plant;
 //! * the grasp wrenches h_i are read back from the joints' impulses ([`grasp_wrenches`]);
 //! * [`open_loop`]: a recorded open-loop run ([`ObjectTrajectory`]), to compare with another
 //!   simulator of the same rig.
@@ -23,8 +23,9 @@
 //!
 //! Actuation is ideal (the joints receive exactly the commanded torques); there are no
 //! colliders (no contact, no self-collision). rapier allocates inside its step (its
-//! multibody LU and constraint buffers), so a step is not allocation-free; this module's own
-//! per-step work allocates nothing.
+//! multibody LU and constraint buffers), so a step is not allocation-free (the rig's own
+//! per-step bookkeeping uses preallocated buffers only; not separated by a counting-allocator
+//! test, since rapier's allocations would dominate it).
 
 pub mod grasp_wrenches;
 pub mod open_loop;
