@@ -561,3 +561,111 @@ fn limp_arms_object_angular_momentum_balances_the_grasp_moments() {
         );
     }
 }
+
+/// `model` with `load` (expressed in body `body`'s frame) added to that body: the arm and its
+/// rigidly held object as one open chain.
+fn with_load(model: &osc_core::Model, body: usize, load: SpatialInertia) -> osc_core::Model {
+    let mut b = osc_core::model::ModelBuilder::new(model.name());
+    for (i, j) in model.joints().iter().enumerate() {
+        b.add_joint(
+            &j.name,
+            j.kind,
+            model.parent(i),
+            j.placement,
+            j.axis.vector(),
+            *model.inertia(i),
+        )
+        .unwrap();
+        b.set_armature(i, j.armature).unwrap();
+    }
+    for f in model.frames() {
+        b.add_frame(&f.name, f.body, f.placement).unwrap();
+    }
+    b.add_inertia(body, load).unwrap();
+    b.set_gravity_acceleration(model.gravity_acceleration())
+        .unwrap();
+    b.build().unwrap()
+}
+
+/// One arm rigidly holding an object is the open chain "arm + load": the rapier rig (multibody
+/// + free body + fixed impulse joint, tilted base, object COM off O, grasp off the COM) against
+/// osc-sim's RK4 `Simulator` of the PUMA with the object's inertia merged into link 6. The
+/// object trajectories of the limp system falling for 0.5 s agree, and rapier converges to
+/// osc-sim's as its substep shrinks (first order).
+#[test]
+fn one_arm_rig_converges_to_osc_sims_arm_with_the_load_merged() {
+    use osc_sim::actuation::Actuation;
+    use osc_sim::{Integrator, Simulator};
+    let model = support::puma();
+    let flange = model.frame_id("flange").unwrap();
+    let base = Transform::new(
+        Transform::rotation_about(&Vector3::z(), 0.7)
+            * Transform::rotation_about(&Vector3::x(), 0.3),
+        Vector3::new(0.1, -0.2, 0.3),
+    );
+    let object_to_grasp = Transform::new(
+        Transform::rotation_about(&Vector3::y(), 0.4),
+        Vector3::new(0.05, 0.0, -0.1),
+    );
+    let inertia = SpatialInertia::from_com(
+        2.0,
+        Vector3::new(0.02, -0.01, 0.03),
+        Matrix3::new(0.02, 0.001, 0.0, 0.001, 0.015, 0.002, 0.0, 0.002, 0.01),
+    )
+    .unwrap();
+    let rig = MultiArmRig::new(
+        vec![RigArm {
+            model,
+            base,
+            grasp_frame: flange,
+            object_to_grasp,
+        }],
+        RigObject { inertia },
+        Vector3::new(0.0, 0.0, -G),
+    )
+    .unwrap();
+    let arm = &rig.arm(0).model; // gravity already rotated into the base
+    let frame = arm.frame(flange).unwrap().clone();
+    let link = frame.body.unwrap();
+    let link_to_object = frame.placement * object_to_grasp.inverse(); // L_T_O
+    let merged = with_load(arm, link, inertia.transformed(&link_to_object));
+    let steps = 500;
+    // osc-sim: RK4 at 1 ms on osc-core's ABA.
+    let mut sim = Simulator::new(merged.clone(), support::config(Integrator::Rk4)).unwrap();
+    sim.set_actuation(Actuation::ideal(&merged)).unwrap();
+    sim.set_state(0.0, &Q_ARM, &[0.0; 6]).unwrap();
+    sim.set_command(&[0.0; 6]).unwrap();
+    let mut data = Data::new(&merged);
+    let mut reference = Vec::new();
+    for _ in 0..steps {
+        sim.step().unwrap();
+        let q: Vec<f64> = sim.state().q.iter().copied().collect();
+        let pose =
+            base * frame_pose(&merged, &mut data, &q, flange).unwrap() * object_to_grasp.inverse();
+        reference.push(pose);
+    }
+    let mut errors = Vec::new();
+    for substeps in [4, 16] {
+        let mut rapier =
+            RapierRig::new(&rig, options(substeps, TorqueRefresh::PerStep), &Q_ARM).unwrap();
+        let recorded = rapier.run_open_loop(steps, |_, _, _| {}).unwrap();
+        let (mut dp, mut dr) = (0.0_f64, 0.0_f64);
+        for k in 0..steps {
+            let (a, b) = (&recorded.pose[k + 1], &reference[k]);
+            dp = dp.max((a.translation - b.translation).norm());
+            let r = a.rotation.transpose() * b.rotation;
+            dr = dr.max((r - Matrix3::identity()).amax());
+        }
+        let travel = (recorded.position(steps) - recorded.position(0)).norm();
+        println!(
+            "1 PUMA + 2 kg object, limp 0.5 s (object moved {travel:.3} m): rapier ×{substeps} vs osc-sim RK4: {dp:.2e} m, {dr:.2e} (rotation entries)"
+        );
+        assert!(travel > 0.05, "the object must move ({travel} m)");
+        errors.push(dp);
+    }
+    assert!(errors[0] < 5e-4, "rapier ×4 vs osc-sim: {errors:?}");
+    assert!(
+        errors[1] < errors[0] / 3.0,
+        "first-order convergence towards osc-sim: {errors:?}"
+    );
+}
