@@ -1,10 +1,11 @@
 //! The closed-chain rigs of ch. 8 on rapier ([`RapierRig`]): loop closure at t = 0 (osc-core's
 //! forward kinematics against rapier's placed multibodies), the static hold of a 2 kg box and a
 //! plate (the grasp wrenches read back from the impulse joints against the load distribution
-//! that the joint torques impose), the object's momentum balance with the arms limp, rapier's
-//! loop-closure error at 1 kHz × 4 and × 10 substeps, and the open-loop recording.
+//! that the joint torques impose), the object's linear and angular momentum balance with the
+//! arms limp, rapier's loop-closure error at 1 kHz × 4 and × 10 substeps, the open-loop
+//! recording, and one arm + object against osc-sim's RK4 of the arm with the load merged.
 //!
-//! Test rigs are built consistently (`/work/ma_common.md`): every arm's q is chosen
+//! Test rigs are built consistently (the rule of the ch. 8 work): every arm's q is chosen
 //! (non-singular, checked), its flange pose is computed with osc-core's FK, the object frame O
 //! is put at the centroid of the grasp points with world axes, and O_T_grasp = O⁻¹ · grasp.
 
@@ -70,7 +71,7 @@ fn puma_rig(n: usize, r: f64, phi0: f64, inertia: SpatialInertia) -> (MultiArmRi
     (rig, q)
 }
 
-/// Two PUMA 560s (facing each other across the y axis... along x) holding a 2 kg box
+/// Two PUMA 560s facing each other along x (bases yawed 0 and π) holding a 2 kg box
 /// 0.3 × 0.2 × 0.15 m at its centre.
 fn two_pumas_box() -> (MultiArmRig, Vec<f64>) {
     let (a, b, c) = (0.3_f64, 0.2_f64, 0.15_f64);
