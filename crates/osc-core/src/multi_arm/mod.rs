@@ -6,6 +6,16 @@
 //! * [`rig`]: the description of a rig — the arms with their base placements and grasp
 //!   frames, the held object and where each arm holds it ([`MultiArmRig`]) — and its workspace
 //!   ([`RigData`]).
+//! * [`load`]: the load model, Λ_L(C) (eq. 8.2), its transport to x (eq. 8.3–8.4, with the
+//!   sign of eq. 8.3 corrected), μ_L, p_L, Lemma 3 (eq. 8.7).
+//! * [`augmented`]: the augmented object Λ⊕, μ⊕, p⊕ (Theorem 3, eq. 8.8–8.11) from each
+//!   arm's task dynamics at x, and the decoupling force of eq. 8.13 (and its motion/force form).
+//! * [`distribution`]: minimum total actuator effort and minimum-norm grasp wrenches.
+//! * [`virtual_linkage`]: the grasp matrix G (resultant, tensions, internal moments) and G⁻¹.
+//! * [`redundant`]: degrees of redundancy (eq. 8.15), the reflected load and A₊ᵢ
+//!   (eq. 8.17–8.19), Theorem 4's inverse (eq. 8.20) and why it is the arm's own J̄.
+//! * [`controller`]: [`MultiArmTracking`], object trajectory tracking with commanded internal
+//!   forces (eq. 8.13, 8.21).
 //!
 //! # Conventions shared by every multi-arm algorithm
 //!
@@ -25,6 +35,18 @@
 //!   moment about the grasp point p_i (the origin of the grasp frame); arm i feels −h_i. A
 //!   wrench at the operational point has its moment about x.
 
+pub mod augmented;
+pub mod controller;
+mod dense;
+pub mod distribution;
+pub mod load;
+pub mod redundant;
 pub mod rig;
+pub mod virtual_linkage;
 
+pub use augmented::AugmentedObject;
+pub use controller::{MultiArmReference, MultiArmTracking, WrenchDistribution};
+pub use distribution::{MinimumEffort, minimum_norm_grasp_wrenches};
+pub use redundant::{RedundancyDegrees, degrees_of_redundancy, reflected_load};
 pub use rig::{MultiArmRig, RigArm, RigData, RigObject};
+pub use virtual_linkage::VirtualLinkage;

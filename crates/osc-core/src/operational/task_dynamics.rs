@@ -202,6 +202,35 @@ impl TaskDynamics {
         self.update_from_jacobian_buffers(model, data)
     }
 
+    /// [`Self::update_with_jacobian`] for a full-pose task (m = 6) whose Jacobian rows are
+    /// [v; ω] of a point other than the task frame's origin (column-major 6 × n `jacobian`,
+    /// e.g. a point rigidly attached to the task frame's body), keeping the unit scaling of a
+    /// pose task in the inversion (the rows' units are known). Used by the multi-arm augmented
+    /// object, whose operational point is fixed in every grasping body.
+    pub(crate) fn update_with_pose_jacobian(
+        &mut self,
+        model: &Model,
+        data: &Data,
+        jacobian: &[f64],
+        bias_acceleration: &Vector6<f64>,
+    ) -> Result<TaskConditioning> {
+        self.check(model, data)?;
+        if self.m != 6 {
+            return Err(OscError::InvalidArgument {
+                argument: "task",
+                reason: format!("a pose Jacobian needs a 6-dimensional task, got {}", self.m),
+            });
+        }
+        check_vector("jacobian", jacobian, 6 * self.n)?;
+        check_vector("bias_acceleration", bias_acceleration.as_slice(), 6)?;
+        self.jacobian.as_mut_slice().copy_from_slice(jacobian);
+        self.bias_acceleration
+            .as_mut_slice()
+            .copy_from_slice(bias_acceleration.as_slice());
+        self.custom_jacobian = false;
+        self.update_from_jacobian_buffers(model, data)
+    }
+
     fn check(&self, model: &Model, data: &Data) -> Result<()> {
         model.check_data(data)?;
         if model.dof() != self.n {
