@@ -71,14 +71,20 @@ struct ArmSpec {
 
 /// A consistent rig: each arm at its q, the object frame at the mean of the grasp points
 /// (rotated generically), `object_to_grasp` from the grasp poses.
-fn make_rig(specs: &[ArmSpec], object: SpatialInertia, gravity: Vector3<f64>) -> (MultiArmRig, Vec<f64>) {
+fn make_rig(
+    specs: &[ArmSpec],
+    object: SpatialInertia,
+    gravity: Vector3<f64>,
+) -> (MultiArmRig, Vec<f64>) {
     let mut poses = Vec::new();
     let mut models = Vec::new();
     for s in specs {
         let model = load_model_file(s.file);
         let f = model.frame_id(s.frame).unwrap();
         let mut data = model.create_data();
-        let pose = s.base.compose(&frame_pose(&model, &mut data, &s.q, f).unwrap());
+        let pose = s
+            .base
+            .compose(&frame_pose(&model, &mut data, &s.q, f).unwrap());
         poses.push(pose);
         models.push((model, f));
     }
@@ -99,7 +105,10 @@ fn make_rig(specs: &[ArmSpec], object: SpatialInertia, gravity: Vector3<f64>) ->
         })
         .collect();
     let q = specs.iter().flat_map(|s| s.q.clone()).collect();
-    (MultiArmRig::new(arms, RigObject { inertia: object }, gravity).unwrap(), q)
+    (
+        MultiArmRig::new(arms, RigObject { inertia: object }, gravity).unwrap(),
+        q,
+    )
 }
 
 fn yaw(angle: f64, at: [f64; 3]) -> Transform {
@@ -137,8 +146,18 @@ fn three_pumas(gravity: Vector3<f64>) -> (MultiArmRig, Vec<f64>) {
             ArmSpec {
                 file: "puma560_akb.urdf",
                 frame: "flange",
-                base: yaw(a + std::f64::consts::PI, [0.9 * a.cos(), 0.9 * a.sin(), 0.0]),
-                q: vec![0.1 * k as f64, -0.5 + 0.05 * k as f64, 0.4, 0.3, 0.6 - 0.1 * k as f64, -0.2],
+                base: yaw(
+                    a + std::f64::consts::PI,
+                    [0.9 * a.cos(), 0.9 * a.sin(), 0.0],
+                ),
+                q: vec![
+                    0.1 * k as f64,
+                    -0.5 + 0.05 * k as f64,
+                    0.4,
+                    0.3,
+                    0.6 - 0.1 * k as f64,
+                    -0.2,
+                ],
             }
         })
         .collect();
@@ -178,7 +197,11 @@ fn consistent_velocity(
     aug.update(rig, data, q, &vec![0.0; rig.dof()]).unwrap();
     let mut qd = vec![0.0; rig.dof()];
     for i in 0..rig.arm_count() {
-        let j = DMatrix::from_column_slice(6, aug.arm_jacobian(i).ncols(), aug.arm_jacobian(i).as_slice());
+        let j = DMatrix::from_column_slice(
+            6,
+            aug.arm_jacobian(i).ncols(),
+            aug.arm_jacobian(i).as_slice(),
+        );
         let n = j.ncols();
         let pinv = j.transpose() * (&j * j.transpose()).try_inverse().unwrap();
         let z = DVector::from_vec(rng.vector(n, 0.5));
@@ -201,15 +224,29 @@ fn load_inertia_is_the_kinetic_energy_of_the_rigid_load() {
     assert!(rel(&m6(&via_com), &m6(&transported)) < 1e-14);
     let rot = Transform::rotation_about(&Vector3::new(1.0, 2.0, -0.5).normalize(), 1.1);
     let world = load_inertia_at_point(&inertia, &rot);
-    assert!(rel(&m6(&load_inertia_at_point(&inertia, &Matrix3::identity())), &m6(&transported)) < 1e-14);
+    assert!(
+        rel(
+            &m6(&load_inertia_at_point(&inertia, &Matrix3::identity())),
+            &m6(&transported)
+        ) < 1e-14
+    );
     let mut rng = XorShift64Star(3);
     for _ in 0..20 {
         let nu = Vector6::from_vec(rng.vector(6, 2.0));
-        let (v, w) = (nu.fixed_rows::<3>(0).into_owned(), nu.fixed_rows::<3>(3).into_owned());
+        let (v, w) = (
+            nu.fixed_rows::<3>(0).into_owned(),
+            nu.fixed_rows::<3>(3).into_owned(),
+        );
         // The body velocity in the object frame (origin x).
-        let energy = inertia.kinetic_energy(&SpatialMotion::new(rot.transpose() * w, rot.transpose() * v));
+        let energy = inertia.kinetic_energy(&SpatialMotion::new(
+            rot.transpose() * w,
+            rot.transpose() * v,
+        ));
         let quad = 0.5 * nu.dot(&(world * nu));
-        assert!((quad - energy).abs() < 1e-12 * energy.abs().max(1.0), "{quad} vs {energy}");
+        assert!(
+            (quad - energy).abs() < 1e-12 * energy.abs().max(1.0),
+            "{quad} vs {energy}"
+        );
         // Eq. 8.3 (corrected sign): v_c = v + ω × r.
         let vc = t * Vector6::new(v.x, v.y, v.z, w.x, w.y, w.z);
         assert!((vc.fixed_rows::<3>(0) - (v + w.cross(&r))).amax() < 1e-14);
@@ -224,7 +261,10 @@ fn load_inertia_in_a_representation_keeps_the_kinetic_energy() {
     let rot = Transform::rotation_about(&Vector3::new(0.2, 1.0, 0.4).normalize(), 0.9);
     let lambda0 = load_inertia_at_point(&inertia, &rot);
     let p = Vector3::new(0.4, 0.3, 0.5);
-    let (pr, rr) = (PositionRepresentation::Spherical, OrientationRepresentation::EulerAngles);
+    let (pr, rr) = (
+        PositionRepresentation::Spherical,
+        OrientationRepresentation::EulerAngles,
+    );
     let x_p = osc_core::spatial::representation::position_coordinates(pr, &p).unwrap();
     let mut x_r = [0.0; 3];
     orientation_coordinates(rr, &rot, &mut x_r).unwrap();
@@ -255,7 +295,13 @@ fn load_bias_forces_are_newton_euler() {
         let v = Vector3::from_vec(rng.vector(3, 1.0));
         let a = Vector3::from_vec(rng.vector(3, 3.0));
         let alpha = Vector3::from_vec(rng.vector(3, 3.0));
-        let (mu, p) = load_bias_forces(inertia.mass, &inertia.inertia_com(), &inertia.com(), &w, &G0);
+        let (mu, p) = load_bias_forces(
+            inertia.mass,
+            &inertia.inertia_com(),
+            &inertia.com(),
+            &w,
+            &G0,
+        );
         let lambda = load_inertia_at_point(&inertia, &Matrix3::identity());
         let f = lambda * Vector6::new(a.x, a.y, a.z, alpha.x, alpha.y, alpha.z) + mu + p;
         let vel = SpatialMotion::new(w, v);
@@ -267,7 +313,10 @@ fn load_bias_forces_are_newton_euler() {
         let n = ia.angular + vxf.angular;
         let fl = ia.linear + vxf.linear;
         let expect = Vector6::new(fl.x, fl.y, fl.z, n.x, n.y, n.z);
-        assert!((f - expect).amax() < 1e-12 * expect.amax(), "{f} vs {expect}");
+        assert!(
+            (f - expect).amax() < 1e-12 * expect.amax(),
+            "{f} vs {expect}"
+        );
     }
 }
 
@@ -275,7 +324,12 @@ fn load_bias_forces_are_newton_euler() {
 /// grasping body (a copy of the model with that body's inertia increased).
 fn arm_with_load(file: &'static str, q: &[f64]) -> (MultiArmRig, Model, Vec<f64>) {
     let (rig, q) = make_rig(
-        &[ArmSpec { file, frame: "flange", base: yaw(0.4, [0.1, -0.2, 0.3]), q: q.to_vec() }],
+        &[ArmSpec {
+            file,
+            frame: "flange",
+            base: yaw(0.4, [0.1, -0.2, 0.3]),
+            q: q.to_vec(),
+        }],
         box_inertia(),
         G0,
     );
@@ -285,7 +339,9 @@ fn arm_with_load(file: &'static str, q: &[f64]) -> (MultiArmRig, Model, Vec<f64>
     // body_T_O = placement of the grasp frame in the body · grasp_T_O.
     let body_t_o = frame.placement.compose(&arm.object_to_grasp.inverse());
     let load = rig.object().inertia.transformed(&body_t_o);
-    let loaded = arm.model.map_inertias(|i, inertia| if i == body { *inertia + load } else { *inertia });
+    let loaded = arm
+        .model
+        .map_inertias(|i, inertia| if i == body { *inertia + load } else { *inertia });
     (rig, loaded, q)
 }
 
@@ -300,7 +356,8 @@ fn lemma_4_mass_matrix_with_load_is_the_crba_of_the_loaded_arm() {
         let (rig, loaded, q) = arm_with_load(file, &q);
         let mut data = rig.create_data();
         let mut aug = AugmentedObject::new(&rig).unwrap();
-        aug.update(&rig, &mut data, &q, &vec![0.0; q.len()]).unwrap();
+        aug.update(&rig, &mut data, &q, &vec![0.0; q.len()])
+            .unwrap();
         let a = data.arms[0].joint_space.mass_matrix.clone();
         let n = a.nrows();
         let mut a_plus = DMatrix::zeros(n, n);
@@ -308,12 +365,16 @@ fn lemma_4_mass_matrix_with_load_is_the_crba_of_the_loaded_arm() {
         let mut loaded_data = loaded.create_data();
         let crba = mass_matrix(&loaded, &mut loaded_data, &q).unwrap().clone();
         let e = rel(&a_plus, &crba);
+        eprintln!("{file}: Lemma 4 relative error {e:e}");
         assert!(e < 1e-12, "{file}: Lemma 4 relative error {e:e}");
         // Lemma 3: (J A₊⁻¹ Jᵀ)⁻¹ = Λ_arm + Λ_L.
         let j = DMatrix::from_column_slice(6, n, aug.arm_jacobian(0).as_slice());
-        let lambda_loaded = (&j * crba.clone().try_inverse().unwrap() * j.transpose()).try_inverse().unwrap();
+        let lambda_loaded = (&j * crba.clone().try_inverse().unwrap() * j.transpose())
+            .try_inverse()
+            .unwrap();
         let sum = m6(&(aug.arm_inertia(0) + aug.load_inertia()));
         let e = rel(&lambda_loaded, &sum);
+        eprintln!("{file}: Lemma 3 relative error {e:e}");
         assert!(e < 1e-9, "{file}: Lemma 3 relative error {e:e}");
         assert!(rel(&m6(aug.inertia()), &sum) < 1e-14);
     }
@@ -340,11 +401,21 @@ fn theorem_3_augmented_inertia_is_the_total_kinetic_energy() {
                 assert!((ji - DVector::from_column_slice(nu.as_slice())).amax() < 1e-12);
                 // Grasp points from the object geometry agree with the arm's kinematics.
                 let f = rig.arm(i).grasp_frame;
-                let p = rig.arm(i).base.transform_point(&data.arms[i].frame_poses[f.0].translation);
+                let p = rig
+                    .arm(i)
+                    .base
+                    .transform_point(&data.arms[i].frame_poses[f.0].translation);
                 assert!((p - aug.grasp_point(i)).amax() < 1e-12);
             }
             let quad = 0.5 * nu.dot(&(aug.inertia() * nu));
-            assert!((quad - energy).abs() < 1e-10 * energy, "{name}: {quad} vs {energy}");
+            eprintln!(
+                "{name}: Theorem 3 energy relative error {:e}",
+                (quad - energy).abs() / energy
+            );
+            assert!(
+                (quad - energy).abs() < 1e-10 * energy,
+                "{name}: {quad} vs {energy}"
+            );
         }
     }
 }
@@ -358,7 +429,8 @@ fn bias_by_differences(rig: &MultiArmRig, q: &[f64], qd: &[f64], i: usize) -> DV
     let v = DVector::from_column_slice(&qd[range.clone()]);
     let mut jac = |s: f64| {
         let qs: Vec<f64> = q.iter().zip(qd).map(|(a, b)| a + s * b).collect();
-        aug.update(rig, &mut data, &qs, &vec![0.0; qs.len()]).unwrap();
+        aug.update(rig, &mut data, &qs, &vec![0.0; qs.len()])
+            .unwrap();
         DMatrix::from_column_slice(6, v.len(), aug.arm_jacobian(i).as_slice())
     };
     (jac(h) - jac(-h)) * &v / (2.0 * h)
@@ -382,13 +454,22 @@ fn arm_dynamics_at_the_operational_point_match_inverse_dynamics() {
         let bias = bias_by_differences(&rig, &q, &qd, i);
         let qdd = j.clone().try_inverse().unwrap() * (&xdd - &bias);
         let mut d = model.create_data();
-        let tau = osc_core::dynamics::inverse_dynamics(model, &mut d, &q[range.clone()], &qd[range], qdd.as_slice())
-            .unwrap()
-            .clone();
+        let tau = osc_core::dynamics::inverse_dynamics(
+            model,
+            &mut d,
+            &q[range.clone()],
+            &qd[range],
+            qdd.as_slice(),
+        )
+        .unwrap()
+        .clone();
         let f = j.transpose().try_inverse().unwrap() * tau;
         let xdd6 = Vector6::from_column_slice(xdd.as_slice());
-        let ours = aug.arm_inertia(i) * xdd6 + aug.arm_coriolis_centrifugal_force(i) + aug.arm_gravity_force(i);
+        let ours = aug.arm_inertia(i) * xdd6
+            + aug.arm_coriolis_centrifugal_force(i)
+            + aug.arm_gravity_force(i);
         let e = rel(&v6(&ours), &DMatrix::from_column_slice(6, 1, f.as_slice()));
+        eprintln!("arm {i}: Λ ẍ + μ + p vs J⁻ᵀ RNEA relative error {e:e}");
         assert!(e < 1e-7, "arm {i}: relative error {e:e}");
     }
 }
@@ -418,11 +499,13 @@ fn virtual_linkage_grasp_matrix_and_internal_forces() {
         let g = vl.grasp_matrix();
         let gi = vl.grasp_matrix_inverse();
         let e = (g * gi - DMatrix::identity(6 * n, 6 * n)).amax();
+        eprintln!("N = {n}: |G G⁻¹ − I| = {e:e}");
         assert!(e < 1e-10, "N = {n}: |G G⁻¹ − I| = {e:e}");
         // Internal-only wrenches have zero resultant.
         let internal = rng.vector(6 * n - 6, 5.0);
         let mut h = vec![0.0; 6 * n];
-        vl.grasp_wrenches(&Vector6::zeros(), &internal, &mut h).unwrap();
+        vl.grasp_wrenches(&Vector6::zeros(), &internal, &mut h)
+            .unwrap();
         let res = g.rows(0, 6) * DVector::from_column_slice(&h);
         assert!(res.amax() < 1e-12 * 5.0, "N = {n}: resultant {res}");
         let mut back = vec![0.0; 6 * n - 6];
@@ -443,7 +526,11 @@ fn virtual_linkage_grasp_matrix_and_internal_forces() {
             vl.internal_forces(&h, &mut t).unwrap();
             for l in 0..vl.tension_count() {
                 let expect = if l == k { big_f } else { 0.0 };
-                assert!((t[l] - expect).abs() < 1e-12, "N = {n}, member {k}: t_{l} = {}", t[l]);
+                assert!(
+                    (t[l] - expect).abs() < 1e-12,
+                    "N = {n}, member {k}: t_{l} = {}",
+                    t[l]
+                );
             }
             // Squeezing is negative.
             let squeeze: Vec<f64> = h.iter().map(|v| -v).collect();
@@ -453,13 +540,29 @@ fn virtual_linkage_grasp_matrix_and_internal_forces() {
     }
     // Degenerate arrangements and unsupported counts are typed errors.
     let mut vl3 = VirtualLinkage::new(3).unwrap();
-    let collinear = [Vector3::new(0.0, 0.0, 0.0), Vector3::new(0.5, 0.0, 0.0), Vector3::new(1.0, 0.0, 0.0)];
-    assert!(matches!(vl3.update(&collinear, &x), Err(OscError::SingularMatrix { .. })));
+    let collinear = [
+        Vector3::new(0.0, 0.0, 0.0),
+        Vector3::new(0.5, 0.0, 0.0),
+        Vector3::new(1.0, 0.0, 0.0),
+    ];
+    assert!(matches!(
+        vl3.update(&collinear, &x),
+        Err(OscError::SingularMatrix { .. })
+    ));
     let mut vl2 = VirtualLinkage::new(2).unwrap();
     let same = [Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0)];
-    assert!(matches!(vl2.update(&same, &x), Err(OscError::SingularMatrix { .. })));
-    assert!(matches!(VirtualLinkage::new(5), Err(OscError::InvalidArgument { .. })));
-    assert!(matches!(VirtualLinkage::new(1), Err(OscError::InvalidArgument { .. })));
+    assert!(matches!(
+        vl2.update(&same, &x),
+        Err(OscError::SingularMatrix { .. })
+    ));
+    assert!(matches!(
+        VirtualLinkage::new(5),
+        Err(OscError::InvalidArgument { .. })
+    ));
+    assert!(matches!(
+        VirtualLinkage::new(1),
+        Err(OscError::InvalidArgument { .. })
+    ));
 }
 
 /// argmin ½ zᵀ H z subject to C z = d, by the dense KKT system [H Cᵀ; C 0].
@@ -488,16 +591,20 @@ fn minimum_effort_and_minimum_norm_against_constrained_least_squares() {
         let mut h = DMatrix::zeros(6 * arms, 6 * arms);
         let mut c = DMatrix::zeros(6, 6 * arms);
         for (i, j) in jacobians.iter().enumerate() {
-            h.view_mut((6 * i, 6 * i), (6, 6)).copy_from(&m6(&jacobian_gram_for_tests(j)));
+            h.view_mut((6 * i, 6 * i), (6, 6))
+                .copy_from(&m6(&jacobian_gram_for_tests(j)));
             c.view_mut((0, 6 * i), (6, 6)).fill_with_identity();
         }
         let z = kkt(&h, &c, &DVector::from_column_slice(wrench.as_slice()));
         let ours = DVector::from_iterator(6 * arms, forces.iter().flat_map(|f| f.iter().copied()));
         let e = (&ours - &z).amax() / z.amax();
+        eprintln!("minimum effort {arms} × {dof} vs KKT: {e:e}");
         assert!(e < 1e-10, "minimum effort {arms} × {dof}: {e:e}");
         // Minimum-norm grasp wrenches: min ½ |h|² s.t. W h = F.
         let x = Vector3::from_vec(rng.vector(3, 0.3));
-        let points: Vec<Vector3<f64>> = (0..arms).map(|_| Vector3::from_vec(rng.vector(3, 0.5))).collect();
+        let points: Vec<Vector3<f64>> = (0..arms)
+            .map(|_| Vector3::from_vec(rng.vector(3, 0.5)))
+            .collect();
         let mut w = DMatrix::zeros(6, 6 * arms);
         for (i, p) in points.iter().enumerate() {
             let r = p - x;
@@ -506,7 +613,11 @@ fn minimum_effort_and_minimum_norm_against_constrained_least_squares() {
             w.view_mut((3, 6 * i + 3), (3, 3)).fill_with_identity();
             w.view_mut((3, 6 * i), (3, 3)).copy_from(&rx);
         }
-        let z = kkt(&DMatrix::identity(6 * arms, 6 * arms), &w, &DVector::from_column_slice(wrench.as_slice()));
+        let z = kkt(
+            &DMatrix::identity(6 * arms, 6 * arms),
+            &w,
+            &DVector::from_column_slice(wrench.as_slice()),
+        );
         let mut hmin = vec![0.0; 6 * arms];
         minimum_norm_grasp_wrenches(&points, &x, &wrench, &mut hmin).unwrap();
         let e = (DVector::from_vec(hmin) - &z).amax() / z.amax();
@@ -517,7 +628,12 @@ fn minimum_effort_and_minimum_norm_against_constrained_least_squares() {
 /// The closed chain's accelerations for the torques `tau` at (q, q̇), by one dense solve of
 /// A_i q̈_i + J_iᵀ F_i = Γ_i − b_i − g_i, Λ_L ẍ − Σ F_i = −μ_L − p_L, J_i q̈_i − ẍ = −J̇_i q̇_i
 /// (F_i: what arm i applies to the object at x). Returns (ẍ, [F_i]).
-fn closed_chain(rig: &MultiArmRig, q: &[f64], qd: &[f64], tau: &[f64]) -> (Vector6<f64>, Vec<Vector6<f64>>) {
+fn closed_chain(
+    rig: &MultiArmRig,
+    q: &[f64],
+    qd: &[f64],
+    tau: &[f64],
+) -> (Vector6<f64>, Vec<Vector6<f64>>) {
     let mut data = rig.create_data();
     let mut aug = AugmentedObject::new(rig).unwrap();
     aug.update(rig, &mut data, q, qd).unwrap();
@@ -530,28 +646,37 @@ fn closed_chain(rig: &MultiArmRig, q: &[f64], qd: &[f64], tau: &[f64]) -> (Vecto
         let model = &rig.arm(i).model;
         let mut d = model.create_data();
         let a = mass_matrix(model, &mut d, &q[r.clone()]).unwrap().clone();
-        let bg = nonlinear_effects(model, &mut d, &q[r.clone()], &qd[r.clone()]).unwrap().clone();
+        let bg = nonlinear_effects(model, &mut d, &q[r.clone()], &qd[r.clone()])
+            .unwrap()
+            .clone();
         let j = DMatrix::from_column_slice(6, r.len(), aug.arm_jacobian(i).as_slice());
-        k.view_mut((r.start, r.start), (r.len(), r.len())).copy_from(&a);
-        k.view_mut((r.start, n + 6 + 6 * i), (r.len(), 6)).copy_from(&j.transpose());
+        k.view_mut((r.start, r.start), (r.len(), r.len()))
+            .copy_from(&a);
+        k.view_mut((r.start, n + 6 + 6 * i), (r.len(), 6))
+            .copy_from(&j.transpose());
         for (c, row) in r.clone().enumerate() {
             rhs[row] = tau[row] - bg[c];
         }
         // Object: −F_i.
-        k.view_mut((n, n + 6 + 6 * i), (6, 6)).copy_from(&(-DMatrix::<f64>::identity(6, 6)));
+        k.view_mut((n, n + 6 + 6 * i), (6, 6))
+            .copy_from(&(-DMatrix::<f64>::identity(6, 6)));
         // Constraint rows.
         let row = n + 6 + 6 * i;
         k.view_mut((row, r.start), (6, r.len())).copy_from(&j);
-        k.view_mut((row, n), (6, 6)).copy_from(&(-DMatrix::<f64>::identity(6, 6)));
+        k.view_mut((row, n), (6, 6))
+            .copy_from(&(-DMatrix::<f64>::identity(6, 6)));
         let bias = bias_by_differences(rig, q, qd, i);
         rhs.rows_mut(row, 6).copy_from(&(-bias));
     }
-    k.view_mut((n, n), (6, 6)).copy_from(&m6(aug.load_inertia()));
+    k.view_mut((n, n), (6, 6))
+        .copy_from(&m6(aug.load_inertia()));
     let obj = -(aug.load_coriolis_centrifugal_force() + aug.load_gravity_force());
     rhs.rows_mut(n, 6).copy_from(&v6(&obj));
     let z = k.lu().solve(&rhs).unwrap();
     let xdd = Vector6::from_column_slice(z.rows(n, 6).as_slice());
-    let forces = (0..arms).map(|i| Vector6::from_column_slice(z.rows(n + 6 + 6 * i, 6).as_slice())).collect();
+    let forces = (0..arms)
+        .map(|i| Vector6::from_column_slice(z.rows(n + 6 + 6 * i, 6).as_slice()))
+        .collect();
     (xdd, forces)
 }
 
@@ -574,7 +699,11 @@ fn controller_decouples_the_object_and_holds_the_internal_forces() {
     // wrenches are the commanded ones (internal forces = set-point), and changing the
     // set-point does not change ẍ.
     let gains = ServoGains::critically_damped(10.0).unwrap();
-    for (name, (rig, q)) in [("2 PUMAs", two_pumas(G0)), ("3 PUMAs", three_pumas(G0)), ("2 Pandas", two_pandas(G0))] {
+    for (name, (rig, q)) in [
+        ("2 PUMAs", two_pumas(G0)),
+        ("3 PUMAs", three_pumas(G0)),
+        ("2 Pandas", two_pandas(G0)),
+    ] {
         let mut data = rig.create_data();
         let mut aug = AugmentedObject::new(&rig).unwrap();
         let mut rng = XorShift64Star(37);
@@ -583,17 +712,30 @@ fn controller_decouples_the_object_and_holds_the_internal_forces() {
         aug.update(&rig, &mut data, &q, &qd).unwrap();
         let arms = rig.arm_count();
         let mut reference = MultiArmReference::new(reference_near(&aug), arms);
-        let mut ctl = MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
+        let mut ctl =
+            MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
         let mut xdd_first = None;
         for set_point in [0.0, 15.0] {
             for (k, v) in reference.internal_forces.iter_mut().enumerate() {
-                *v = if k < ctl_tensions(arms) { set_point } else { 0.1 * set_point };
+                *v = if k < ctl_tensions(arms) {
+                    set_point
+                } else {
+                    0.1 * set_point
+                };
             }
             let mut tau = vec![0.0; rig.dof()];
-            ctl.torque(&rig, &mut data, &ControlInput::new(&q, &qd), &reference, &mut tau).unwrap();
+            ctl.torque(
+                &rig,
+                &mut data,
+                &ControlInput::new(&q, &qd),
+                &reference,
+                &mut tau,
+            )
+            .unwrap();
             let f_star = ctl.last_command().acceleration;
             let (xdd, forces) = closed_chain(&rig, &q, &qd, &tau);
             let e = (xdd - f_star).amax() / f_star.amax();
+            eprintln!("{name} t = {set_point}: |ẍ − F*|/|F*| = {e:e}");
             assert!(e < 1e-8, "{name}: |ẍ − F*|/|F*| = {e:e}");
             // Measured grasp wrenches (moments about p_i) → internal forces.
             let x = aug.pose().translation;
@@ -605,22 +747,48 @@ fn controller_decouples_the_object_and_holds_the_internal_forces() {
                 h[6 * i + 3..6 * i + 6].copy_from_slice(n.as_slice());
             }
             let mut internal = vec![0.0; 6 * arms - 6];
-            ctl.linkage().unwrap().internal_forces(&h, &mut internal).unwrap();
+            ctl.linkage()
+                .unwrap()
+                .internal_forces(&h, &mut internal)
+                .unwrap();
+            let worst = internal
+                .iter()
+                .zip(reference.internal_forces.iter())
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max);
+            eprintln!("{name} t = {set_point}: internal forces max error {worst:e}");
             for (a, b) in internal.iter().zip(reference.internal_forces.iter()) {
-                assert!((a - b).abs() < 1e-7, "{name}: internal {a} vs set-point {b}");
+                assert!(
+                    (a - b).abs() < 1e-7,
+                    "{name}: internal {a} vs set-point {b}"
+                );
             }
             match xdd_first {
                 None => xdd_first = Some(xdd),
-                Some(x0) => assert!((xdd - x0).amax() < 1e-9 * x0.amax(), "{name}: set-point moved the object"),
+                Some(x0) => assert!(
+                    (xdd - x0).amax() < 1e-9 * x0.amax(),
+                    "{name}: set-point moved the object"
+                ),
             }
         }
         // Minimum-effort distribution decouples too.
-        let mut me = MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::MinimumEffort).unwrap();
+        let mut me =
+            MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::MinimumEffort).unwrap();
         let mut tau = vec![0.0; rig.dof()];
-        me.torque(&rig, &mut data, &ControlInput::new(&q, &qd), &reference, &mut tau).unwrap();
+        me.torque(
+            &rig,
+            &mut data,
+            &ControlInput::new(&q, &qd),
+            &reference,
+            &mut tau,
+        )
+        .unwrap();
         let f_star = me.last_command().acceleration;
         let (xdd, _) = closed_chain(&rig, &q, &qd, &tau);
-        assert!((xdd - f_star).amax() < 1e-8 * f_star.amax(), "{name}: minimum effort");
+        assert!(
+            (xdd - f_star).amax() < 1e-8 * f_star.amax(),
+            "{name}: minimum effort"
+        );
         // Σ F_i is the F⊕ of eq. 8.13.
         let sum: Vector6<f64> = (0..arms).map(|i| *me.arm_force(i)).sum();
         let f_plus = me.augmented().decoupling_force(&f_star);
@@ -651,7 +819,13 @@ fn theorem_4_on_two_pandas() {
     for i in 0..2 {
         let a = data.arms[i].joint_space.mass_matrix.clone();
         let mut a_plus = DMatrix::zeros(7, 7);
-        loaded_mass_matrix(&a, aug.arm_jacobian(i), &reflected_load(&aug, i), &mut a_plus).unwrap();
+        loaded_mass_matrix(
+            &a,
+            aug.arm_jacobian(i),
+            &reflected_load(&aug, i),
+            &mut a_plus,
+        )
+        .unwrap();
         let mut jbar = DMatrix::zeros(7, 6);
         multi_arm_consistent_inverse(&a_plus, aug.arm_jacobian(i), &mut jbar).unwrap();
         // The arm's own J̄ (base axes) in world axes: J̄_b R6ᵀ.
@@ -661,45 +835,82 @@ fn theorem_4_on_two_pandas() {
         r6.view_mut((3, 3), (3, 3)).copy_from(&rb);
         let own = aug.arm_dynamics(i).dynamically_consistent_inverse() * r6.transpose();
         let e = rel(&jbar, &own);
+        eprintln!("Theorem 4 arm {i}: relative error {e:e}");
         assert!(e < 1e-12, "arm {i}: relative error {e:e}");
     }
     let gains = ServoGains::critically_damped(10.0).unwrap();
     let reference = MultiArmReference::new(reference_near(&aug), 2);
-    let mut plain = MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
+    let mut plain =
+        MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
     let mut tau0 = vec![0.0; rig.dof()];
-    plain.torque(&rig, &mut data, &ControlInput::new(&q, &qd), &reference, &mut tau0).unwrap();
+    plain
+        .torque(
+            &rig,
+            &mut data,
+            &ControlInput::new(&q, &qd),
+            &reference,
+            &mut tau0,
+        )
+        .unwrap();
     let mut with_posture = plain.clone();
     for i in 0..2 {
         let target: Vec<f64> = q[rig.joint_range(i)].iter().map(|v| v + 0.4).collect();
-        with_posture.set_posture(i, Some(PostureTask::uniform(&target, 50.0, 5.0).unwrap())).unwrap();
+        with_posture
+            .set_posture(i, Some(PostureTask::uniform(&target, 50.0, 5.0).unwrap()))
+            .unwrap();
     }
     let mut tau1 = vec![0.0; rig.dof()];
-    with_posture.torque(&rig, &mut data, &ControlInput::new(&q, &qd), &reference, &mut tau1).unwrap();
+    with_posture
+        .torque(
+            &rig,
+            &mut data,
+            &ControlInput::new(&q, &qd),
+            &reference,
+            &mut tau1,
+        )
+        .unwrap();
     let (x0, _) = closed_chain(&rig, &q, &qd, &tau0);
     let (x1, _) = closed_chain(&rig, &q, &qd, &tau1);
-    let moved: f64 = tau0.iter().zip(&tau1).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+    let moved: f64 = tau0
+        .iter()
+        .zip(&tau1)
+        .map(|(a, b)| (a - b).abs())
+        .fold(0.0, f64::max);
     assert!(moved > 1.0, "the postures must act ({moved})");
-    assert!((x1 - x0).amax() < 1e-10 * x0.amax().max(1.0), "J̄ null space moved the object: {}", (x1 - x0).amax());
+    assert!(
+        (x1 - x0).amax() < 1e-10 * x0.amax().max(1.0),
+        "J̄ null space moved the object: {}",
+        (x1 - x0).amax()
+    );
     // The same Γ0 with the pseudo-inverse projector I − Jᵀ (J⁺)ᵀ, J⁺ = Jᵀ(JJᵀ)⁻¹.
     let mut tau2 = tau0.clone();
     for i in 0..2 {
         let r = rig.joint_range(i);
         let j = DMatrix::from_column_slice(6, 7, aug.arm_jacobian(i).as_slice());
         let pinv = j.transpose() * (&j * j.transpose()).try_inverse().unwrap();
-        let g0 = DVector::from_iterator(7, tau1[r.clone()].iter().zip(&tau0[r.clone()]).map(|(a, b)| a - b));
-        // Γ0 itself (before projection) is A q̈0; recover a generic Γ0 from the posture.
+        // Γ0 = A q̈0 of the same posture.
         let target: Vec<f64> = q[r.clone()].iter().map(|v| v + 0.4).collect();
         let mut p = PostureTask::uniform(&target, 50.0, 5.0).unwrap();
-        let qdd0 = DVector::from_column_slice(p.acceleration(&q[r.clone()], &qd[r.clone()]).unwrap());
+        let qdd0 =
+            DVector::from_column_slice(p.acceleration(&q[r.clone()], &qd[r.clone()]).unwrap());
         let gamma0 = &data.arms[i].joint_space.mass_matrix * qdd0;
-        let _ = g0;
         let proj = (DMatrix::identity(7, 7) - j.transpose() * pinv.transpose()) * gamma0;
         for (c, row) in r.enumerate() {
             tau2[row] += proj[c];
         }
     }
     let (x2, _) = closed_chain(&rig, &q, &qd, &tau2);
-    assert!((x2 - x0).amax() > 1e-3, "pseudo-inverse projector should disturb the object: {}", (x2 - x0).amax());
+    eprintln!(
+        "null space: J̄ |Δẍ| = {:e}, J⁺ |Δẍ| = {:e}, |ẍ| = {:e}",
+        (x1 - x0).amax(),
+        (x2 - x0).amax(),
+        x0.amax()
+    );
+    assert!(
+        (x2 - x0).amax() > 1e-3,
+        "pseudo-inverse projector should disturb the object: {}",
+        (x2 - x0).amax()
+    );
 }
 
 #[test]
@@ -707,7 +918,8 @@ fn degrees_of_redundancy_of_non_redundant_rigs() {
     let (rig, q) = two_pumas(G0);
     let mut data = rig.create_data();
     let mut aug = AugmentedObject::new(&rig).unwrap();
-    aug.update(&rig, &mut data, &q, &vec![0.0; q.len()]).unwrap();
+    aug.update(&rig, &mut data, &q, &vec![0.0; q.len()])
+        .unwrap();
     let red = degrees_of_redundancy(&rig, &aug, 1e-9).unwrap();
     assert_eq!(red.arm_redundancy, vec![0, 0]);
     assert_eq!((red.system_dof, red.system_redundancy), (6, 0));
@@ -727,18 +939,32 @@ fn bad_input_is_a_typed_error() {
     assert!(aug.update(&rig, &mut data, &q[..6], &q[..6]).is_err());
     let mut nan = q.clone();
     nan[3] = f64::NAN;
-    assert!(matches!(aug.update(&rig, &mut data, &nan, &q), Err(OscError::NonFinite { .. })));
+    assert!(matches!(
+        aug.update(&rig, &mut data, &nan, &q),
+        Err(OscError::NonFinite { .. })
+    ));
     let gains = ServoGains::critically_damped(10.0).unwrap();
-    let mut ctl = MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
-    aug.update(&rig, &mut data, &q, &vec![0.0; q.len()]).unwrap();
+    let mut ctl =
+        MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
+    aug.update(&rig, &mut data, &q, &vec![0.0; q.len()])
+        .unwrap();
     let mut reference = MultiArmReference::new(reference_near(&aug), 2);
     reference.internal_forces = DVector::zeros(3);
     let mut tau = vec![0.0; 12];
     assert!(matches!(
-        ctl.torque(&rig, &mut data, &ControlInput::new(&q, &q), &reference, &mut tau),
+        ctl.torque(
+            &rig,
+            &mut data,
+            &ControlInput::new(&q, &q),
+            &reference,
+            &mut tau
+        ),
         Err(OscError::DimensionMismatch { .. })
     ));
-    assert!(matches!(ctl.set_posture(2, None), Err(OscError::IndexOutOfRange { .. })));
+    assert!(matches!(
+        ctl.set_posture(2, None),
+        Err(OscError::IndexOutOfRange { .. })
+    ));
     assert!(matches!(
         MultiArmTracking::new(&rig3, gains, gains, WrenchDistribution::VirtualLinkage).map(|_| ()),
         Ok(())
@@ -748,25 +974,36 @@ fn bad_input_is_a_typed_error() {
 #[test]
 fn one_multi_arm_control_step_does_not_allocate() {
     let gains = ServoGains::critically_damped(10.0).unwrap();
-    for (name, (rig, q)) in [("2 PUMAs", two_pumas(G0)), ("3 PUMAs", three_pumas(G0)), ("2 Pandas", two_pandas(G0))] {
+    for (name, (rig, q)) in [
+        ("2 PUMAs", two_pumas(G0)),
+        ("3 PUMAs", three_pumas(G0)),
+        ("2 Pandas", two_pandas(G0)),
+    ] {
         let mut data = rig.create_data();
         let mut aug = AugmentedObject::new(&rig).unwrap();
-        let qd: Vec<f64> = (0..rig.dof()).map(|k| 0.1 * ((k % 5) as f64 - 2.0)).collect();
+        let qd: Vec<f64> = (0..rig.dof())
+            .map(|k| 0.1 * ((k % 5) as f64 - 2.0))
+            .collect();
         let n = allocations_after_warm_up(|| aug.update(&rig, &mut data, &q, &qd).unwrap());
         assert_eq!(n, 0, "{name}: AugmentedObject::update");
         let reference = MultiArmReference::new(reference_near(&aug), rig.arm_count());
-        for dist in [WrenchDistribution::VirtualLinkage, WrenchDistribution::MinimumEffort] {
+        for dist in [
+            WrenchDistribution::VirtualLinkage,
+            WrenchDistribution::MinimumEffort,
+        ] {
             let mut ctl = MultiArmTracking::new(&rig, gains, gains, dist).unwrap();
             if rig.arm(0).model.dof() == 7 {
                 for i in 0..rig.arm_count() {
                     let target = q[rig.joint_range(i)].to_vec();
-                    ctl.set_posture(i, Some(PostureTask::uniform(&target, 20.0, 4.0).unwrap())).unwrap();
+                    ctl.set_posture(i, Some(PostureTask::uniform(&target, 20.0, 4.0).unwrap()))
+                        .unwrap();
                 }
             }
             let mut tau = vec![0.0; rig.dof()];
             let input = ControlInput::new(&q, &qd);
             let n = allocations_after_warm_up(|| {
-                ctl.torque(&rig, &mut data, &input, &reference, &mut tau).unwrap();
+                ctl.torque(&rig, &mut data, &input, &reference, &mut tau)
+                    .unwrap();
             });
             assert_eq!(n, 0, "{name} {dist:?}: control step");
             assert!(tau.iter().all(|v| v.is_finite()));
@@ -777,4 +1014,40 @@ fn one_multi_arm_control_step_does_not_allocate() {
         let n = allocations_after_warm_up(|| me.torques(&rig, &aug, &w, &mut tau).unwrap());
         assert_eq!(n, 0, "{name}: MinimumEffort::torques");
     }
+}
+
+#[test]
+fn motion_force_form_of_the_augmented_object_law() {
+    // Eq. 4.50–4.52 on the augmented object: with Ω = I it is eq. 8.13; with z force-
+    // controlled, the motion input along z has no effect and the force feedforward appears
+    // along z only.
+    use osc_core::operational::selection::SelectionMatrices;
+    let (rig, q) = two_pumas(G0);
+    let mut data = rig.create_data();
+    let mut aug = AugmentedObject::new(&rig).unwrap();
+    let qd: Vec<f64> = (0..rig.dof()).map(|k| 0.05 * k as f64).collect();
+    aug.update(&rig, &mut data, &q, &qd).unwrap();
+    let f_m = Vector6::new(0.3, -0.2, 0.5, 0.1, 0.0, -0.1);
+    let f_f = Vector6::new(0.0, 0.0, -0.4, 0.0, 0.0, 0.0);
+    let f_d = Vector6::new(1.0, 2.0, -10.0, 0.3, 0.2, 0.1);
+    let free = SelectionMatrices::free_motion();
+    let a = aug.motion_force_decoupling_force(&free, &f_m, &f_f, &f_d);
+    assert!((a - aug.decoupling_force(&f_m)).amax() < 1e-12 * a.amax());
+    let sel = SelectionMatrices::from_frames(
+        &Matrix3::identity(),
+        [true, true, false],
+        &Matrix3::identity(),
+        [true, true, true],
+    )
+    .unwrap();
+    let b = aug.motion_force_decoupling_force(&sel, &f_m, &f_f, &f_d);
+    let mut f_m_noz = f_m;
+    f_m_noz[2] = 7.0;
+    let c = aug.motion_force_decoupling_force(&sel, &f_m_noz, &f_f, &f_d);
+    assert!((b - c).amax() < 1e-12 * b.amax());
+    let mut combined = f_m;
+    combined[2] = f_f[2];
+    let mut expect = aug.decoupling_force(&combined);
+    expect[2] += f_d[2];
+    assert!((b - expect).amax() < 1e-12 * b.amax());
 }

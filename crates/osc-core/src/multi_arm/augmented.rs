@@ -219,9 +219,8 @@ impl AugmentedObject {
             let mut lambda = Matrix6::zeros();
             lambda.copy_from(&arm.dynamics.inertia());
             arm.inertia = rotate_inertia(rb, &lambda);
-            let mu: Vector6<f64> = Vector6::from_column_slice(
-                arm.dynamics.coriolis_centrifugal_force().as_slice(),
-            );
+            let mu: Vector6<f64> =
+                Vector6::from_column_slice(arm.dynamics.coriolis_centrifugal_force().as_slice());
             let p: Vector6<f64> =
                 Vector6::from_column_slice(arm.dynamics.gravity_force().as_slice());
             arm.coriolis_centrifugal = rotate_wrench(rb, &mu);
@@ -366,8 +365,7 @@ impl AugmentedObject {
         f_star_force: &Vector6<f64>,
         force_feedforward: &Vector6<f64>,
     ) -> Vector6<f64> {
-        self.inertia
-            * (selection.motion_part(f_star_motion) + selection.force_part(f_star_force))
+        self.inertia * (selection.motion_part(f_star_motion) + selection.force_part(f_star_force))
             + self.coriolis_centrifugal
             + self.gravity
             + selection.force_part(force_feedforward)

@@ -62,7 +62,9 @@ pub fn minimum_norm_grasp_wrenches(
         })?;
         let rx = skew(&(p - x));
         let mut block = Matrix6::identity();
-        block.fixed_view_mut::<3, 3>(0, 3).copy_from(&rx.transpose());
+        block
+            .fixed_view_mut::<3, 3>(0, 3)
+            .copy_from(&rx.transpose());
         block.fixed_view_mut::<3, 3>(3, 0).copy_from(&rx);
         block
             .fixed_view_mut::<3, 3>(3, 3)

@@ -73,7 +73,11 @@ pub fn degrees_of_redundancy(
     let arm_dof: Vec<usize> = rig.arms().iter().map(|a| a.model.dof()).collect();
     let effector_dof: Vec<usize> = (0..rig.arm_count())
         .map(|i| {
-            let s = augmented.arm_jacobian(i).clone().svd(false, false).singular_values;
+            let s = augmented
+                .arm_jacobian(i)
+                .clone()
+                .svd(false, false)
+                .singular_values;
             let max = s.max();
             s.iter().filter(|v| **v > tolerance * max).count()
         })
@@ -82,7 +86,10 @@ pub fn degrees_of_redundancy(
     let total: usize = arm_dof.iter().sum();
     let system_dof = (total + 6).saturating_sub(6 * rig.arm_count());
     Ok(RedundancyDegrees {
-        arm_redundancy: arm_dof.iter().map(|n| n.saturating_sub(object_dof)).collect(),
+        arm_redundancy: arm_dof
+            .iter()
+            .map(|n| n.saturating_sub(object_dof))
+            .collect(),
         system_redundancy: system_dof.saturating_sub(object_dof),
         arm_dof,
         effector_dof,
@@ -141,11 +148,13 @@ pub fn multi_arm_consistent_inverse(
         .ok_or(OscError::SingularMatrix { what: "A₊ᵢ" })?;
     let jt = DMatrix::from_fn(n, 6, |r, c| jacobian[(c, r)]);
     let a_inv_jt = chol.solve(&jt);
-    let lambda_inv = DMatrix::from_fn(6, 6, |r, c| jacobian.row(r).dot(&a_inv_jt.column(c).transpose()));
+    let lambda_inv = DMatrix::from_fn(6, 6, |r, c| {
+        jacobian.row(r).dot(&a_inv_jt.column(c).transpose())
+    });
     let lambda = lambda_inv
         .cholesky()
         .ok_or(OscError::SingularMatrix {
-            what: "J A₊⁻¹ Jᵀ",
+            what: "J A₊⁻¹ Jᵀ"
         })?
         .inverse();
     out.copy_from(&(a_inv_jt * lambda));

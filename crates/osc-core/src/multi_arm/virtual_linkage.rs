@@ -185,22 +185,27 @@ impl VirtualLinkage {
         }
         // Tensions t = (BᵀB)⁻¹ Bᵀ f.
         let k_count = self.members.len();
-        let pattern = |k: usize, grasp: usize, members: &[(usize, usize)], dirs: &[Vector3<f64>]| {
-            let (i, j) = members[k];
-            if grasp == i {
-                -dirs[k]
-            } else if grasp == j {
-                dirs[k]
-            } else {
-                Vector3::zeros()
-            }
-        };
+        let pattern =
+            |k: usize, grasp: usize, members: &[(usize, usize)], dirs: &[Vector3<f64>]| {
+                let (i, j) = members[k];
+                if grasp == i {
+                    -dirs[k]
+                } else if grasp == j {
+                    dirs[k]
+                } else {
+                    Vector3::zeros()
+                }
+            };
         for k in 0..k_count {
             for l in 0..k_count {
                 let mut s = 0.0;
                 for grasp in 0..n_g {
-                    s += pattern(k, grasp, &self.members, &self.directions)
-                        .dot(&pattern(l, grasp, &self.members, &self.directions));
+                    s += pattern(k, grasp, &self.members, &self.directions).dot(&pattern(
+                        l,
+                        grasp,
+                        &self.members,
+                        &self.directions,
+                    ));
                 }
                 self.gram[(k, l)] = s;
             }
