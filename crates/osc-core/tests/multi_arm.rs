@@ -1051,3 +1051,75 @@ fn motion_force_form_of_the_augmented_object_law() {
     expect[2] += f_d[2];
     assert!((b - expect).amax() < 1e-12 * b.amax());
 }
+
+/// The snippet of the README proposal (with `osc_core` for `osc` and the models path).
+#[test]
+fn readme_example_runs() -> osc_core::Result<()> {
+    use osc_core::multi_arm::{MultiArmReference, MultiArmTracking, RigArm, RigObject};
+    let puma = Model::from_urdf_file(support::model_files::model_path("puma560_akb.urdf"))?;
+    let flange = puma.frame_id("flange")?;
+    let bases = [
+        Transform::identity(),
+        Transform::new(
+            Transform::rotation_about(&Vector3::z(), std::f64::consts::PI),
+            Vector3::new(1.1, 0.0, 0.0),
+        ),
+    ];
+    let qs = [
+        [0.1, -0.5, 0.4, 0.3, 0.6, -0.2],
+        [-0.2, -0.4, 0.5, -0.3, 0.7, 0.4],
+    ];
+    // Grasp poses in the world; the object frame O (the operational point) at their midpoint.
+    let mut grasps = Vec::new();
+    for (base, q) in bases.iter().zip(&qs) {
+        grasps.push(base.compose(&frame_pose(&puma, &mut puma.create_data(), q, flange)?));
+    }
+    let world_t_o =
+        Transform::from_translation((grasps[0].translation + grasps[1].translation) / 2.0);
+    let arms = bases
+        .iter()
+        .zip(&grasps)
+        .map(|(base, grasp)| RigArm {
+            model: puma.clone(),
+            base: *base,
+            grasp_frame: flange,
+            object_to_grasp: world_t_o.inverse().compose(grasp),
+        })
+        .collect();
+    let inertia = SpatialInertia::from_com(
+        2.0,
+        Vector3::zeros(),
+        Matrix3::from_diagonal(&Vector3::new(0.008, 0.015, 0.02)),
+    )?;
+    let rig = MultiArmRig::new(arms, RigObject { inertia }, Vector3::new(0.0, 0.0, -9.81))?;
+    let mut data = rig.create_data();
+    let (q, qd) = (qs.concat(), vec![0.0; 12]);
+
+    let mut augmented = AugmentedObject::new(&rig)?;
+    augmented.update(&rig, &mut data, &q, &qd)?;
+    println!("Λ⊕ = {:.3}", augmented.inertia());
+
+    let gains = ServoGains::critically_damped(10.0)?;
+    let mut ctl = MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage)?;
+    let hold = PoseReference::new(
+        world_t_o.translation,
+        Vector3::zeros(),
+        Vector3::zeros(),
+        world_t_o.rotation,
+        Vector3::zeros(),
+        Vector3::zeros(),
+    )?;
+    let mut reference = MultiArmReference::new(hold, 2);
+    reference.internal_forces[0] = 10.0; // 10 N tension: the arms pull the box apart
+    let mut tau = vec![0.0; 12];
+    ctl.torque(
+        &rig,
+        &mut data,
+        &ControlInput::new(&q, &qd),
+        &reference,
+        &mut tau,
+    )?;
+    println!("Γ = {tau:.2?}");
+    assert!(tau.iter().all(|v| v.is_finite()));
+    Ok(())
+}
