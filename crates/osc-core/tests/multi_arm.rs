@@ -9,7 +9,7 @@ mod support;
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Matrix6xX, Vector3, Vector6};
 use osc_core::dynamics::{mass_matrix, nonlinear_effects};
 use osc_core::kinematics::frame_pose;
-use osc_core::multi_arm::distribution::jacobian_gram_for_tests;
+use osc_core::multi_arm::distribution::jacobian_gram;
 use osc_core::multi_arm::load::{
     com_velocity_transform, load_bias_forces, load_inertia_at_com, load_inertia_at_point,
     load_inertia_transported,
@@ -592,7 +592,7 @@ fn minimum_effort_and_minimum_norm_against_constrained_least_squares() {
         let mut c = DMatrix::zeros(6, 6 * arms);
         for (i, j) in jacobians.iter().enumerate() {
             h.view_mut((6 * i, 6 * i), (6, 6))
-                .copy_from(&m6(&jacobian_gram_for_tests(j)));
+                .copy_from(&m6(&jacobian_gram(j)));
             c.view_mut((0, 6 * i), (6, 6)).fill_with_identity();
         }
         let z = kkt(&h, &c, &DVector::from_column_slice(wrench.as_slice()));

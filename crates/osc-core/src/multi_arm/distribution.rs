@@ -83,20 +83,15 @@ pub fn minimum_norm_grasp_wrenches(
     Ok(())
 }
 
-/// M = J Jᵀ (6 × 6) of a 6 × n Jacobian, without allocation.
-pub(crate) fn jacobian_gram(j: &Matrix6xX<f64>) -> Matrix6<f64> {
+/// M = J Jᵀ (6 × 6) of a 6 × n Jacobian, the metric of the minimum-effort distribution
+/// (module docs (i)), without allocation.
+pub fn jacobian_gram(j: &Matrix6xX<f64>) -> Matrix6<f64> {
     let mut m = Matrix6::zeros();
     for c in 0..j.ncols() {
         let col = j.fixed_view::<6, 1>(0, c);
         m += col * col.transpose();
     }
     m
-}
-
-/// M = J Jᵀ, for the integration tests' reference solve.
-#[doc(hidden)]
-pub fn jacobian_gram_for_tests(j: &Matrix6xX<f64>) -> Matrix6<f64> {
-    jacobian_gram(j)
 }
 
 /// The minimum-total-effort distribution (module docs (i)): a workspace built once for a rig.
