@@ -15,6 +15,8 @@
 //! * [`ControlLoop`] ([`servo`]): any [`osc_core::Controller`] in the loop at its own rate,
 //!   zero-order hold, the low-rate refresh of §4.4.5, a fixed or time-varying reference, and
 //!   [`servo::run`] for any [`Plant`] ([`plant`]).
+//! * [`RigSimulator`] ([`rig`]): closed-chain multi-arm rigs (ch. 8), N arms rigidly holding
+//!   one free object, with the loop-closure constraints solved on the arms' LᵀDL factors.
 //! * [`Recorder`] ([`recording`]): time series written as CSV; [`progress`]: a progress
 //!   indicator on stderr for long runs.
 //! * `rapier_backend` (cargo feature `rapier`, on by default): the same `Model` as a
@@ -44,6 +46,7 @@ pub mod models;
 pub mod plant;
 pub mod progress;
 pub mod recording;
+pub mod rig;
 pub mod rng;
 pub mod sensors;
 pub mod servo;
@@ -54,6 +57,7 @@ pub use error::{Result, SimError};
 pub use integrator::Integrator;
 pub use plant::Plant;
 pub use recording::Recorder;
+pub use rig::{RigSimulator, RigSimulatorConfig, RigState};
 pub use servo::{ControlLoop, FixedReference, ReferenceSource, ServoSchedule};
 pub use simulator::{Simulator, SimulatorConfig};
 pub use state::State;
