@@ -173,6 +173,52 @@ pub fn urdf(name: &str) -> Option<&'static str> {
     find(name).map(|m| m.urdf)
 }
 
+/// Two PUMA 560s (AKB) holding a 2 kg box by its end faces (`rigs/two_puma560_box.json`).
+pub const RIG_TWO_PUMA560_BOX: &str = include_str!("../rigs/two_puma560_box.json");
+
+/// Three PUMA 560s (AKB) at 120° holding a 3 kg disc plate (`rigs/three_puma560_plate.json`).
+pub const RIG_THREE_PUMA560_PLATE: &str = include_str!("../rigs/three_puma560_plate.json");
+
+/// Two Franka Pandas holding a 1 kg box with their `hand_tcp` frames
+/// (`rigs/two_panda_box.json`).
+pub const RIG_TWO_PANDA_BOX: &str = include_str!("../rigs/two_panda_box.json");
+
+/// One bundled multi-arm rig description (JSON; format in `README.md`, "Multi-arm rigs";
+/// parsed by `osc_core::multi_arm::parse_rig_file`, or `osc_sim::models::rig`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct BundledRig {
+    /// The rig's name (its `name` field).
+    pub name: &'static str,
+    /// The file in this crate's `rigs/` directory.
+    pub file: &'static str,
+    /// The JSON text.
+    pub json: &'static str,
+}
+
+/// Every bundled rig.
+pub const RIGS: [BundledRig; 3] = [
+    BundledRig {
+        name: "two_puma560_box",
+        file: "rigs/two_puma560_box.json",
+        json: RIG_TWO_PUMA560_BOX,
+    },
+    BundledRig {
+        name: "three_puma560_plate",
+        file: "rigs/three_puma560_plate.json",
+        json: RIG_THREE_PUMA560_PLATE,
+    },
+    BundledRig {
+        name: "two_panda_box",
+        file: "rigs/two_panda_box.json",
+        json: RIG_TWO_PANDA_BOX,
+    },
+];
+
+/// The JSON text of the bundled rig called `name`, or `None`.
+pub fn rig(name: &str) -> Option<&'static str> {
+    RIGS.iter().find(|r| r.name == name).map(|r| r.json)
+}
+
 /// The published parameter files the URDFs were generated from (`reference/`), with their
 /// sources and known transcription errors in the companion `.md` files.
 pub mod reference {

@@ -8,6 +8,7 @@
 //! ```
 
 use osc_core::Model;
+use osc_core::multi_arm::{RigFile, parse_rig_file};
 
 use crate::error::{Result, SimError};
 
@@ -74,4 +75,26 @@ pub fn puma560_gantry() -> Result<Model> {
 /// The branching test tree of the URDF loader ([`osc_models::BRANCHING_TEST`]).
 pub fn branching_test() -> Result<Model> {
     load("branching_test")
+}
+
+/// The bundled multi-arm rig called `name` (one of [`osc_models::RIGS`]): the rig, with its
+/// arms loaded from the bundled models, and its nominal state (approximately closed; close it
+/// with `RigSimulator::assemble`).
+///
+/// `Err(InvalidParameter)` for an unknown name.
+///
+/// ```
+/// let file = osc_sim::models::rig("two_puma560_box").unwrap();
+/// assert_eq!(file.rig.arm_count(), 2);
+/// assert!(osc_sim::models::rig("no such rig").is_err());
+/// ```
+pub fn rig(name: &str) -> Result<RigFile> {
+    let json = osc_models::rig(name).ok_or_else(|| SimError::InvalidParameter {
+        name: "name",
+        reason: format!(
+            "no bundled rig {name:?}; available: {}",
+            osc_models::RIGS.map(|r| r.name).join(", ")
+        ),
+    })?;
+    Ok(parse_rig_file(json, osc_models::urdf)?)
 }

@@ -418,3 +418,30 @@ fn a_step_does_not_allocate() {
     let mut euler = simulator(two_pumas().0, &q, &pose, config(Integrator::SemiImplicitEuler, Some(ProjectionConfig::default())));
     assert_eq!(allocations_after_warm_up(|| euler.step().unwrap()), 0);
 }
+
+/// The bundled rigs: from their stored nominal state, assembly closes every loop to < 1e-12
+/// (the stored q are the inverse-kinematics solutions to 1e-6 rad, so the assembly moves
+/// little), the constraint matrix has full rank, and holding torques carry the object (Σ f_z
+/// = m g).
+#[test]
+fn bundled_rigs_assemble_and_hold() {
+    for r in osc_models::RIGS {
+        let file = osc_sim::models::rig(r.name).unwrap();
+        let n = file.rig.dof();
+        let mass = file.rig.object().inertia.mass;
+        let mut sim = RigSimulator::new(file.rig.clone(), RigSimulatorConfig::default()).unwrap();
+        let a = sim
+            .assemble(0.0, file.nominal_q.as_slice(), &vec![0.0; n], Some(&file.nominal_object_pose), &Vector6::zeros())
+            .unwrap();
+        assert!(a.position_error < 1e-12, "{}: {a:?}", r.name);
+        let moved = (&sim.state().q - &file.nominal_q).amax();
+        assert!(moved < 1e-4, "{}: assembly moved q by {moved}", r.name);
+        let tau = holding_torques(&sim);
+        sim.set_command(&tau).unwrap();
+        let lift: f64 = sim.grasp_wrenches().iter().map(|h| h[2]).sum();
+        assert!((lift - mass * G).abs() < 1e-9, "{}: Σ f_z = {lift}", r.name);
+        assert!(sim.object_acceleration().amax() < 1e-9, "{}", r.name);
+        sim.step_n(100).unwrap();
+        assert!(sim.constraint_error() < 1e-12, "{}", r.name);
+    }
+}

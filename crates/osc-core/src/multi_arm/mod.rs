@@ -6,6 +6,7 @@
 //! * [`rig`]: the description of a rig — the arms with their base placements and grasp
 //!   frames, the held object and where each arm holds it ([`MultiArmRig`]) — and its workspace
 //!   ([`RigData`]).
+//! * [`rig_file`]: rig description files (JSON; the bundled ones are `osc_models::RIGS`).
 //!
 //! # Conventions shared by every multi-arm algorithm
 //!
@@ -26,5 +27,7 @@
 //!   wrench at the operational point has its moment about x.
 
 pub mod rig;
+pub mod rig_file;
 
 pub use rig::{MultiArmRig, RigArm, RigData, RigObject};
+pub use rig_file::{RigFile, parse_rig_file};
