@@ -445,3 +445,43 @@ fn bundled_rigs_assemble_and_hold() {
         assert!(sim.constraint_error() < 1e-12, "{}", r.name);
     }
 }
+
+/// Two planar 3R arms in one plane holding an object: neither can move out of the plane, so
+/// the out-of-plane constraint rows of both grasps are redundant (a degenerate grasp) at every
+/// configuration — a typed error, or with the regularised solve a finite motion that keeps the
+/// loops closed and the object in its plane.
+#[test]
+fn degenerate_grasp_of_coplanar_planar_arms() {
+    let planar = osc_sim::models::planar_3r().unwrap();
+    let (rig, q, pose) = closed_rig(
+        vec![
+            (planar.clone(), Transform::identity(), vec![0.3, 0.5, 0.4]),
+            (
+                planar,
+                Transform::new(rot_z(std::f64::consts::PI), Vector3::new(2.5, 0.0, 0.0)),
+                vec![0.2, 0.6, -0.3],
+            ),
+        ],
+        Matrix3::identity(),
+        Vector3::new(0.0, 0.0, -G),
+    );
+    let n = rig.dof();
+    let mut sim = RigSimulator::new(rig.clone(), RigSimulatorConfig::default()).unwrap();
+    let err = sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros()).unwrap_err();
+    assert!(matches!(err, SimError::Core(OscError::SingularMatrix { .. })), "{err}");
+    assert!(sim.step().is_err(), "no valid state yet");
+    let cfg = RigSimulatorConfig {
+        rank_loss: RankLossPolicy::Regularize(1e-9),
+        ..RigSimulatorConfig::default()
+    };
+    let mut sim = RigSimulator::new(rig, cfg).unwrap();
+    sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros()).unwrap();
+    sim.set_command(&[1.0, -0.5, 0.2, 0.0, 0.3, 0.1]).unwrap();
+    sim.step_n(500).unwrap();
+    assert!(sim.regularized());
+    let s = sim.state();
+    assert!(s.q.iter().chain(s.qd.iter()).all(|v| v.is_finite()));
+    assert!(sim.constraint_error() < 1e-9, "{}", sim.constraint_error());
+    assert!((s.object_pose.translation.z - pose.translation.z).abs() < 1e-9);
+    assert!((&s.q - DVector::from_column_slice(&q)).amax() > 1e-3, "it moved");
+}

@@ -3,7 +3,9 @@
 //! complement on the 6N constraint rows (module docs of [`super`] for the equations).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
-use osc_core::dynamics::{ltdl_solve, ltdl_solve_columns, update_joint_space_model};
+use osc_core::dynamics::{
+    ltdl_solve_l_columns, ltdl_solve_lt_columns, update_joint_space_model,
+};
 use osc_core::multi_arm::{MultiArmRig, RigData};
 use osc_core::operational::{Task, TaskDynamics, TaskSelection};
 use osc_core::spatial::{Transform, rotation_vector, skew};
@@ -57,8 +59,14 @@ pub(crate) struct ArmBlock {
     pub base: Transform,
     /// J_i in world axes (6 × n).
     pub jacobian: DMatrix<f64>,
-    /// X_i = A_i⁻¹ J_iᵀ (n × 6).
-    pub mass_inverse_jacobian_t: DMatrix<f64>,
+    /// Y_i = L_i⁻ᵀ J_iᵀ (n × 6), the half solve with arm i's factor A_i = L_iᵀ D_i L_i.
+    pub half_solve: DMatrix<f64>,
+    /// W_i = D_i⁻¹ Y_i (n × 6).
+    pub scaled_half_solve: DMatrix<f64>,
+    /// Scratch: z = L⁻ᵀ (Γ − b − g), then the argument of the second half solve.
+    pub z: DVector<f64>,
+    /// J_i A_i⁻¹ J_iᵀ (world axes).
+    pub inertia_inverse: Matrix6<f64>,
     /// J̇_i q̇_i, world axes.
     pub bias: Vector6<f64>,
     /// q̈ of the arm alone, A⁻¹ (Γ − b − g); then the constrained q̈.
@@ -82,7 +90,8 @@ pub struct ConstrainedDynamics {
     pub(crate) lever: Vec<Vector3<f64>>,
     /// P_i = M_o⁻¹ T_iᵀ.
     pub(crate) p_blocks: Vec<Matrix6<f64>>,
-    /// K (6N × 6N), then its Cholesky factor (lower triangle).
+    /// K (6N × 6N); after the factorisation its Cholesky factor U (K = Uᵀ U) in the upper
+    /// triangle, K itself still in the strict lower one.
     pub(crate) k: DMatrix<f64>,
     /// Rank-loss regularisation used by the last factorisation (0: none).
     pub(crate) regularization_used: f64,
@@ -116,8 +125,11 @@ impl ConstrainedDynamics {
                 task: TaskDynamics::new(&arm.model, task)?,
                 base: arm.base,
                 jacobian: DMatrix::zeros(6, n),
-                mass_inverse_jacobian_t: DMatrix::zeros(n, 6),
+                half_solve: DMatrix::zeros(n, 6),
+                scaled_half_solve: DMatrix::zeros(n, 6),
+                z: DVector::zeros(n),
                 bias: Vector6::zeros(),
+                inertia_inverse: Matrix6::zeros(),
                 qdd: DVector::zeros(n),
                 grasp_pose: Transform::identity(),
             });
@@ -217,8 +229,19 @@ impl ConstrainedDynamics {
                 self.phi_dot[6 * i + 3 + k] = vel[k + 3] - omega[k];
             }
             if dynamics {
-                block.mass_inverse_jacobian_t.tr_copy_from(&block.jacobian);
-                ltdl_solve_columns(&arm.model, data, &mut block.mass_inverse_jacobian_t)?;
+                // Y = L⁻ᵀ J_wᵀ, W = D⁻¹ Y, J_i A_i⁻¹ J_iᵀ = Yᵀ W (eq. 5.1 with the world Jacobian).
+                block.half_solve.tr_copy_from(&block.jacobian);
+                ltdl_solve_lt_columns(&arm.model, data, &mut block.half_solve)?;
+                let ltdl = &data.joint_space.ltdl;
+                for c in 0..6 {
+                    for k in 0..arm.model.dof() {
+                        block.scaled_half_solve[(k, c)] =
+                            block.half_solve[(k, c)] / ltdl.diagonal(k);
+                    }
+                }
+                block
+                    .inertia_inverse
+                    .gemm_tr(1.0, &block.half_solve, &block.scaled_half_solve, 0.0);
             }
         }
         if dynamics {
@@ -251,8 +274,8 @@ impl ConstrainedDynamics {
         Ok(())
     }
 
-    /// K = blockdiag(J_i A_i⁻¹ J_iᵀ) + T M_o⁻¹ Tᵀ (K_ij = δ_ij J_i X_i + T_i P_j), factored in
-    /// place (Cholesky, lower), with the rank-loss policy.
+    /// K = blockdiag(J_i A_i⁻¹ J_iᵀ) + T M_o⁻¹ Tᵀ (K_ij = δ_ij J_i A_i⁻¹ J_iᵀ + T_i P_j),
+    /// factored in place (Cholesky), with the rank-loss policy.
     fn factor_constraint_matrix(&mut self) -> Result<()> {
         let n_arms = self.arms.len();
         for j in 0..n_arms {
@@ -260,23 +283,18 @@ impl ConstrainedDynamics {
         }
         for i in 0..n_arms {
             let ti = transport(&self.lever[i]);
-            for j in 0..n_arms {
-                let block = ti * self.p_blocks[j];
-                for r in 0..6 {
-                    for c in 0..6 {
-                        self.k[(6 * i + r, 6 * j + c)] = block[(r, c)];
-                    }
+            for j in i..n_arms {
+                let mut block = ti * self.p_blocks[j];
+                if i == j {
+                    block += self.arms[i].inertia_inverse;
                 }
-            }
-            let arm = &self.arms[i];
-            let (jw, x) = (&arm.jacobian, &arm.mass_inverse_jacobian_t);
-            for r in 0..6 {
-                for c in 0..6 {
-                    let mut s = 0.0;
-                    for k in 0..jw.ncols() {
-                        s += jw[(r, k)] * x[(k, c)];
-                    }
-                    self.k[(6 * i + r, 6 * i + c)] += s;
+                self.k
+                    .fixed_view_mut::<6, 6>(6 * i, 6 * j)
+                    .copy_from(&block);
+                if j != i {
+                    self.k
+                        .fixed_view_mut::<6, 6>(6 * j, 6 * i)
+                        .copy_from(&block.transpose());
                 }
             }
         }
@@ -294,12 +312,12 @@ impl ConstrainedDynamics {
                        grasp)",
             })),
             RankLossPolicy::Regularize(eps) => {
-                // The factorisation overwrote K's lower triangle: rebuild it from the upper
-                // triangle (untouched) and the saved diagonal.
+                // The factorisation overwrote K's upper triangle: rebuild it from the lower
+                // triangle (untouched); the diagonal comes from `diag`.
                 let m = 6 * n_arms;
                 for c in 0..m {
                     for r in c + 1..m {
-                        self.k[(r, c)] = self.k[(c, r)];
+                        self.k[(c, r)] = self.k[(r, c)];
                     }
                 }
                 self.regularization_used = eps;
@@ -349,30 +367,36 @@ impl ConstrainedDynamics {
             let data = &self.data.arms[i];
             let nle = &data.joint_space.nonlinear_effects;
             for (k, j) in range.enumerate() {
-                block.qdd[k] = tau[j] - nle[k];
+                block.z[k] = tau[j] - nle[k];
             }
-            ltdl_solve(&arm.model, data, block.qdd.as_mut_slice())?;
+            // z = L⁻ᵀ (Γ − b − g); J_i q̈_i⁰ = J A⁻¹ (Γ − b − g) = Wᵀ z.
+            ltdl_solve_lt_columns(&arm.model, data, &mut block.z)?;
+            let mut jq = Vector6::<f64>::zeros();
+            jq.gemv_tr(1.0, &block.scaled_half_solve, &block.z, 0.0);
             let r = self.lever[i];
             let centripetal = omega.cross(&omega.cross(&r));
             let tf = transport(&r) * free;
             for k in 0..6 {
-                let mut jq = 0.0;
-                for c in 0..block.qdd.len() {
-                    jq += block.jacobian[(k, c)] * block.qdd[c];
-                }
                 let tdot_nu = if k < 3 { centripetal[k] } else { 0.0 };
                 let gamma = -(block.bias[k] - tdot_nu)
                     - two_zeta_w * self.phi_dot[6 * i + k]
                     - w2 * self.phi[6 * i + k];
-                self.lambda[6 * i + k] = gamma - (jq - tf[k]);
+                self.lambda[6 * i + k] = gamma - (jq[k] - tf[k]);
             }
         }
         solve_factored(&self.k, &mut self.lambda);
         let mut nu_dot = free;
-        for i in 0..self.arms.len() {
+        for (i, arm) in rig.arms().iter().enumerate() {
             let li = self.lambda.fixed_rows::<6>(6 * i).into_owned();
             let block = &mut self.arms[i];
-            block.qdd.gemv(1.0, &block.mass_inverse_jacobian_t, &li, 1.0);
+            let data = &self.data.arms[i];
+            // q̈_i = A⁻¹ (Γ − b − g + J_iᵀ λ_i) = L⁻¹ D⁻¹ (z + Y λ_i).
+            block.z.gemv(1.0, &block.half_solve, &li, 1.0);
+            let ltdl = &data.joint_space.ltdl;
+            for k in 0..block.z.len() {
+                block.qdd[k] = block.z[k] / ltdl.diagonal(k);
+            }
+            ltdl_solve_l_columns(&arm.model, data, &mut block.qdd)?;
             nu_dot -= self.p_blocks[i] * li;
         }
         self.object_acceleration = nu_dot;
@@ -416,29 +440,27 @@ pub(crate) fn transport_t(r: &Vector3<f64>) -> Matrix6<f64> {
     t
 }
 
-/// In-place Cholesky of the symmetric (K + ε diag(K)) (lower triangle read and written; the
-/// strict upper triangle is left alone). False when a pivot is below [`RANK_TOLERANCE`] times
-/// its (regularised) diagonal entry, or not finite.
+/// In-place Cholesky K + ε diag(K) = Uᵀ U of the symmetric K, U upper triangular, written to
+/// the upper triangle (column j of U is contiguous in the column-major storage); the strict
+/// lower triangle is left alone. False when a pivot is below [`RANK_TOLERANCE`] times its
+/// (regularised) diagonal entry, or not finite.
 fn cholesky_in_place(k: &mut DMatrix<f64>, diag: &DVector<f64>, eps: f64) -> bool {
     let m = k.nrows();
+    let a = k.as_mut_slice();
     for j in 0..m {
-        let dj = diag[j] * (1.0 + eps);
-        let mut s = dj;
-        for p in 0..j {
-            s -= k[(j, p)] * k[(j, p)];
+        let (left, right) = a.split_at_mut(j * m);
+        let col_j = &mut right[..=j];
+        for i in 0..j {
+            let col_i = &left[i * m..i * m + i + 1];
+            let dot: f64 = col_i[..i].iter().zip(&col_j[..i]).map(|(x, y)| x * y).sum();
+            col_j[i] = (col_j[i] - dot) / col_i[i];
         }
+        let dj = diag[j] * (1.0 + eps);
+        let s = dj - col_j[..j].iter().map(|x| x * x).sum::<f64>();
         if !(s.is_finite() && s > RANK_TOLERANCE * dj) {
             return false;
         }
-        let l = s.sqrt();
-        k[(j, j)] = l;
-        for i in j + 1..m {
-            let mut t = k[(i, j)];
-            for p in 0..j {
-                t -= k[(i, p)] * k[(j, p)];
-            }
-            k[(i, j)] = t / l;
-        }
+        col_j[j] = s.sqrt();
     }
     true
 }
@@ -455,21 +477,24 @@ fn check_policy(p: &RankLossPolicy) -> Result<()> {
     }
 }
 
-/// x ← (L Lᵀ)⁻¹ x for the Cholesky factor L in the lower triangle of `l`.
-pub(crate) fn solve_factored(l: &DMatrix<f64>, x: &mut DVector<f64>) {
-    let m = l.nrows();
-    for i in 0..m {
-        let mut s = x[i];
-        for k in 0..i {
-            s -= l[(i, k)] * x[k];
-        }
-        x[i] = s / l[(i, i)];
+/// x ← (Uᵀ U)⁻¹ x for the Cholesky factor U in the upper triangle of `u`.
+pub(crate) fn solve_factored(u: &DMatrix<f64>, x: &mut DVector<f64>) {
+    let m = u.nrows();
+    let a = u.as_slice();
+    let x = x.as_mut_slice();
+    // Uᵀ y = b: y_j = (b_j − U[0..j, j] · y[0..j]) / U_jj.
+    for j in 0..m {
+        let col = &a[j * m..j * m + j + 1];
+        let dot: f64 = col[..j].iter().zip(&x[..j]).map(|(c, y)| c * y).sum();
+        x[j] = (x[j] - dot) / col[j];
     }
-    for i in (0..m).rev() {
-        let mut s = x[i];
-        for k in i + 1..m {
-            s -= l[(k, i)] * x[k];
+    // U x = y, column by column from the last.
+    for j in (0..m).rev() {
+        let col = &a[j * m..j * m + j + 1];
+        let v = x[j] / col[j];
+        x[j] = v;
+        for (xi, c) in x[..j].iter_mut().zip(&col[..j]) {
+            *xi -= c * v;
         }
-        x[i] = s / l[(i, i)];
     }
 }

@@ -18,6 +18,8 @@ use nalgebra::{DVector, Vector3, Vector6};
 use osc_core::multi_arm::MultiArmRig;
 use osc_core::spatial::Transform;
 
+use osc_core::dynamics::ltdl_solve;
+
 use super::dynamics::{ConstrainedDynamics, solve_factored};
 use super::state::exp_so3;
 
@@ -85,9 +87,10 @@ impl ConstrainedDynamics {
         *velocity += dobj;
     }
 
-    /// x_i ← x_i − s X_i μ_i for every arm; returns (max |s X_i μ_i|, s Σ P_i μ_i).
+    /// x_i ← x_i − s X_i μ_i for every arm (X_i μ_i = A_i⁻¹ J_iᵀ μ_i by one LᵀDL solve);
+    /// returns (max |s X_i μ_i|, s Σ P_i μ_i).
     fn apply_correction(
-        &self,
+        &mut self,
         rig: &MultiArmRig,
         mu: &DVector<f64>,
         x: &mut [f64],
@@ -95,17 +98,19 @@ impl ConstrainedDynamics {
     ) -> (f64, Vector6<f64>) {
         let mut dmax = 0.0_f64;
         let mut dobj = Vector6::zeros();
-        for (i, arm) in self.arms.iter().enumerate() {
+        for (i, arm) in rig.arms().iter().enumerate() {
             let mui = mu.fixed_rows::<6>(6 * i).into_owned();
-            let range = rig.joint_range(i);
-            let xm = &arm.mass_inverse_jacobian_t;
-            for (k, j) in range.enumerate() {
-                let mut d = 0.0;
-                for c in 0..6 {
-                    d += xm[(k, c)] * mui[c];
-                }
-                x[j] -= s * d;
-                dmax = dmax.max((s * d).abs());
+            let block = &mut self.arms[i];
+            block.z.gemv_tr(1.0, &block.jacobian, &mui, 0.0);
+            // The factor is valid (the state was just evaluated), so the solve cannot fail on
+            // its input; a failure leaves the correction at zero for this arm.
+            if ltdl_solve(&arm.model, &self.data.arms[i], block.z.as_mut_slice()).is_err() {
+                block.z.fill(0.0);
+            }
+            for (k, j) in rig.joint_range(i).enumerate() {
+                let d = s * block.z[k];
+                x[j] -= d;
+                dmax = dmax.max(d.abs());
             }
             dobj += self.p_blocks[i] * mui * s;
         }

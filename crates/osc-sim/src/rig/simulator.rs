@@ -460,32 +460,45 @@ impl RigSimulator {
         check_finite_state(&self.state)?;
         self.update_model_at_current()?;
         if let Some(p) = self.config.projection {
+            // One Gauss–Newton position step and the velocity projection per iteration, both
+            // from the factor at the current state, then one re-evaluation (which checks them).
             let mut iterations = 0;
-            while self.dynamics.position_error() > p.position_tolerance {
+            loop {
+                let position = self.dynamics.position_error() > p.position_tolerance;
+                let velocity = self.dynamics.velocity_error() > p.velocity_tolerance;
+                if !position && !velocity {
+                    break;
+                }
                 if iterations == p.max_iterations {
+                    let (quantity, residual) = if position {
+                        ("loop-closure error (projection)", self.dynamics.position_error())
+                    } else {
+                        ("loop-closure velocity error (projection)", self.dynamics.velocity_error())
+                    };
                     return Err(SimError::NotConverged {
-                        quantity: "loop-closure error (projection)",
+                        quantity,
                         iterations,
-                        residual: self.dynamics.position_error(),
+                        residual,
                     });
                 }
-                self.dynamics.correct_positions(
-                    &self.rig,
-                    self.state.q.as_mut_slice(),
-                    &mut self.state.object_pose,
-                    &mut self.scratch,
-                    f64::INFINITY,
-                );
+                if position {
+                    self.dynamics.correct_positions(
+                        &self.rig,
+                        self.state.q.as_mut_slice(),
+                        &mut self.state.object_pose,
+                        &mut self.scratch,
+                        f64::INFINITY,
+                    );
+                }
+                if velocity {
+                    self.dynamics.project_velocities(
+                        &self.rig,
+                        self.state.qd.as_mut_slice(),
+                        &mut self.state.object_velocity,
+                        &mut self.scratch,
+                    );
+                }
                 iterations += 1;
-                self.update_model_at_current()?;
-            }
-            if self.dynamics.velocity_error() > p.velocity_tolerance {
-                self.dynamics.project_velocities(
-                    &self.rig,
-                    self.state.qd.as_mut_slice(),
-                    &mut self.state.object_velocity,
-                    &mut self.scratch,
-                );
                 self.update_model_at_current()?;
             }
         }
