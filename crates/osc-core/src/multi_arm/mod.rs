@@ -16,6 +16,7 @@
 //!   (eq. 8.17–8.19), Theorem 4's inverse (eq. 8.20) and why it is the arm's own J̄.
 //! * [`controller`]: [`MultiArmTracking`], object trajectory tracking with commanded internal
 //!   forces (eq. 8.13, 8.21).
+//! * [`rig_file`]: rig description files (JSON; the bundled ones are `osc_models::RIGS`).
 //!
 //! # Conventions shared by every multi-arm algorithm
 //!
@@ -42,6 +43,7 @@ pub mod distribution;
 pub mod load;
 pub mod redundant;
 pub mod rig;
+pub mod rig_file;
 pub mod virtual_linkage;
 
 pub use augmented::AugmentedObject;
@@ -49,4 +51,5 @@ pub use controller::{MultiArmReference, MultiArmTracking, WrenchDistribution};
 pub use distribution::{MinimumEffort, minimum_norm_grasp_wrenches};
 pub use redundant::{RedundancyDegrees, degrees_of_redundancy, reflected_load};
 pub use rig::{MultiArmRig, RigArm, RigData, RigObject};
+pub use rig_file::{RigFile, parse_rig_file};
 pub use virtual_linkage::VirtualLinkage;
