@@ -37,6 +37,7 @@ pub mod force_control;
 pub mod goal_position;
 pub mod macro_mini;
 pub mod metrics;
+pub mod multi_arm;
 pub mod passive_vs_decoupling;
 pub mod probe;
 pub mod profiles;
