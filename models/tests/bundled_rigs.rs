@@ -13,7 +13,11 @@ fn every_rig_file_is_bundled_once_under_its_name() {
     for r in &RIGS {
         let on_disk = std::fs::read_to_string(dir.join(r.file)).expect(r.file);
         assert_eq!(r.json, on_disk, "{}", r.file);
-        assert!(r.json.contains(&format!("\"name\": \"{}\"", r.name)), "{}", r.name);
+        assert!(
+            r.json.contains(&format!("\"name\": \"{}\"", r.name)),
+            "{}",
+            r.name
+        );
         assert_eq!(rig(r.name), Some(r.json));
         assert!(files.insert(r.file));
         for model in r.json.split("\"model\": \"").skip(1) {

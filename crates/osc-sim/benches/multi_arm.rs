@@ -46,7 +46,9 @@ fn holding_torques(sim: &RigSimulator) -> Vec<f64> {
     for (i, arm) in rig.arms().iter().enumerate() {
         let qi = &s.q.as_slice()[rig.joint_range(i)];
         let mut data = arm.model.create_data();
-        let jb = frame_jacobian(&arm.model, &mut data, qi, arm.grasp_frame).unwrap().clone();
+        let jb = frame_jacobian(&arm.model, &mut data, qi, arm.grasp_frame)
+            .unwrap()
+            .clone();
         let n = arm.model.dof();
         let mut jw = DMatrix::zeros(6, n);
         for col in 0..n {

@@ -50,13 +50,20 @@ fn closed_rig(
     let mut grasps = Vec::new();
     let mut q_all = Vec::new();
     for (model, base, q) in &arms {
-        let frame = model.frame_id("flange").or_else(|_| model.frame_id("ee")).unwrap();
+        let frame = model
+            .frame_id("flange")
+            .or_else(|_| model.frame_id("ee"))
+            .unwrap();
         let mut data = model.create_data();
         let pose = *base * frame_pose(model, &mut data, q, frame).unwrap();
         grasps.push((frame, pose));
         q_all.extend_from_slice(q);
     }
-    let centre = grasps.iter().map(|(_, p)| p.translation).sum::<Vector3<f64>>() / grasps.len() as f64;
+    let centre = grasps
+        .iter()
+        .map(|(_, p)| p.translation)
+        .sum::<Vector3<f64>>()
+        / grasps.len() as f64;
     let object_pose = Transform::new(object_rotation, centre);
     let rig_arms = arms
         .into_iter()
@@ -83,8 +90,16 @@ const Q_B: [f64; 6] = [-0.2, -0.6, 0.4, -0.3, 0.6, -0.4];
 fn two_pumas() -> (MultiArmRig, Vec<f64>, Transform) {
     closed_rig(
         vec![
-            (puma(), Transform::new(Matrix3::identity(), Vector3::new(0.0, -0.45, 0.0)), Q_A.to_vec()),
-            (puma(), Transform::new(rot_z(std::f64::consts::PI), Vector3::new(0.0, 0.45, 0.0)), Q_B.to_vec()),
+            (
+                puma(),
+                Transform::new(Matrix3::identity(), Vector3::new(0.0, -0.45, 0.0)),
+                Q_A.to_vec(),
+            ),
+            (
+                puma(),
+                Transform::new(rot_z(std::f64::consts::PI), Vector3::new(0.0, 0.45, 0.0)),
+                Q_B.to_vec(),
+            ),
         ],
         rot_z(0.3),
         Vector3::new(0.0, 0.0, -G),
@@ -96,10 +111,17 @@ fn two_pumas() -> (MultiArmRig, Vec<f64>, Transform) {
 fn two_hanging_pumas() -> (MultiArmRig, Vec<f64>, Transform) {
     closed_rig(
         vec![
-            (puma(), Transform::new(rot_x(std::f64::consts::PI), Vector3::new(0.0, -0.45, 1.6)), Q_A.to_vec()),
             (
                 puma(),
-                Transform::new(rot_x(std::f64::consts::PI) * rot_z(std::f64::consts::PI), Vector3::new(0.0, 0.45, 1.6)),
+                Transform::new(rot_x(std::f64::consts::PI), Vector3::new(0.0, -0.45, 1.6)),
+                Q_A.to_vec(),
+            ),
+            (
+                puma(),
+                Transform::new(
+                    rot_x(std::f64::consts::PI) * rot_z(std::f64::consts::PI),
+                    Vector3::new(0.0, 0.45, 1.6),
+                ),
                 Q_B.to_vec(),
             ),
         ],
@@ -116,20 +138,33 @@ fn config(integrator: Integrator, projection: Option<ProjectionConfig>) -> RigSi
     }
 }
 
-fn simulator(rig: MultiArmRig, q: &[f64], pose: &Transform, cfg: RigSimulatorConfig) -> RigSimulator {
+fn simulator(
+    rig: MultiArmRig,
+    q: &[f64],
+    pose: &Transform,
+    cfg: RigSimulatorConfig,
+) -> RigSimulator {
     let n = rig.dof();
     let mut sim = RigSimulator::new(rig, cfg).unwrap();
-    let a = sim.assemble(0.0, q, &vec![0.0; n], Some(pose), &Vector6::zeros()).unwrap();
+    let a = sim
+        .assemble(0.0, q, &vec![0.0; n], Some(pose), &Vector6::zeros())
+        .unwrap();
     assert!(a.position_error < 1e-12, "{a:?}");
     sim
 }
 
 /// World Jacobian of arm i's grasp frame and its gravity torques, computed here from osc-core.
-fn arm_jacobian_and_gravity(rig: &MultiArmRig, i: usize, q: &[f64]) -> (DMatrix<f64>, DVector<f64>) {
+fn arm_jacobian_and_gravity(
+    rig: &MultiArmRig,
+    i: usize,
+    q: &[f64],
+) -> (DMatrix<f64>, DVector<f64>) {
     let arm = rig.arm(i);
     let qi = &q[rig.joint_range(i)];
     let mut data = arm.model.create_data();
-    let jb = frame_jacobian(&arm.model, &mut data, qi, arm.grasp_frame).unwrap().clone();
+    let jb = frame_jacobian(&arm.model, &mut data, qi, arm.grasp_frame)
+        .unwrap()
+        .clone();
     let n = arm.model.dof();
     let mut jw = DMatrix::zeros(6, n);
     let r = arm.base.rotation;
@@ -206,7 +241,9 @@ fn newtons_law_on_the_object() {
     let nu = Vector6::new(0.1, -0.2, 0.05, 0.3, -0.1, 0.2);
     sim.assemble(0.0, &q, &qd, Some(&pose), &nu).unwrap();
     assert!(sim.constraint_velocity_error() < 1e-12);
-    let tau: Vec<f64> = (0..n).map(|k| 5.0 * ((k as f64) * 0.7 + 0.2).cos()).collect();
+    let tau: Vec<f64> = (0..n)
+        .map(|k| 5.0 * ((k as f64) * 0.7 + 0.2).cos())
+        .collect();
     sim.set_command(&tau).unwrap();
     let f_ext = Vector6::new(1.5, -2.0, 3.0, 0.2, 0.3, -0.4);
     sim.set_external_wrench(&f_ext).unwrap();
@@ -219,11 +256,15 @@ fn newtons_law_on_the_object() {
     let i_c = r_o * object.inertia_com() * r_o.transpose();
     let w = s.object_velocity.fixed_rows::<3>(3).into_owned();
     let acc = sim.object_acceleration();
-    let (a_o, alpha) = (acc.fixed_rows::<3>(0).into_owned(), acc.fixed_rows::<3>(3).into_owned());
+    let (a_o, alpha) = (
+        acc.fixed_rows::<3>(0).into_owned(),
+        acc.fixed_rows::<3>(3).into_owned(),
+    );
     let rc = c - p_o;
     let a_c = a_o + alpha.cross(&rc) + w.cross(&w.cross(&rc));
     let mut force = sim.rig().gravity_acceleration() * m + f_ext.fixed_rows::<3>(0);
-    let mut moment_c = f_ext.fixed_rows::<3>(3).into_owned() + (p_o - c).cross(&f_ext.fixed_rows::<3>(0).into_owned());
+    let mut moment_c = f_ext.fixed_rows::<3>(3).into_owned()
+        + (p_o - c).cross(&f_ext.fixed_rows::<3>(0).into_owned());
     for (i, h) in sim.grasp_wrenches().iter().enumerate() {
         let f = h.fixed_rows::<3>(0).into_owned();
         let p_i = sim.grasp_pose(i).translation;
@@ -233,7 +274,10 @@ fn newtons_law_on_the_object() {
     let linear = m * a_c - force;
     let angular = i_c * alpha + w.cross(&(i_c * w)) - moment_c;
     assert!(linear.amax() < 1e-9 * force.amax().max(1.0), "{linear}");
-    assert!(angular.amax() < 1e-9 * moment_c.amax().max(1.0), "{angular}");
+    assert!(
+        angular.amax() < 1e-9 * moment_c.amax().max(1.0),
+        "{angular}"
+    );
     // The accelerations keep the constraints: d/dt (J_i q̇_i) = d/dt (T_i ν) along (q̈, ν̇),
     // by central differences of both grasp-point velocities (osc-core's Jacobian here).
     let eps = 1e-6;
@@ -250,7 +294,10 @@ fn newtons_law_on_the_object() {
                 let (jw, _) = arm_jacobian_and_gravity(rig, i, q.as_slice());
                 let arm_twist = &jw * qd.rows(rig.joint_range(i).start, rig.arm(i).model.dof());
                 let r = rot * rig.arm(i).object_to_grasp.translation;
-                let (v, wn) = (nu.fixed_rows::<3>(0).into_owned(), nu.fixed_rows::<3>(3).into_owned());
+                let (v, wn) = (
+                    nu.fixed_rows::<3>(0).into_owned(),
+                    nu.fixed_rows::<3>(3).into_owned(),
+                );
                 let obj = v + wn.cross(&r);
                 Vector6::new(
                     arm_twist[0] - obj.x,
@@ -273,7 +320,11 @@ fn newtons_law_on_the_object() {
 /// Runs `seconds` of the unactuated rig at 1 kHz; returns (max |Φ| position part in m, max
 /// relative energy error |E − E0| / max T).
 fn run_unactuated(cfg: RigSimulatorConfig, seconds: f64, hanging: bool) -> (f64, f64, f64) {
-    let (rig, q, pose) = if hanging { two_hanging_pumas() } else { two_pumas() };
+    let (rig, q, pose) = if hanging {
+        two_hanging_pumas()
+    } else {
+        two_pumas()
+    };
     let mut sim = simulator(rig, &q, &pose, cfg);
     let e0 = sim.mechanical_energy().unwrap();
     let steps = (seconds / sim.step_size()).round() as u64;
@@ -294,7 +345,10 @@ fn run_unactuated(cfg: RigSimulatorConfig, seconds: f64, hanging: bool) -> (f64,
 #[test]
 fn constraint_drift_with_projection_rk4() {
     let (drift, de, t_max) = run_unactuated(RigSimulatorConfig::default(), 10.0, true);
-    println!("RK4 + projection, 10 s at 1 kHz: max loop-closure error {drift:.2e} m, |ΔE| {de:.2e} J, max T {t_max:.3} J, |ΔE|/max T {:.2e}", de / t_max);
+    println!(
+        "RK4 + projection, 10 s at 1 kHz: max loop-closure error {drift:.2e} m, |ΔE| {de:.2e} J, max T {t_max:.3} J, |ΔE|/max T {:.2e}",
+        de / t_max
+    );
     assert!(drift < 1e-9, "drift {drift:e}");
     assert!(t_max > 1.0, "the chain must really swing (max T = {t_max})");
     assert!(de / t_max < 1e-6, "energy drift {:.3e}", de / t_max);
@@ -303,14 +357,27 @@ fn constraint_drift_with_projection_rk4() {
 #[test]
 fn constraint_drift_with_baumgarte_alone_rk4() {
     let (drift, de, t_max) = run_unactuated(config(Integrator::Rk4, None), 10.0, true);
-    println!("RK4 + Baumgarte alone, 10 s at 1 kHz: max loop-closure error {drift:.2e} m, |ΔE|/max T {:.2e}", de / t_max);
+    println!(
+        "RK4 + Baumgarte alone, 10 s at 1 kHz: max loop-closure error {drift:.2e} m, |ΔE|/max T {:.2e}",
+        de / t_max
+    );
     assert!(drift < 1e-6, "drift {drift:e}");
 }
 
 #[test]
 fn semi_implicit_euler_with_projection_stays_closed() {
-    let (drift, de, t_max) = run_unactuated(config(Integrator::SemiImplicitEuler, Some(ProjectionConfig::default())), 2.0, true);
-    println!("semi-implicit Euler + projection, 2 s at 1 kHz: max loop-closure error {drift:.2e} m, |ΔE|/max T {:.2e}", de / t_max);
+    let (drift, de, t_max) = run_unactuated(
+        config(
+            Integrator::SemiImplicitEuler,
+            Some(ProjectionConfig::default()),
+        ),
+        2.0,
+        true,
+    );
+    println!(
+        "semi-implicit Euler + projection, 2 s at 1 kHz: max loop-closure error {drift:.2e} m, |ΔE|/max T {:.2e}",
+        de / t_max
+    );
     assert!(drift < 1e-9, "drift {drift:e}");
     assert!(de / t_max < 5e-2);
 }
@@ -319,7 +386,13 @@ fn semi_implicit_euler_with_projection_stays_closed() {
 fn symplectic_euler_is_refused() {
     let (rig, _, _) = two_pumas();
     let err = RigSimulator::new(rig, config(Integrator::SymplecticEuler, None)).unwrap_err();
-    assert!(matches!(err, SimError::InvalidParameter { name: "integrator", .. }));
+    assert!(matches!(
+        err,
+        SimError::InvalidParameter {
+            name: "integrator",
+            ..
+        }
+    ));
 }
 
 #[test]
@@ -329,8 +402,16 @@ fn one_singular_arm_simulates_normally() {
     qa[4] = 0.0;
     let (rig, q, pose) = closed_rig(
         vec![
-            (puma(), Transform::new(Matrix3::identity(), Vector3::new(0.0, -0.45, 0.0)), qa.to_vec()),
-            (puma(), Transform::new(rot_z(std::f64::consts::PI), Vector3::new(0.0, 0.45, 0.0)), Q_B.to_vec()),
+            (
+                puma(),
+                Transform::new(Matrix3::identity(), Vector3::new(0.0, -0.45, 0.0)),
+                qa.to_vec(),
+            ),
+            (
+                puma(),
+                Transform::new(rot_z(std::f64::consts::PI), Vector3::new(0.0, 0.45, 0.0)),
+                Q_B.to_vec(),
+            ),
         ],
         Matrix3::identity(),
         Vector3::new(0.0, 0.0, -G),
@@ -341,7 +422,7 @@ fn one_singular_arm_simulates_normally() {
     assert!(!sim.regularized());
     let lift: f64 = sim.grasp_wrenches().iter().map(|h| h[2]).sum();
     assert!((lift - 2.0 * G).abs() < 1e-8, "Σ f_z = {lift}");
-    sim.set_command(&vec![0.0; 12]).unwrap();
+    sim.set_command(&[0.0; 12]).unwrap();
     sim.step_n(500).unwrap();
     assert!(sim.state().q.iter().all(|v| v.is_finite()));
     assert!(sim.constraint_position_error() < 1e-9);
@@ -366,8 +447,13 @@ fn rank_loss_is_a_typed_error() {
     let (rig, q, pose) = redundant_rig();
     let n = rig.dof();
     let mut sim = RigSimulator::new(rig, RigSimulatorConfig::default()).unwrap();
-    let err = sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros()).unwrap_err();
-    assert!(matches!(err, SimError::Core(OscError::SingularMatrix { .. })), "{err}");
+    let err = sim
+        .set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros())
+        .unwrap_err();
+    assert!(
+        matches!(err, SimError::Core(OscError::SingularMatrix { .. })),
+        "{err}"
+    );
     // Non-singular, the same doubled arm is fine.
     let (rig2, _, _) = two_pumas();
     assert!(RigSimulator::new(rig2, RigSimulatorConfig::default()).is_ok());
@@ -382,13 +468,22 @@ fn rank_loss_regularised_solve_stays_finite() {
     };
     let n = rig.dof();
     let mut sim = RigSimulator::new(rig, cfg).unwrap();
-    sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros()).unwrap();
+    sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros())
+        .unwrap();
     assert!(sim.regularized());
     sim.step_n(200).unwrap();
     let s = sim.state();
     assert!(s.q.iter().chain(s.qd.iter()).all(|v| v.is_finite()));
-    assert!(sim.grasp_wrenches().iter().all(|h| h.iter().all(|v| v.is_finite())));
-    assert!(sim.constraint_position_error() < 1e-6, "{}", sim.constraint_position_error());
+    assert!(
+        sim.grasp_wrenches()
+            .iter()
+            .all(|h| h.iter().all(|v| v.is_finite()))
+    );
+    assert!(
+        sim.constraint_position_error() < 1e-6,
+        "{}",
+        sim.constraint_position_error()
+    );
 }
 
 #[test]
@@ -396,8 +491,14 @@ fn assembly_closes_the_loops_from_an_approximate_state() {
     let (rig, q, pose) = two_pumas();
     let n = rig.dof();
     let mut sim = RigSimulator::new(rig, RigSimulatorConfig::default()).unwrap();
-    let q_off: Vec<f64> = q.iter().enumerate().map(|(k, v)| v + 0.02 * ((k as f64) * 2.1).sin()).collect();
-    let a = sim.assemble(0.0, &q_off, &vec![0.0; n], None, &Vector6::zeros()).unwrap();
+    let q_off: Vec<f64> = q
+        .iter()
+        .enumerate()
+        .map(|(k, v)| v + 0.02 * ((k as f64) * 2.1).sin())
+        .collect();
+    let a = sim
+        .assemble(0.0, &q_off, &vec![0.0; n], None, &Vector6::zeros())
+        .unwrap();
     assert!(a.position_error < 1e-12, "{a:?}");
     assert!(sim.constraint_error() < 1e-12);
     // The object pose came from arm 0's loop (None): close to the nominal one.
@@ -411,11 +512,20 @@ fn a_step_does_not_allocate() {
     let tau = holding_torques(&sim);
     let n = allocations_after_warm_up(|| {
         sim.set_command(&tau).unwrap();
-        sim.set_external_wrench(&Vector6::new(0.0, 0.0, 0.5, 0.0, 0.0, 0.0)).unwrap();
+        sim.set_external_wrench(&Vector6::new(0.0, 0.0, 0.5, 0.0, 0.0, 0.0))
+            .unwrap();
         sim.step().unwrap();
     });
     assert_eq!(n, 0);
-    let mut euler = simulator(two_pumas().0, &q, &pose, config(Integrator::SemiImplicitEuler, Some(ProjectionConfig::default())));
+    let mut euler = simulator(
+        two_pumas().0,
+        &q,
+        &pose,
+        config(
+            Integrator::SemiImplicitEuler,
+            Some(ProjectionConfig::default()),
+        ),
+    );
     assert_eq!(allocations_after_warm_up(|| euler.step().unwrap()), 0);
 }
 
@@ -431,7 +541,13 @@ fn bundled_rigs_assemble_and_hold() {
         let mass = file.rig.object().inertia.mass;
         let mut sim = RigSimulator::new(file.rig.clone(), RigSimulatorConfig::default()).unwrap();
         let a = sim
-            .assemble(0.0, file.nominal_q.as_slice(), &vec![0.0; n], Some(&file.nominal_object_pose), &Vector6::zeros())
+            .assemble(
+                0.0,
+                file.nominal_q.as_slice(),
+                &vec![0.0; n],
+                Some(&file.nominal_object_pose),
+                &Vector6::zeros(),
+            )
             .unwrap();
         assert!(a.position_error < 1e-12, "{}: {a:?}", r.name);
         let moved = (&sim.state().q - &file.nominal_q).amax();
@@ -467,15 +583,21 @@ fn degenerate_grasp_of_coplanar_planar_arms() {
     );
     let n = rig.dof();
     let mut sim = RigSimulator::new(rig.clone(), RigSimulatorConfig::default()).unwrap();
-    let err = sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros()).unwrap_err();
-    assert!(matches!(err, SimError::Core(OscError::SingularMatrix { .. })), "{err}");
+    let err = sim
+        .set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros())
+        .unwrap_err();
+    assert!(
+        matches!(err, SimError::Core(OscError::SingularMatrix { .. })),
+        "{err}"
+    );
     assert!(sim.step().is_err(), "no valid state yet");
     let cfg = RigSimulatorConfig {
         rank_loss: RankLossPolicy::Regularize(1e-9),
         ..RigSimulatorConfig::default()
     };
     let mut sim = RigSimulator::new(rig, cfg).unwrap();
-    sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros()).unwrap();
+    sim.set_state(0.0, &q, &vec![0.0; n], &pose, &Vector6::zeros())
+        .unwrap();
     sim.set_command(&[1.0, -0.5, 0.2, 0.0, 0.3, 0.1]).unwrap();
     sim.step_n(500).unwrap();
     assert!(sim.regularized());
@@ -483,5 +605,8 @@ fn degenerate_grasp_of_coplanar_planar_arms() {
     assert!(s.q.iter().chain(s.qd.iter()).all(|v| v.is_finite()));
     assert!(sim.constraint_error() < 1e-9, "{}", sim.constraint_error());
     assert!((s.object_pose.translation.z - pose.translation.z).abs() < 1e-9);
-    assert!((&s.q - DVector::from_column_slice(&q)).amax() > 1e-3, "it moved");
+    assert!(
+        (&s.q - DVector::from_column_slice(&q)).amax() > 1e-3,
+        "it moved"
+    );
 }

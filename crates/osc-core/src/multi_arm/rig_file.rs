@@ -57,18 +57,27 @@ fn field<'a>(name: &str, v: &'a Value, path: &str, key: &str) -> Result<&'a Valu
 fn number(name: &str, v: &Value, path: &str) -> Result<f64> {
     match v.as_f64() {
         Some(x) if x.is_finite() => Ok(x),
-        _ => Err(err(name, format!("{path}: expected a finite number, got {v}"))),
+        _ => Err(err(
+            name,
+            format!("{path}: expected a finite number, got {v}"),
+        )),
     }
 }
 
 fn numbers(name: &str, v: &Value, path: &str, len: Option<usize>) -> Result<Vec<f64>> {
-    let a = v
-        .as_array()
-        .ok_or_else(|| err(name, format!("{path}: expected an array of numbers, got {v}")))?;
+    let a = v.as_array().ok_or_else(|| {
+        err(
+            name,
+            format!("{path}: expected an array of numbers, got {v}"),
+        )
+    })?;
     if let Some(n) = len
         && a.len() != n
     {
-        return Err(err(name, format!("{path}: expected {n} numbers, got {}", a.len())));
+        return Err(err(
+            name,
+            format!("{path}: expected {n} numbers, got {}", a.len()),
+        ));
     }
     a.iter()
         .enumerate()
@@ -132,7 +141,12 @@ pub fn parse_rig_file<S: AsRef<str>>(
         Some(c) => Vector3::from(vec3(n, c, "object.com")?),
         None => Vector3::zeros(),
     };
-    let i = numbers(n, field(n, object, "object", "inertia")?, "object.inertia", Some(6))?;
+    let i = numbers(
+        n,
+        field(n, object, "object", "inertia")?,
+        "object.inertia",
+        Some(6),
+    )?;
     let inertia_com = Matrix3::new(i[0], i[3], i[4], i[3], i[1], i[5], i[4], i[5], i[2]);
     let inertia = SpatialInertia::from_com(mass, com, inertia_com)
         .map_err(|e| err(n, format!("object.inertia: {e}")))?;
@@ -175,8 +189,7 @@ pub fn parse_rig_file<S: AsRef<str>>(
             object_to_grasp,
         });
     }
-    let rig = MultiArmRig::new(arms, RigObject { inertia }, gravity)
-        .map_err(|e| err(n, e))?;
+    let rig = MultiArmRig::new(arms, RigObject { inertia }, gravity).map_err(|e| err(n, e))?;
     Ok(RigFile {
         name,
         description,
@@ -206,22 +219,40 @@ mod tests {
 
     #[test]
     fn parses_and_reports_typed_errors() {
-        let ok = parse_rig_file(&text("planar_3r", "ee", "2.0", "[0.1, 0.2, 0.3]"), resolver).unwrap();
+        let ok =
+            parse_rig_file(&text("planar_3r", "ee", "2.0", "[0.1, 0.2, 0.3]"), resolver).unwrap();
         assert_eq!(ok.rig.arm_count(), 1);
         assert_eq!(ok.nominal_q.as_slice(), &[0.1, 0.2, 0.3]);
         assert!((ok.rig.arm(0).object_to_grasp.translation.x - 0.1).abs() < 1e-15);
         assert_eq!(ok.rig.gravity_acceleration(), Vector3::new(0.0, 0.0, -9.81));
         let e = parse_rig_file(&text("nope", "ee", "2.0", "[0, 0, 0]"), resolver).unwrap_err();
-        assert!(matches!(&e, OscError::InvalidModel(m) if m.contains("unknown model `nope`")), "{e}");
-        let e = parse_rig_file(&text("planar_3r", "wrist", "2.0", "[0, 0, 0]"), resolver).unwrap_err();
+        assert!(
+            matches!(&e, OscError::InvalidModel(m) if m.contains("unknown model `nope`")),
+            "{e}"
+        );
+        let e =
+            parse_rig_file(&text("planar_3r", "wrist", "2.0", "[0, 0, 0]"), resolver).unwrap_err();
         assert_eq!(e, OscError::UnknownFrame("wrist".into()));
         let e = parse_rig_file(&text("planar_3r", "ee", "-1", "[0, 0, 0]"), resolver).unwrap_err();
-        assert!(matches!(&e, OscError::InvalidModel(m) if m.contains("object.mass")), "{e}");
-        let e = parse_rig_file(&text("planar_3r", "ee", "\"two\"", "[0, 0, 0]"), resolver).unwrap_err();
-        assert!(matches!(&e, OscError::InvalidModel(m) if m.contains("finite number")), "{e}");
+        assert!(
+            matches!(&e, OscError::InvalidModel(m) if m.contains("object.mass")),
+            "{e}"
+        );
+        let e =
+            parse_rig_file(&text("planar_3r", "ee", "\"two\"", "[0, 0, 0]"), resolver).unwrap_err();
+        assert!(
+            matches!(&e, OscError::InvalidModel(m) if m.contains("finite number")),
+            "{e}"
+        );
         let e = parse_rig_file(&text("planar_3r", "ee", "2.0", "[0, 0]"), resolver).unwrap_err();
-        assert!(matches!(&e, OscError::InvalidModel(m) if m.contains("arms[0].q")), "{e}");
+        assert!(
+            matches!(&e, OscError::InvalidModel(m) if m.contains("arms[0].q")),
+            "{e}"
+        );
         let e = parse_rig_file("{", resolver).unwrap_err();
-        assert!(matches!(&e, OscError::InvalidModel(m) if m.contains("JSON")), "{e}");
+        assert!(
+            matches!(&e, OscError::InvalidModel(m) if m.contains("JSON")),
+            "{e}"
+        );
     }
 }

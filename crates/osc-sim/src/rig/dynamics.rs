@@ -3,13 +3,11 @@
 //! complement on the 6N constraint rows (module docs of [`super`] for the equations).
 
 use nalgebra::{DMatrix, DVector, Matrix3, Matrix6, Vector3, Vector6};
-use osc_core::dynamics::{
-    ltdl_solve_l_columns, ltdl_solve_lt_columns, update_joint_space_model,
-};
+use osc_core::OscError;
+use osc_core::dynamics::{ltdl_solve_l_columns, ltdl_solve_lt_columns, update_joint_space_model};
 use osc_core::multi_arm::{MultiArmRig, RigData};
 use osc_core::operational::{Task, TaskDynamics, TaskSelection};
 use osc_core::spatial::{Transform, rotation_vector, skew};
-use osc_core::OscError;
 
 use crate::error::{Result, SimError};
 
@@ -239,9 +237,12 @@ impl ConstrainedDynamics {
                             block.half_solve[(k, c)] / ltdl.diagonal(k);
                     }
                 }
-                block
-                    .inertia_inverse
-                    .gemm_tr(1.0, &block.half_solve, &block.scaled_half_solve, 0.0);
+                block.inertia_inverse.gemm_tr(
+                    1.0,
+                    &block.half_solve,
+                    &block.scaled_half_solve,
+                    0.0,
+                );
             }
         }
         if dynamics {
@@ -337,7 +338,6 @@ impl ConstrainedDynamics {
     pub(crate) fn solve_k(&self, x: &mut DVector<f64>) {
         solve_factored(&self.k, x);
     }
-
 
     /// The constrained accelerations and multipliers at the state of the last
     /// [`Self::update_model`], for joint torques `tau` (stacked) and an external wrench
@@ -473,7 +473,9 @@ fn check_gains(g: &BaumgarteGains) -> Result<()> {
 fn check_policy(p: &RankLossPolicy) -> Result<()> {
     match p {
         RankLossPolicy::Error => Ok(()),
-        RankLossPolicy::Regularize(e) => crate::error::check_positive("rank-loss regularization", *e),
+        RankLossPolicy::Regularize(e) => {
+            crate::error::check_positive("rank-loss regularization", *e)
+        }
     }
 }
 

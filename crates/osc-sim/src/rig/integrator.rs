@@ -70,7 +70,8 @@ impl RigStages {
     /// Copies the constrained accelerations of the last solve into stage `k`.
     fn take(&mut self, k: usize, dynamics: &ConstrainedDynamics, rig: &MultiArmRig) {
         for (i, block) in dynamics.arms.iter().enumerate() {
-            self.a[k].rows_mut(rig.joint_range(i).start, block.qdd.len())
+            self.a[k]
+                .rows_mut(rig.joint_range(i).start, block.qdd.len())
                 .copy_from(&block.qdd);
         }
         self.nu_dot[k] = dynamics.object_acceleration;
@@ -149,15 +150,19 @@ impl RigStages {
         let sixth = h / 6.0;
         let n = state.q.len();
         for i in 0..n {
-            state.q[i] += sixth * (state.qd[i] + 2.0 * self.v[0][i] + 2.0 * self.v[1][i] + self.v[2][i]);
+            state.q[i] +=
+                sixth * (state.qd[i] + 2.0 * self.v[0][i] + 2.0 * self.v[1][i] + self.v[2][i]);
             state.qd[i] +=
                 sixth * (self.a[0][i] + 2.0 * self.a[1][i] + 2.0 * self.a[2][i] + self.a[3][i]);
         }
-        let dp = (linear(&nu0) + linear(&self.nu[0]) * 2.0 + linear(&self.nu[1]) * 2.0
+        let dp = (linear(&nu0)
+            + linear(&self.nu[0]) * 2.0
+            + linear(&self.nu[1]) * 2.0
             + linear(&self.nu[2]))
             * sixth;
-        let xi = (self.xi_rate[0] + self.xi_rate[1] * 2.0 + self.xi_rate[2] * 2.0 + self.xi_rate[3])
-            * sixth;
+        let xi =
+            (self.xi_rate[0] + self.xi_rate[1] * 2.0 + self.xi_rate[2] * 2.0 + self.xi_rate[3])
+                * sixth;
         state.object_pose = Transform::new(exp_so3(&xi) * r0, p0 + dp);
         state.object_velocity = nu0
             + (self.nu_dot[0] + self.nu_dot[1] * 2.0 + self.nu_dot[2] * 2.0 + self.nu_dot[3])

@@ -6,7 +6,27 @@
 //! * [`projection`]: projection onto the constraint manifold, used by the step and by the
 //!   assembly of a consistent initial state.
 //! * [`integrator`]: RK4 (Munthe-Kaas on the object's orientation) and semi-implicit Euler.
-//! * [`simulator`]: [`RigSimulator`].
+//! * [`simulator`]: the simulator itself, [`RigSimulator`].
+//!
+//! ```
+//! use nalgebra::Vector6;
+//! use osc_sim::rig::{RigSimulator, RigSimulatorConfig};
+//!
+//! let file = osc_sim::models::rig("two_puma560_box").unwrap();
+//! let n = file.rig.dof();
+//! let mut sim = RigSimulator::new(file.rig.clone(), RigSimulatorConfig::default()).unwrap();
+//! // Close the loops from the stored nominal state.
+//! let a = sim
+//!     .assemble(0.0, file.nominal_q.as_slice(), &vec![0.0; n], Some(&file.nominal_object_pose), &Vector6::zeros())
+//!     .unwrap();
+//! assert!(a.position_error < 1e-12);
+//! // A wrench on the object and the object's acceleration [a_O; α] at this state.
+//! sim.set_external_wrench(&Vector6::new(0.0, 0.0, 5.0, 0.0, 0.0, 0.0)).unwrap();
+//! let nu_dot = sim.object_acceleration();
+//! sim.step_n(100).unwrap(); // no torques: the arms sag under gravity
+//! let h = sim.grasp_wrenches(); // [f; n] of each arm on the object, world axes
+//! assert!(sim.constraint_error() < 1e-9 && h.len() == 2 && nu_dot.iter().all(|v| v.is_finite()));
+//! ```
 //!
 //! # The constrained equations
 //!

@@ -62,7 +62,11 @@ impl ConstrainedDynamics {
         solve_factored(&self.k, scratch);
         let (dq_max, dobj) = self.apply_correction(rig, scratch, q, 1.0);
         let size = dq_max.max(dobj.amax());
-        let scale = if size > max_step { max_step / size } else { 1.0 };
+        let scale = if size > max_step {
+            max_step / size
+        } else {
+            1.0
+        };
         if scale < 1.0 {
             // Undo and redo with the limited step (rare: assembly from far away).
             self.apply_correction(rig, scratch, q, scale - 1.0);

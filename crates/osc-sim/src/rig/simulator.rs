@@ -471,9 +471,15 @@ impl RigSimulator {
                 }
                 if iterations == p.max_iterations {
                     let (quantity, residual) = if position {
-                        ("loop-closure error (projection)", self.dynamics.position_error())
+                        (
+                            "loop-closure error (projection)",
+                            self.dynamics.position_error(),
+                        )
                     } else {
-                        ("loop-closure velocity error (projection)", self.dynamics.velocity_error())
+                        (
+                            "loop-closure velocity error (projection)",
+                            self.dynamics.velocity_error(),
+                        )
                     };
                     return Err(SimError::NotConverged {
                         quantity,
@@ -587,11 +593,9 @@ fn check_pose(pose: &Transform) -> Result<()> {
         .iter()
         .chain(pose.translation.iter())
         .all(|v| v.is_finite());
-    let orthonormal = (pose.rotation.transpose() * pose.rotation
-        - nalgebra::Matrix3::identity())
-    .amax()
-        < 1e-9
-        && pose.rotation.determinant() > 0.0;
+    let orthonormal =
+        (pose.rotation.transpose() * pose.rotation - nalgebra::Matrix3::identity()).amax() < 1e-9
+            && pose.rotation.determinant() > 0.0;
     if finite && orthonormal {
         Ok(())
     } else {
@@ -604,10 +608,16 @@ fn check_pose(pose: &Transform) -> Result<()> {
 
 fn check_finite_state(s: &RigState) -> Result<()> {
     if let Some(j) = s.q.iter().position(|v| !v.is_finite()) {
-        return Err(SimError::Core(OscError::NonFinite { argument: "q", index: j }));
+        return Err(SimError::Core(OscError::NonFinite {
+            argument: "q",
+            index: j,
+        }));
     }
     if let Some(j) = s.qd.iter().position(|v| !v.is_finite()) {
-        return Err(SimError::Core(OscError::NonFinite { argument: "qd", index: j }));
+        return Err(SimError::Core(OscError::NonFinite {
+            argument: "qd",
+            index: j,
+        }));
     }
     let pose_ok = s
         .object_pose
