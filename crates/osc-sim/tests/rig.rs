@@ -610,3 +610,43 @@ fn degenerate_grasp_of_coplanar_planar_arms() {
         "it moved"
     );
 }
+
+/// The velocity projection is M-orthogonal: it removes only the constraint-violating part, so
+/// T(ẋ) = T(P ẋ) + T(ẋ − P ẋ) (Pythagoras in the kinetic metric), and a consistent velocity
+/// is left unchanged.
+#[test]
+fn velocity_projection_is_orthogonal_in_the_mass_metric() {
+    let (rig, q, pose) = two_pumas();
+    let n = rig.dof();
+    let mut sim = RigSimulator::new(rig, RigSimulatorConfig::default()).unwrap();
+    let qd: Vec<f64> = (0..n)
+        .map(|k| 0.5 * ((k as f64) * 0.9 + 0.3).sin())
+        .collect();
+    let nu = Vector6::new(0.2, -0.1, 0.3, -0.4, 0.2, 0.1);
+    sim.assemble(0.0, &q, &qd, Some(&pose), &nu).unwrap();
+    let (q_c, pose_c) = (sim.state().q.clone(), sim.state().object_pose);
+    let (qd_p, nu_p) = (sim.state().qd.clone(), sim.state().object_velocity);
+    assert!(sim.constraint_velocity_error() < 1e-12);
+    let mut energy = |qd: &[f64], nu: &Vector6<f64>| {
+        sim.set_state(0.0, q_c.as_slice(), qd, &pose_c, nu).unwrap();
+        sim.kinetic_energy().unwrap()
+    };
+    let t_full = energy(&qd, &nu);
+    let t_proj = energy(qd_p.as_slice(), &nu_p);
+    let dqd: Vec<f64> = qd.iter().zip(qd_p.iter()).map(|(a, b)| a - b).collect();
+    let t_removed = energy(&dqd, &(nu - nu_p));
+    assert!(
+        t_removed > 1e-3 * t_full,
+        "the start velocity really violated the constraints"
+    );
+    assert!(
+        (t_full - t_proj - t_removed).abs() < 1e-12 * t_full,
+        "{t_full} vs {t_proj} + {t_removed}"
+    );
+    // Projecting again changes nothing.
+    let a = sim
+        .assemble(0.0, q_c.as_slice(), qd_p.as_slice(), Some(&pose_c), &nu_p)
+        .unwrap();
+    assert_eq!(a.iterations, 0);
+    assert!((&sim.state().qd - &qd_p).amax() < 1e-12);
+}
