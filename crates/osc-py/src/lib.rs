@@ -20,6 +20,8 @@
 //!   extremes, ellipsoid and belted ellipsoid), methods of `osc.Model`;
 //! * `macro_mini.rs`: macro/mini structures of §7.1–7.2 (`osc.MacroMini`);
 //! * `multi_arm.rs`: multi-arm systems of chapter 8 (`osc.MultiArmRig`);
+//! * `rig_simulator.rs`: `osc.RigSimulator`, the closed-chain simulator of a rig, and
+//!   `osc.bundled_rig`;
 //! * `controllers/`: the controller classes (one file each), their references and their place
 //!   in the simulators' loop;
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
@@ -72,6 +74,8 @@ mod reports;
 #[cfg(not(doctest))]
 mod representations;
 #[cfg(not(doctest))]
+mod rig_simulator;
+#[cfg(not(doctest))]
 mod run;
 #[cfg(not(doctest))]
 mod scenarios;
@@ -104,5 +108,6 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     simulator::register(m)?;
     scenarios::register(m)?;
     rapier_simulator::register(m)?;
+    rig_simulator::register(m)?;
     Ok(())
 }

@@ -160,7 +160,7 @@ fn homogeneous<'py>(py: Python<'py>, name: &str, x: &Transform) -> PyResult<Boun
 }
 
 impl PyMultiArmRig {
-    fn wrap(rig: MultiArmRig) -> Self {
+    pub(crate) fn wrap(rig: MultiArmRig) -> Self {
         Self {
             data: rig.create_data(),
             q: vec![0.0; rig.dof()],

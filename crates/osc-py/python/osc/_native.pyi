@@ -685,6 +685,52 @@ class MultiArmRig:
     def closure_error(self, q: ArrayLike, object_pose: ArrayLike) -> Tuple[float, float]:
         """(position error m, orientation error rad), the worst over the arms."""
 
+def bundled_rig(name: str) -> Tuple["MultiArmRig", Array, Array]:
+    """(rig, nominal_q, nominal_object_pose) of a bundled rig ("two_puma560_box",
+    "three_puma560_plate", "two_panda_box")."""
+
+class RigSimulator:
+    """Closed-chain simulator of a MultiArmRig (chapter 8): Schur complement on the 6N grasp
+    rows with the arms' LᵀDL factors, Baumgarte stabilisation, projection onto the loop
+    closures in the metric of M; RK4 or semi-implicit Euler."""
+
+    def __init__(
+        self, rig: "MultiArmRig", dt: float = 1e-3, integrator: Optional[str] = None, *, projection: bool = True
+    ) -> None: ...
+    def assemble(
+        self,
+        q: ArrayLike,
+        qd: Optional[ArrayLike] = None,
+        object_pose: Optional[ArrayLike] = None,
+        object_velocity: Optional[ArrayLike] = None,
+        t: float = 0.0,
+    ) -> Dict[str, Any]:
+        """Closes the loops from an approximate state; {"iterations", "position_error",
+        "velocity_error"}."""
+    def step(self, tau: Optional[ArrayLike] = None, wrench: Optional[ArrayLike] = None, steps: int = 1) -> None:
+        """Advances with the stacked torques and the object wrench held over the steps."""
+    @property
+    def t(self) -> float: ...
+    @property
+    def q(self) -> Array: ...
+    @property
+    def qd(self) -> Array: ...
+    @property
+    def object_pose(self) -> Array: ...
+    @property
+    def object_velocity(self) -> Array: ...
+    @property
+    def object_acceleration(self) -> Array: ...
+    @property
+    def joint_accelerations(self) -> Array: ...
+    @property
+    def grasp_wrenches(self) -> Array:
+        """(N, 6): h_i, what arm i exerts on the object, moment about its grasp point."""
+    def grasp_pose(self, i: int) -> Array: ...
+    @property
+    def constraint_error(self) -> float: ...
+    def mechanical_energy(self) -> float: ...
+
 class _NullSpacePosture:
     def set_posture(
         self,
