@@ -20,10 +20,16 @@
 //!   extremes, ellipsoid and belted ellipsoid), methods of `osc.Model`;
 //! * `macro_mini.rs`: macro/mini structures of §7.1–7.2 (`osc.MacroMini`);
 //! * `multi_arm.rs`: multi-arm systems of chapter 8 (`osc.MultiArmRig`);
+//! * `multi_arm_dynamics.rs`: the augmented object and minimum-effort distribution
+//!   (`osc.AugmentedObject`);
+//! * `multi_arm_distribution.rs`: the virtual linkage and minimum-norm grasp wrenches
+//!   (`osc.VirtualLinkage`, `osc.minimum_norm_grasp_wrenches`);
+//! * `multi_arm_controller.rs`: object tracking with internal forces (`osc.MultiArmTracking`);
 //! * `controllers/`: the controller classes (one file each), their references and their place
 //!   in the simulators' loop;
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
 //! * `rapier_simulator.rs`: `osc.RapierSimulator` (the rapier3d-f64 plant, same API and loop);
+//! * `rapier_rig.rs`: `osc.RapierRig` (a multi-arm rig on rapier, grasp wrenches read back);
 //! * `run.rs`: the `run(duration, controller, reference)` loop of both simulators;
 //! * `reports.rs`: readings, contact state and recorded series as Python dicts;
 //! * `scenarios.rs`: the functions of `osc.scenarios` (crate osc-scenarios).
@@ -62,7 +68,15 @@ mod models;
 #[cfg(not(doctest))]
 mod multi_arm;
 #[cfg(not(doctest))]
+mod multi_arm_controller;
+#[cfg(not(doctest))]
+mod multi_arm_distribution;
+#[cfg(not(doctest))]
+mod multi_arm_dynamics;
+#[cfg(not(doctest))]
 mod operational;
+#[cfg(not(doctest))]
+mod rapier_rig;
 #[cfg(not(doctest))]
 mod rapier_simulator;
 #[cfg(not(doctest))]
@@ -100,9 +114,13 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     singularity::register(m)?;
     macro_mini::register(m)?;
     multi_arm::register(m)?;
+    multi_arm_dynamics::register(m)?;
+    multi_arm_distribution::register(m)?;
+    multi_arm_controller::register(m)?;
     controllers::register(m)?;
     simulator::register(m)?;
     scenarios::register(m)?;
     rapier_simulator::register(m)?;
+    rapier_rig::register(m)?;
     Ok(())
 }

@@ -143,6 +143,19 @@ fn rig_parts(
     Ok((arms, RigObject { inertia }))
 }
 
+/// `i` as an arm index of `rig`, or an `osc.OscError`.
+pub(crate) fn arm_index(rig: &MultiArmRig, i: i64) -> PyResult<usize> {
+    usize::try_from(i)
+        .ok()
+        .filter(|&i| i < rig.arm_count())
+        .ok_or_else(|| {
+            osc_error(format!(
+                "arm index {i} out of range: the rig has {} arms",
+                rig.arm_count()
+            ))
+        })
+}
+
 fn gravity_arg(g: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64>> {
     match g {
         Some(g) => {
@@ -170,15 +183,7 @@ impl PyMultiArmRig {
     }
 
     fn arm_index(&self, i: i64) -> PyResult<usize> {
-        usize::try_from(i)
-            .ok()
-            .filter(|&i| i < self.rig.arm_count())
-            .ok_or_else(|| {
-                osc_error(format!(
-                    "arm index {i} out of range: the rig has {} arms",
-                    self.rig.arm_count()
-                ))
-            })
+        arm_index(&self.rig, i)
     }
 }
 

@@ -685,6 +685,163 @@ class MultiArmRig:
     def closure_error(self, q: ArrayLike, object_pose: ArrayLike) -> Tuple[float, float]:
         """(position error m, orientation error rad), the worst over the arms."""
 
+class AugmentedObject:
+    """The augmented object of a rig (§8.1, Theorem 3) at the operational point x (origin of
+    O), world axes, rows [v; ω], wrenches [f; n] with the moment about x:
+    Λ⊕ = Λ_L + Σ Λ_i (eq. 8.8), μ⊕ = μ_L + Σ μ_i, p⊕ = p_L + Σ p_i (eq. 8.10–8.11),
+    Γ_i = J_iᵀ F_i. ``update(q, qd)`` first; every property is of the last update."""
+
+    def __init__(self, rig: MultiArmRig) -> None:
+        """OscError for a grasp frame on an arm's fixed base."""
+    def update(self, q: ArrayLike, qd: ArrayLike) -> None:
+        """Recompute at the stacked rig state (Σ nᵢ each). OscError: wrong lengths, NaN,
+        a singular A_i or Λ_i⁻¹."""
+    @property
+    def arm_count(self) -> int: ...
+    @property
+    def inertia(self) -> Array:
+        """Λ⊕ (6, 6), eq. 8.8."""
+    @property
+    def coriolis_centrifugal_force(self) -> Array:
+        """μ⊕ (6), eq. 8.10."""
+    @property
+    def gravity_force(self) -> Array:
+        """p⊕ (6), eq. 8.11."""
+    @property
+    def load_inertia(self) -> Array:
+        """Λ_L(0) of the object at x (6, 6), eq. 8.4."""
+    @property
+    def load_coriolis_centrifugal_force(self) -> Array:
+        """μ_L (6)."""
+    @property
+    def load_gravity_force(self) -> Array:
+        """p_L (6)."""
+    def arm_inertia(self, i: int) -> Array:
+        """Λ_i of arm i alone at x (6, 6)."""
+    def arm_coriolis_centrifugal_force(self, i: int) -> Array:
+        """μ_i of arm i at x (6)."""
+    def arm_gravity_force(self, i: int) -> Array:
+        """p_i of arm i at x (6)."""
+    def arm_jacobian(self, i: int) -> Array:
+        """J_i of the point x (6, n_i), world axes."""
+    @property
+    def grasp_points(self) -> Array:
+        """The grasp points p_i (N, 3), world."""
+    @property
+    def pose(self) -> Array:
+        """world_T_O (4, 4)."""
+    @property
+    def twist(self) -> Array:
+        """[v; ω] of x (6), world."""
+    def decoupling_force(self, f_star: ArrayLike) -> Array:
+        """F⊕ = Λ⊕ F* + μ⊕ + p⊕ (6), eq. 8.13."""
+    def arm_torque(self, i: int, force: ArrayLike) -> Array:
+        """Γ_i = J_iᵀ F (n_i)."""
+    def minimum_effort_forces(self, wrench: ArrayLike) -> Array:
+        """F_i (N, 6) with Σ F_i = wrench minimising ½ Σ |J_iᵀ F_i|²:
+        F_i = M_i⁻¹ (Σ M_k⁻¹)⁻¹ F, M_i = J_i J_iᵀ."""
+    def minimum_effort_torques(self, wrench: ArrayLike, out: Optional[Array] = None) -> Array:
+        """The stacked Γ_i = J_iᵀ F_i (Σ nᵢ) of ``minimum_effort_forces``."""
+
+class VirtualLinkage:
+    """The grasp matrix G of the virtual linkage (Williams & Khatib 1993) for 2, 3 or 4
+    grasps: G h = [resultant at x (6); tensions t (N(N−1)/2, positive = pulling apart);
+    internal moments], h = [h_1; …; h_N] the grasp wrenches (moment about p_i).
+    ``update(points, x)`` first."""
+
+    def __init__(self, grasps: int) -> None:
+        """OscError unless grasps is 2, 3 or 4."""
+    def update(self, points: ArrayLike, x: ArrayLike) -> None:
+        """G and G⁻¹ for the grasp points (N, 3) and x (3). OscError: wrong shape, NaN,
+        coincident or degenerate grasp points (singular G)."""
+    @property
+    def grasps(self) -> int: ...
+    @property
+    def members(self) -> List[Tuple[int, int]]:
+        """The members (i, j) in the order of the tensions."""
+    @property
+    def tension_count(self) -> int: ...
+    @property
+    def internal_dim(self) -> int:
+        """6N − 6."""
+    @property
+    def grasp_matrix(self) -> Array:
+        """G (6N, 6N)."""
+    @property
+    def grasp_matrix_inverse(self) -> Array:
+        """G⁻¹ (6N, 6N)."""
+    def internal_forces(self, grasp_wrenches: ArrayLike) -> Array:
+        """[t; m] (6N − 6) of grasp wrenches given as (N, 6) or (6N,)."""
+    def grasp_wrenches(self, resultant: ArrayLike, internal: Optional[ArrayLike] = None) -> Array:
+        """h = G⁻¹ [resultant; internal] as (N, 6)."""
+
+def minimum_norm_grasp_wrenches(points: ArrayLike, x: ArrayLike, wrench: ArrayLike) -> Array:
+    """h = Wᵀ (W Wᵀ)⁻¹ F (N, 6): the least-|h|² grasp wrenches (moments about the points
+    (N, 3)) whose resultant at x is ``wrench``."""
+
+class MultiArmTracking:
+    """Object trajectory tracking by N arms with commanded internal forces (§8.1):
+    F_i = Λ_i F* + μ_i + p_i + F_c,i, [h_i] = G⁻¹ [Λ_L F* + μ_L + p_L; t_d],
+    F_c,i = [f_i; n_i + (p_i − x) × f_i], Γ_i = J_iᵀ F_i + [I − J_iᵀ J̄_iᵀ] Γ_i0 (eq. 8.21)."""
+
+    def __init__(
+        self,
+        rig: MultiArmRig,
+        kp: float,
+        kv: float,
+        *,
+        kp_rot: Optional[float] = None,
+        kv_rot: Optional[float] = None,
+        distribution: Optional[Literal["virtual_linkage", "minimum_effort"]] = None,
+        orientation_error: Optional[str] = None,
+    ) -> None: ...
+    def torque(
+        self,
+        q: ArrayLike,
+        qd: ArrayLike,
+        position: ArrayLike,
+        velocity: Optional[ArrayLike] = None,
+        acceleration: Optional[ArrayLike] = None,
+        orientation: Optional[ArrayLike] = None,
+        angular_velocity: Optional[ArrayLike] = None,
+        angular_acceleration: Optional[ArrayLike] = None,
+        *,
+        internal_forces: Optional[ArrayLike] = None,
+        out: Optional[Array] = None,
+    ) -> Array:
+        """The stacked Γ (Σ nᵢ) for the rig state and the object reference (world);
+        internal_forces = [t_d; m_d] (6N − 6, default 0)."""
+    def set_posture(
+        self,
+        arm: int,
+        posture: ArrayLike,
+        stiffness: Union[float, ArrayLike],
+        damping: float,
+        *,
+        joint_limit_margin: Optional[float] = None,
+        joint_limit_stiffness: float = 0.0,
+    ) -> None:
+        """A posture task in arm ``arm``'s null space (eq. 8.21)."""
+    def clear_posture(self, arm: int) -> None: ...
+    @property
+    def arm_count(self) -> int: ...
+    @property
+    def dof(self) -> int: ...
+    @property
+    def distribution(self) -> str: ...
+    @property
+    def grasp_wrenches(self) -> Array:
+        """Commanded h_i of the last step (N, 6)."""
+    def arm_force(self, i: int) -> Array:
+        """F_i of the last step (6)."""
+    @property
+    def position_error(self) -> Array: ...
+    @property
+    def orientation_error(self) -> Array: ...
+    @property
+    def acceleration_command(self) -> Array:
+        """(F*; M*) of the last step (6)."""
+
 class _NullSpacePosture:
     def set_posture(
         self,
@@ -1375,6 +1532,51 @@ class RapierSimulator:
         """t, q (n,), qd (n,) and, with a force/torque sensor, wrench, wrench_base,
         wrench_rate (6,), each [moment; force] (moment first)."""
         ...
+
+class RapierRig:
+    """A multi-arm rig on rapier3d-f64: multibody arms, a free object, fixed grasp joints;
+    grasp wrenches h_i (N, 6) read back from the joints' impulses (what arm i exerts on the
+    object, moment about its grasp point)."""
+
+    def __init__(
+        self,
+        rig: MultiArmRig,
+        q0: ArrayLike,
+        dt: float = 1e-3,
+        substeps: Optional[int] = None,
+        *,
+        torque_refresh: Optional[Literal["per_step", "per_substep"]] = None,
+    ) -> None:
+        """OscError: bad dt/substeps, q0 of the wrong length or not finite."""
+    def set_state(self, q: ArrayLike, qd: Optional[ArrayLike] = None) -> None: ...
+    def step(
+        self,
+        tau: Optional[ArrayLike] = None,
+        wrench: Optional[ArrayLike] = None,
+        steps: Optional[int] = None,
+    ) -> None:
+        """Advance ``steps`` steps (default 1) with tau (Σ nᵢ) and an optional object wrench
+        (6, world, moment about O) held; the GIL is released for > 1000 steps."""
+    @property
+    def t(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def q(self) -> Array: ...
+    @property
+    def qd(self) -> Array: ...
+    @property
+    def object_pose(self) -> Array:
+        """world_T_O (4, 4)."""
+    @property
+    def object_twist(self) -> Array:
+        """[v; ω] at O's origin (6)."""
+    @property
+    def grasp_wrenches(self) -> Array:
+        """h_i of the last step (N, 6)."""
+    @property
+    def loop_closure_error(self) -> Tuple[float, float]:
+        """(m, rad), the worst over the grasps."""
 
 def scenario_dynamic_consistency(
     *,
