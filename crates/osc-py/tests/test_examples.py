@@ -125,3 +125,18 @@ def test_macro_mini_3dof(tmp_path, capsys):
     assert m["max_mass_ratio"] <= 1.0 + 1e-12
     assert m["closed_form_error"] < 1e-12
     assert m["min_mass_ratio"] < 0.9
+
+
+def test_multi_arm_box(tmp_path, capsys):
+    # Ch. 8 (eq. 8.13 with the virtual linkage) on rapier: two PUMAs carry a 2 kg box once
+    # around a 5 cm circle in 1 s holding 10 N of tension. Measured: max path error 9e-5 m,
+    # tension within 0.11 N of the command after the first 50 ms (rapier's soft joints and the
+    # zero-order hold), internal moments ≈ 1e-2 N·m, loop closure ≈ 1e-7 m.
+    m = run_example("multi_arm_box", tmp_path, capsys)
+    assert (tmp_path / "multi_arm_box.csv").is_file()
+    assert m["max_position_error"] < 1e-3 and m["final_position_error"] < 1e-3
+    assert m["max_orientation_error"] < 1e-3
+    assert abs(m["mean_tension"] - m["commanded_tension"]) < 0.05
+    assert m["max_tension_error"] < 0.5
+    assert m["max_internal_moment"] < 0.1
+    assert m["max_loop_closure_error"] < 1e-5
