@@ -126,6 +126,21 @@ OBJECT_POSE = np.eye(4)
 RIG = osc.MultiArmRig.from_configuration(
     [PUMA, PUMA], [np.eye(4), np.diag([-1.0, -1.0, 1.0, 1.0]) + np.eye(4, k=3) * 0.9], ["flange", "flange"],
     Q_RIG, OBJECT_POSE, 2.0)
+AUGMENTED = osc.AugmentedObject(RIG)
+GRASP_POINTS = RIG.grasp_poses(Q_RIG)[:, :3, 3]
+LINKAGE = osc.VirtualLinkage(2)
+RIG_ZERO = np.zeros(12)
+MULTI_ARM_TRACKING = osc.MultiArmTracking(RIG, 10.0, 2.0)
+
+
+def updated_augmented():
+    AUGMENTED.update(Q_RIG, RIG_ZERO)
+    return AUGMENTED
+
+
+def updated_linkage():
+    LINKAGE.update(GRASP_POINTS, np.zeros(3))
+    return LINKAGE
 
 
 def function_calls():
@@ -162,6 +177,19 @@ def function_calls():
     yield "MultiArmRig.grasp_poses", RIG.grasp_poses, [vec(12, Q_RIG)]
     yield "MultiArmRig.closure_error", RIG.closure_error, [vec(12, Q_RIG), mat(4, 4, OBJECT_POSE)]
     yield "MultiArmRig.from_configuration", lambda q, x: osc.MultiArmRig.from_configuration([PUMA, PUMA], [np.eye(4), np.eye(4)], ["flange", 7], q, x, 2.0), [vec(12, Q_RIG), mat(4, 4, OBJECT_POSE)]
+    yield "AugmentedObject.update", AUGMENTED.update, [vec(12, Q_RIG), vec(12, RIG_ZERO)]
+    yield "AugmentedObject.decoupling_force", lambda f: updated_augmented().decoupling_force(f), [vec(6, np.ones(6))]
+    yield "AugmentedObject.arm_torque", lambda f: updated_augmented().arm_torque(1, f), [vec(6, np.ones(6))]
+    yield "AugmentedObject.minimum_effort_forces", lambda f: updated_augmented().minimum_effort_forces(f), [vec(6, np.ones(6))]
+    yield "AugmentedObject.minimum_effort_torques", lambda f: updated_augmented().minimum_effort_torques(f), [vec(6, np.ones(6))]
+    yield "VirtualLinkage.update", LINKAGE.update, [mat(2, 3, GRASP_POINTS), vec(3, np.zeros(3))]
+    yield "VirtualLinkage.internal_forces", lambda h: updated_linkage().internal_forces(h), [vec(12, np.ones(12))]
+    yield "VirtualLinkage.internal_forces(N, 6)", lambda h: updated_linkage().internal_forces(h), [mat(2, 6, np.ones((2, 6)))]
+    yield "VirtualLinkage.grasp_wrenches", lambda r, t: updated_linkage().grasp_wrenches(r, t), [vec(6, np.ones(6)), vec(6, np.ones(6), True)]
+    # (any number of points is valid here, so only the point and the wrench are swept)
+    yield "minimum_norm_grasp_wrenches", lambda x, w: osc.minimum_norm_grasp_wrenches(GRASP_POINTS, x, w), [vec(3, np.zeros(3)), vec(6, np.ones(6))]
+    yield "RapierRig", lambda q: osc.RapierRig(RIG, q), [vec(12, Q_RIG)]
+    yield "RapierRig.step", lambda tau, w: osc.RapierRig(RIG, Q_RIG).step(tau, w), [vec(12, RIG_ZERO, True), vec(6, np.zeros(6), True)]
 
 
 def controller_calls():
@@ -195,6 +223,10 @@ def controller_calls():
     dc = osc.DextrousCoordination(m, "flange", 3, 10.0, 2.0, mid_range_gain=1.0, dissipation=2.0, joint_limit_margin=0.2, joint_limit_stiffness=10.0)
     yield "DextrousCoordination.torque", lambda q, qd, p, v, a, r, w, wd: dc.torque(q, qd, p, v, a, r, w, wd), [vec(N), vec(N), vec(3, P), vec(3, P, True), vec(3, P, True), mat(3, 3, R), vec(3, P, True), vec(3, P, True)]
     yield "DextrousCoordination.mid_range_potential", dc.mid_range_potential, [vec(N)]
+    mt = MULTI_ARM_TRACKING
+    x0 = OBJECT_POSE[:3, 3]
+    yield "MultiArmTracking.torque", lambda q, qd, p, v, a, r, w, wd, t: mt.torque(q, qd, p, v, a, r, w, wd, internal_forces=t), [vec(12, Q_RIG), vec(12, RIG_ZERO), vec(3, x0), vec(3, np.zeros(3), True), vec(3, np.zeros(3), True), mat(3, 3, np.eye(3)), vec(3, np.zeros(3), True), vec(3, np.zeros(3), True), vec(6, np.zeros(6), True)]
+    yield "MultiArmTracking.set_posture", lambda p, k: mt.set_posture(0, p, k, 1.0), [vec(6), vec(6, np.ones(6))]
     pid = osc.JointPid(np.ones(N), 0.1, 0.2, dt=0.001)
     yield "JointPid.torque", pid.torque, [vec(N), vec(N), vec(N), vec(N, None, True)]
 
@@ -205,6 +237,7 @@ SCALAR_OK = (
     "DynamicDecoupling.set_posture[1]",
     "SingularityAwareController.set_posture[1]",
     "null_space_torque[3]",
+    "MultiArmTracking.set_posture[1]",
 )
 
 ALL_CALLS = list(model_calls()) + list(function_calls()) + list(controller_calls())
@@ -367,6 +400,22 @@ def test_huge_values_error_or_finite(label, fn, args, index, huge):
         lambda: PANDA.jacobian(Q, "flange", out=np.empty((6, 6))),
         lambda: PANDA.jacobian(Q, "flange", out="out"),
         lambda: PANDA.mass_matrix(Q, out=np.empty((7, 7), dtype=np.int64)),
+        lambda: osc.MultiArmTracking(RIG, -1.0, 1.0),
+        lambda: osc.MultiArmTracking(RIG, 1.0, 1.0, kv_rot=np.nan),
+        lambda: osc.MultiArmTracking(RIG, 1.0, 1.0, distribution="equal"),
+        lambda: osc.MultiArmTracking(RIG, 1.0, 1.0, orientation_error="nope"),
+        lambda: osc.VirtualLinkage(1),
+        lambda: osc.VirtualLinkage(-2),
+        lambda: osc.VirtualLinkage(2).grasp_matrix,
+        lambda: osc.AugmentedObject(RIG).inertia,
+        lambda: osc.RapierRig(RIG, Q_RIG, dt=-1.0),
+        lambda: osc.RapierRig(RIG, Q_RIG, substeps=0),
+        lambda: osc.RapierRig(RIG, Q_RIG, substeps=True),
+        lambda: osc.RapierRig(RIG, Q_RIG, torque_refresh="sometimes"),
+        lambda: osc.RapierRig(RIG, Q_RIG).step(steps=-1),
+        lambda: osc.minimum_norm_grasp_wrenches(np.zeros(3), np.zeros(3), np.ones(6)),
+        lambda: osc.minimum_norm_grasp_wrenches(np.full((2, 3), np.nan), np.zeros(3), np.ones(6)),
+        lambda: osc.minimum_norm_grasp_wrenches(np.zeros((2, 4)), np.zeros(3), np.ones(6)),
     ],
 )
 def test_bad_constructor_and_option_arguments(make):
