@@ -30,6 +30,7 @@
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
 //! * `rapier_simulator.rs`: `osc.RapierSimulator` (the rapier3d-f64 plant, same API and loop);
 //! * `rapier_rig.rs`: `osc.RapierRig` (a multi-arm rig on rapier, grasp wrenches read back);
+//! * `rapier_rig_run.rs`: `RapierRig.run` with `osc.MultiArmTracking` (GIL-free loop);
 //! * `run.rs`: the `run(duration, controller, reference)` loop of both simulators;
 //! * `reports.rs`: readings, contact state and recorded series as Python dicts;
 //! * `scenarios.rs`: the functions of `osc.scenarios` (crate osc-scenarios).
@@ -77,6 +78,8 @@ mod multi_arm_dynamics;
 mod operational;
 #[cfg(not(doctest))]
 mod rapier_rig;
+#[cfg(not(doctest))]
+mod rapier_rig_run;
 #[cfg(not(doctest))]
 mod rapier_simulator;
 #[cfg(not(doctest))]

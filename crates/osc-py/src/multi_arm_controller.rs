@@ -81,6 +81,21 @@ fn distribution_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<WrenchDistributi
 }
 
 impl PyMultiArmTracking {
+    /// The rig, its workspace and the osc-core controller, for `RapierRig.run`.
+    pub(crate) fn loop_parts(&mut self) -> (&MultiArmRig, &mut RigData, &mut MultiArmTracking) {
+        (&self.rig, &mut self.data, &mut self.controller)
+    }
+
+    /// Marks the diagnostics as those of a completed step (after a run).
+    pub(crate) fn set_stepped(&mut self) {
+        self.stepped = true;
+    }
+
+    /// The number of internal forces 6N − 6 of its reference.
+    pub(crate) fn internal_dim(&self) -> usize {
+        self.reference.internal_forces.len()
+    }
+
     fn last(&self) -> PyResult<&MultiArmTracking> {
         if self.stepped {
             Ok(&self.controller)

@@ -79,8 +79,8 @@ fn torque_refresh_arg(obj: Option<&Bound<'_, PyAny>>) -> PyResult<TorqueRefresh>
 ///         build.
 #[pyclass(name = "RapierRig", module = "osc")]
 pub(crate) struct PyRapierRig {
-    sim: RapierRig,
-    tau: Vec<f64>,
+    pub(crate) sim: RapierRig,
+    pub(crate) tau: Vec<f64>,
 }
 
 #[pymethods]

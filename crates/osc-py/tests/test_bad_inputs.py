@@ -227,6 +227,7 @@ def controller_calls():
     x0 = OBJECT_POSE[:3, 3]
     yield "MultiArmTracking.torque", lambda q, qd, p, v, a, r, w, wd, t: mt.torque(q, qd, p, v, a, r, w, wd, internal_forces=t), [vec(12, Q_RIG), vec(12, RIG_ZERO), vec(3, x0), vec(3, np.zeros(3), True), vec(3, np.zeros(3), True), mat(3, 3, np.eye(3)), vec(3, np.zeros(3), True), vec(3, np.zeros(3), True), vec(6, np.zeros(6), True)]
     yield "MultiArmTracking.set_posture", lambda p, k: mt.set_posture(0, p, k, 1.0), [vec(6), vec(6, np.ones(6))]
+    yield "RapierRig.run", lambda p, r, t: osc.RapierRig(RIG, Q_RIG).run(0.003, mt, dict(position=p, orientation=r, internal_forces=t)), [vec(3, x0), mat(3, 3, np.eye(3)), vec(6, np.zeros(6), True)]
     pid = osc.JointPid(np.ones(N), 0.1, 0.2, dt=0.001)
     yield "JointPid.torque", pid.torque, [vec(N), vec(N), vec(N), vec(N, None, True)]
 

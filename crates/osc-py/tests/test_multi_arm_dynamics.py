@@ -362,3 +362,63 @@ def test_singular_arm_raises_in_minimum_effort():
     a = updated(rig, q, np.zeros(12))
     with pytest.raises(osc.OscError, match="singular|Singular"):
         a.minimum_effort_forces(np.ones(6))
+
+
+def test_rapier_rig_run_is_the_python_loop():
+    rig, q, pose = two_pumas_box()
+    steps, dt = 200, 1e-3
+    t = np.arange(steps) * dt
+    center = pose[:3, 3]
+    position = center + 0.02 * np.column_stack([np.sin(2 * np.pi * t), np.zeros(steps), np.zeros(steps)])
+    velocity = 0.02 * 2 * np.pi * np.column_stack([np.cos(2 * np.pi * t), np.zeros(steps), np.zeros(steps)])
+    internal = np.zeros((steps, 6))
+    internal[:, 0] = 5.0 + 5.0 * (t > 0.1)
+    ref = dict(position=position, velocity=velocity, orientation=np.repeat(pose[None, :3, :3], steps, 0),
+               internal_forces=internal)
+    manual_sim, manual_ctrl = osc.RapierRig(rig, q), osc.MultiArmTracking(rig, 400.0, 40.0)
+    wrenches = []
+    for k in range(steps):
+        tau = manual_ctrl.torque(manual_sim.q, manual_sim.qd, position[k], velocity[k],
+                                 orientation=pose[:3, :3], internal_forces=internal[k])
+        manual_sim.step(tau)
+        wrenches.append(manual_sim.grasp_wrenches)
+    sim, ctrl = osc.RapierRig(rig, q), osc.MultiArmTracking(rig, 400.0, 40.0)
+    rec = sim.run(steps * dt, ctrl, ref)
+    assert rec["t"].shape == (steps + 1,) and rec["grasp_wrenches"].shape == (steps + 1, 2, 6)
+    np.testing.assert_allclose(rec["t"][-1], steps * dt, atol=1e-12)
+    np.testing.assert_array_equal(sim.q, manual_sim.q)  # deterministic: the same steps
+    np.testing.assert_array_equal(rec["q"][-1], manual_sim.q)
+    np.testing.assert_array_equal(rec["grasp_wrenches"][1:], np.array(wrenches))
+    np.testing.assert_allclose(ctrl.grasp_wrenches, manual_ctrl.grasp_wrenches, atol=0)
+    np.testing.assert_allclose(rec["object_position"][-1], sim.object_pose[:3, 3], atol=0)
+    # The measured tension follows the set-point change (rapier's bound: about 0.1 N).
+    vl = osc.VirtualLinkage(2)
+    vl.update(rig.grasp_poses(sim.q)[:, :3, 3], sim.object_pose[:3, 3])
+    assert abs(vl.internal_forces(rec["grasp_wrenches"][-1])[0] - 10.0) < 0.2
+    # Fixed reference and decimation.
+    rec = osc.RapierRig(rig, q).run(0.01, ctrl, dict(position=center, orientation=pose[:3, :3]), record_every=4)
+    assert rec["t"].shape == (4,)  # steps 0, 4, 8 and the end
+    # (the controller's x is arm 0's grasp frame carried to x, rapier's object body differs from
+    # it by the loop-closure error)
+    np.testing.assert_allclose(rec["position_error"][:-1], rec["object_position"][:-1] - center, atol=1e-6)
+    assert np.abs(rec["position_error"][1:-1]).max() > 1e-9
+
+
+def test_rapier_rig_run_bad_input():
+    rig, q, pose = two_pumas_box()
+    sim, ctrl = osc.RapierRig(rig, q), osc.MultiArmTracking(rig, 10.0, 2.0)
+    good = dict(position=pose[:3, 3], orientation=pose[:3, :3])
+    other, _, _ = three_pumas_plate()
+    for call in [
+        lambda: sim.run(0.01, osc.MultiArmTracking(other, 1.0, 1.0), good),
+        lambda: sim.run(-1.0, ctrl, good),
+        lambda: sim.run(0.01, ctrl, good, record_every=0),
+        lambda: sim.run(0.01, ctrl, dict(orientation=pose[:3, :3])),
+        lambda: sim.run(0.01, ctrl, dict(good, force=np.zeros(3))),
+        lambda: sim.run(0.01, ctrl, dict(good, internal_forces=np.zeros(5))),
+        lambda: sim.run(0.01, ctrl, dict(position=np.zeros((3, 3)), orientation=np.repeat(pose[None, :3, :3], 3, 0))),
+        lambda: sim.run(0.01, ctrl, dict(position=np.full(3, np.nan), orientation=pose[:3, :3])),
+    ]:
+        with pytest.raises(osc.OscError):
+            call()
+    assert sim.t == 0.0

@@ -1577,6 +1577,18 @@ class RapierRig:
     @property
     def loop_closure_error(self) -> Tuple[float, float]:
         """(m, rad), the worst over the grasps."""
+    def run(
+        self,
+        duration: float,
+        controller: MultiArmTracking,
+        reference: Dict[str, Any],
+        *,
+        record_every: int = 1,
+    ) -> Dict[str, Array]:
+        """Runs ``controller`` (for this rig) for ``duration`` s in Rust without the GIL, one
+        control step per step. ``reference``: the entries of ``MultiArmTracking.torque``
+        (fixed, or one sample per step). Returns t, q, qd, tau, object_position,
+        object_rotation, grasp_wrenches (K, N, 6), position_error, loop_closure_error."""
 
 def scenario_dynamic_consistency(
     *,

@@ -1,0 +1,275 @@
+//! `RapierRig.run(duration, controller, reference)`: the servo loop of a multi-arm rig on
+//! rapier with an `osc.MultiArmTracking` controller, run in Rust with the GIL released, the
+//! grasp wrenches recorded at every step.
+//!
+//! The reference is a dict of the entries of `MultiArmTracking.torque` (position, velocity,
+//! acceleration, orientation, angular_velocity, angular_acceleration, internal_forces): fixed,
+//! or with one more leading dimension, one sample per step. It is parsed (and validated) before
+//! the loop; the loop itself allocates only inside rapier's step.
+
+use osc_core::controller::{ControlInput, Controller};
+use osc_core::multi_arm::MultiArmReference;
+use osc_core::operational::TaskSelection;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+
+use crate::arrays;
+use crate::controllers::reference::{PoseReferenceKind, from_arguments};
+use crate::errors::osc_error;
+use crate::multi_arm_controller::PyMultiArmTracking;
+use crate::rapier_rig::PyRapierRig;
+
+/// The reference entries of a multi-arm run.
+const KEYS: [&str; 7] = [
+    "position",
+    "velocity",
+    "acceleration",
+    "orientation",
+    "angular_velocity",
+    "angular_acceleration",
+    "internal_forces",
+];
+
+/// One reference from the entries `get(name)` (None: absent).
+fn reference_from<'py>(
+    get: &dyn Fn(&str) -> PyResult<Option<Bound<'py, PyAny>>>,
+    internal_dim: usize,
+) -> PyResult<MultiArmReference> {
+    let entries: Vec<Option<Bound<'py, PyAny>>> =
+        KEYS[..6].iter().map(|k| get(k)).collect::<PyResult<_>>()?;
+    let pose = from_arguments(
+        &PoseReferenceKind {
+            selection: TaskSelection::Pose,
+        },
+        &[
+            ("position", entries[0].as_ref()),
+            ("velocity", entries[1].as_ref()),
+            ("acceleration", entries[2].as_ref()),
+            ("orientation", entries[3].as_ref()),
+            ("angular_velocity", entries[4].as_ref()),
+            ("angular_acceleration", entries[5].as_ref()),
+        ],
+    )?;
+    let mut internal = nalgebra::DVector::zeros(internal_dim);
+    if let Some(t) = get("internal_forces")? {
+        arrays::read_vector(&t, "internal_forces", internal.as_mut_slice())?;
+        arrays::check_finite("internal_forces", internal.as_slice())?;
+    }
+    Ok(MultiArmReference {
+        pose,
+        internal_forces: internal,
+    })
+}
+
+/// The references of a run of `steps` steps: one fixed, or one per step.
+fn references<'py>(
+    dict: &Bound<'py, PyDict>,
+    steps: usize,
+    internal_dim: usize,
+) -> PyResult<Vec<MultiArmReference>> {
+    for (k, _) in dict.iter() {
+        let name: String = k.extract().map_err(|_| osc_error("`reference` keys must be str"))?;
+        if !KEYS.contains(&name.as_str()) {
+            return Err(osc_error(format!(
+                "`reference` has an unknown entry {name:?}; the entries are {}",
+                KEYS.join(", ")
+            )));
+        }
+    }
+    let position = dict
+        .get_item("position")?
+        .ok_or_else(|| osc_error("`reference` needs \"position\" (3, or (steps, 3))"))?;
+    let sampled = arrays::float_array(&position, "position")?;
+    let sampled = numpy::PyUntypedArrayMethods::ndim(&sampled) == 2;
+    if !sampled {
+        return Ok(vec![reference_from(
+            &|name| Ok(dict.get_item(name)?.filter(|v| !v.is_none())),
+            internal_dim,
+        )?]);
+    }
+    let mut out = Vec::with_capacity(steps);
+    let np: Vec<(&str, Option<Bound<'py, PyAny>>)> = KEYS
+        .iter()
+        .map(|k| Ok((*k, dict.get_item(*k)?.filter(|v| !v.is_none()))))
+        .collect::<PyResult<_>>()?;
+    for (name, value) in &np {
+        if let Some(v) = value {
+            let len = v.len().map_err(|_| {
+                osc_error(format!("`reference[{name:?}]` must be an array with one sample per step"))
+            })?;
+            if len < steps {
+                return Err(osc_error(format!(
+                    "`reference[{name:?}]` has {len} samples, the run has {steps} steps"
+                )));
+            }
+        }
+    }
+    for k in 0..steps {
+        out.push(reference_from(
+            &|name| {
+                let value = np.iter().find(|(n, _)| *n == name).and_then(|(_, v)| v.as_ref());
+                value.map(|v| v.get_item(k)).transpose()
+            },
+            internal_dim,
+        )?);
+    }
+    Ok(out)
+}
+
+#[pymethods]
+impl PyRapierRig {
+    /// Runs `controller` (an `osc.MultiArmTracking` for this rig) for `duration` s, one control
+    /// step per simulation step (the same as calling `controller.torque` and `step` in a
+    /// Python loop), in Rust with the GIL released. Returns the recorded series
+    /// (every `record_every` steps, and the state at the start): "t" (K), "q", "qd" (K, Σ nᵢ),
+    /// "tau" (K, Σ nᵢ; the torque applied from that instant, the last row zero),
+    /// "object_position" (K, 3), "object_rotation" (K, 3, 3), "grasp_wrenches" (K, N, 6, those
+    /// of the step that ended at that instant; in the first row those of the step before the
+    /// run, zero on a new simulator), "position_error" (K, 3,
+    /// x − x_d of the controller at that instant, zero at the end) and
+    /// "loop_closure_error" (K, 2: m, rad).
+    ///
+    /// `reference`: a dict of the entries of `MultiArmTracking.torque` (position, velocity,
+    /// acceleration, orientation, angular_velocity, angular_acceleration, internal_forces),
+    /// fixed, or with one more leading dimension: one sample per step.
+    ///
+    /// Raises:
+    ///     OscError: a controller for another rig, a bad reference, a failing control step or
+    ///         a diverged simulation step.
+    #[pyo3(signature = (duration, controller, reference, *, record_every = 1))]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        duration: f64,
+        mut controller: PyRefMut<'py, PyMultiArmTracking>,
+        reference: &Bound<'py, PyDict>,
+        record_every: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        if !(duration.is_finite() && duration >= 0.0) {
+            return Err(osc_error(format!(
+                "`duration` must be finite and non-negative, got {duration}"
+            )));
+        }
+        if record_every == 0 {
+            return Err(osc_error("`record_every` must be at least 1"));
+        }
+        let steps = (duration / self.sim.dt() - 1e-9).ceil().max(0.0) as usize;
+        let internal_dim = controller.internal_dim();
+        let refs = references(reference, steps.max(1), internal_dim)?;
+        let sim = &mut self.sim;
+        let (rig, data, ctrl) = controller.loop_parts();
+        if rig != sim.rig() {
+            return Err(osc_error(
+                "`controller` is for another rig than this simulator's",
+            ));
+        }
+        let (dof, arms) = (rig.dof(), rig.arm_count());
+        let rows = steps / record_every + 1 + usize::from(steps % record_every != 0);
+        let mut rec = Record::new(rows, dof, arms);
+        let mut tau = vec![0.0; dof];
+        let result = py.detach(|| -> Result<(), String> {
+            let mut err3 = [0.0; 3];
+            for k in 0..steps {
+                let r = &refs[k.min(refs.len() - 1)];
+                let input = ControlInput::new(sim.q(), sim.qd()).at_time(sim.time());
+                ctrl.torque(rig, data, &input, r, &mut tau)
+                    .map_err(|e| e.to_string())?;
+                err3.copy_from_slice(ctrl.last_command().position_error.as_slice());
+                if k % record_every == 0 {
+                    rec.push(sim, &tau, &err3).map_err(|e| e.to_string())?;
+                }
+                sim.step(&tau, None).map_err(|e| e.to_string())?;
+            }
+            tau.fill(0.0);
+            rec.push(sim, &tau, &[0.0; 3]).map_err(|e| e.to_string())?;
+            Ok(())
+        });
+        if steps > 0 && result.is_ok() {
+            controller.set_stepped();
+        }
+        result.map_err(osc_error)?;
+        self.tau.fill(0.0);
+        rec.into_dict(py)
+    }
+}
+
+/// The recorded series of a run.
+struct Record {
+    dof: usize,
+    arms: usize,
+    rows: usize,
+    t: Vec<f64>,
+    q: Vec<f64>,
+    qd: Vec<f64>,
+    tau: Vec<f64>,
+    position: Vec<f64>,
+    rotation: Vec<f64>,
+    wrenches: Vec<f64>,
+    error: Vec<f64>,
+    closure: Vec<f64>,
+}
+
+impl Record {
+    fn new(rows: usize, dof: usize, arms: usize) -> Self {
+        Self {
+            dof,
+            arms,
+            rows: 0,
+            t: Vec::with_capacity(rows),
+            q: Vec::with_capacity(rows * dof),
+            qd: Vec::with_capacity(rows * dof),
+            tau: Vec::with_capacity(rows * dof),
+            position: Vec::with_capacity(rows * 3),
+            rotation: Vec::with_capacity(rows * 9),
+            wrenches: Vec::with_capacity(rows * arms * 6),
+            error: Vec::with_capacity(rows * 3),
+            closure: Vec::with_capacity(rows * 2),
+        }
+    }
+
+    fn push(
+        &mut self,
+        sim: &osc_sim::rapier_backend::RapierRig,
+        tau: &[f64],
+        error: &[f64; 3],
+    ) -> osc_sim::Result<()> {
+        let pose = sim.object_pose()?;
+        let closure = sim.max_loop_closure_error()?;
+        self.t.push(sim.time());
+        self.q.extend_from_slice(sim.q());
+        self.qd.extend_from_slice(sim.qd());
+        self.tau.extend_from_slice(tau);
+        self.position.extend_from_slice(pose.translation.as_slice());
+        for r in 0..3 {
+            for c in 0..3 {
+                self.rotation.push(pose.rotation[(r, c)]);
+            }
+        }
+        for h in sim.grasp_wrenches() {
+            self.wrenches.extend_from_slice(h.as_slice());
+        }
+        self.error.extend_from_slice(error);
+        self.closure.extend_from_slice(&[closure.position, closure.orientation]);
+        self.rows += 1;
+        Ok(())
+    }
+
+    fn into_dict(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+        let d = PyDict::new(py);
+        let k = self.rows;
+        let put = |name: &str, shape: &[usize], values: &[f64]| -> PyResult<()> {
+            let a = arrays::output(py, name, shape, None, |s| s.copy_from_slice(values))?;
+            d.set_item(name, a)
+        };
+        put("t", &[k], &self.t)?;
+        put("q", &[k, self.dof], &self.q)?;
+        put("qd", &[k, self.dof], &self.qd)?;
+        put("tau", &[k, self.dof], &self.tau)?;
+        put("object_position", &[k, 3], &self.position)?;
+        put("object_rotation", &[k, 3, 3], &self.rotation)?;
+        put("grasp_wrenches", &[k, self.arms, 6], &self.wrenches)?;
+        put("position_error", &[k, 3], &self.error)?;
+        put("loop_closure_error", &[k, 2], &self.closure)?;
+        Ok(d)
+    }
+}
