@@ -3,7 +3,9 @@
 
 use nalgebra::DVector;
 use osc_core::controller::{ControlInput, Controller};
-use osc_core::multi_arm::{MultiArmReference, MultiArmRig, MultiArmTracking, RigData, WrenchDistribution};
+use osc_core::multi_arm::{
+    MultiArmReference, MultiArmRig, MultiArmTracking, RigData, WrenchDistribution,
+};
 use osc_core::operational::TaskSelection;
 use osc_core::operational::controllers::ServoGains;
 use osc_core::operational::reference::PoseReference;
@@ -100,7 +102,9 @@ impl PyMultiArmTracking {
         if self.stepped {
             Ok(&self.controller)
         } else {
-            Err(osc_error("MultiArmTracking: no control step yet (call `torque`)"))
+            Err(osc_error(
+                "MultiArmTracking: no control step yet (call `torque`)",
+            ))
         }
     }
 }
@@ -205,7 +209,13 @@ impl PyMultiArmTracking {
         self.stepped = false;
         let input = ControlInput::new(&self.q, &self.qd);
         self.controller
-            .torque(&self.rig, &mut self.data, &input, &self.reference, &mut self.tau)
+            .torque(
+                &self.rig,
+                &mut self.data,
+                &input,
+                &self.reference,
+                &mut self.tau,
+            )
             .py()?;
         self.stepped = true;
         arrays::output_vector(py, "tau", &self.tau, out)
@@ -276,7 +286,9 @@ impl PyMultiArmTracking {
     #[getter]
     fn grasp_wrenches<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let h: &DVector<f64> = self.last()?.grasp_wrenches();
-        arrays::output_matrix(py, "grasp_wrenches", h.len() / 6, 6, None, |r, c| h[6 * r + c])
+        arrays::output_matrix(py, "grasp_wrenches", h.len() / 6, 6, None, |r, c| {
+            h[6 * r + c]
+        })
     }
 
     /// F_i, arm i's operational force at x (6, world) of the last step.
@@ -296,7 +308,12 @@ impl PyMultiArmTracking {
     #[getter]
     fn orientation_error<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         let c = self.last()?.last_command();
-        arrays::output_vector(py, "orientation_error", c.orientation_error.as_slice(), None)
+        arrays::output_vector(
+            py,
+            "orientation_error",
+            c.orientation_error.as_slice(),
+            None,
+        )
     }
 
     /// F*₆ = (F*; M*) (6) of the last step.

@@ -3,8 +3,8 @@
 //! Williams & Khatib 1993 and its inverse) and `osc.minimum_norm_grasp_wrenches`.
 
 use nalgebra::Vector3;
-use osc_core::multi_arm::{VirtualLinkage, minimum_norm_grasp_wrenches};
 use numpy::PyUntypedArrayMethods;
+use osc_core::multi_arm::{VirtualLinkage, minimum_norm_grasp_wrenches};
 use pyo3::prelude::*;
 
 use crate::arrays;
@@ -17,7 +17,11 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 }
 
 /// Reads N points (an (N, 3) array, N = `expected` if given).
-fn points_arg(obj: &Bound<'_, PyAny>, name: &str, expected: Option<usize>) -> PyResult<Vec<Vector3<f64>>> {
+fn points_arg(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    expected: Option<usize>,
+) -> PyResult<Vec<Vector3<f64>>> {
     let m = arrays::matrix_any(obj, name, expected, Some(3))?;
     arrays::check_finite(name, m.as_slice())?;
     Ok((0..m.nrows())
@@ -26,7 +30,12 @@ fn points_arg(obj: &Bound<'_, PyAny>, name: &str, expected: Option<usize>) -> Py
 }
 
 /// Reads N grasp wrenches given as (N, 6) or stacked (6N,), into `out` (6N, [f_i; n_i]).
-fn wrenches_arg(obj: &Bound<'_, PyAny>, name: &str, grasps: usize, out: &mut [f64]) -> PyResult<()> {
+fn wrenches_arg(
+    obj: &Bound<'_, PyAny>,
+    name: &str,
+    grasps: usize,
+    out: &mut [f64],
+) -> PyResult<()> {
     let array = arrays::float_array(obj, name)?;
     if array.ndim() == 2 {
         let m = arrays::matrix(obj, name, grasps, 6)?;
@@ -156,8 +165,15 @@ impl PyVirtualLinkage {
         grasp_wrenches: &Bound<'py, PyAny>,
     ) -> PyResult<Bound<'py, PyAny>> {
         self.ready()?;
-        wrenches_arg(grasp_wrenches, "grasp_wrenches", self.linkage.grasps(), &mut self.h)?;
-        self.linkage.internal_forces(&self.h, &mut self.internal).py()?;
+        wrenches_arg(
+            grasp_wrenches,
+            "grasp_wrenches",
+            self.linkage.grasps(),
+            &mut self.h,
+        )?;
+        self.linkage
+            .internal_forces(&self.h, &mut self.internal)
+            .py()?;
         arrays::output_vector(py, "internal_forces", &self.internal, None)
     }
 
@@ -185,7 +201,9 @@ impl PyVirtualLinkage {
             .grasp_wrenches(&r, &self.internal, &mut self.h)
             .py()?;
         let h = &self.h;
-        arrays::output_matrix(py, "grasp_wrenches", h.len() / 6, 6, None, |r, c| h[6 * r + c])
+        arrays::output_matrix(py, "grasp_wrenches", h.len() / 6, 6, None, |r, c| {
+            h[6 * r + c]
+        })
     }
 
     fn __repr__(&self) -> String {
@@ -223,7 +241,12 @@ fn py_minimum_norm_grasp_wrenches<'py>(
     arrays::check_finite("wrench", w.as_slice())?;
     let mut h = vec![0.0; 6 * p.len()];
     minimum_norm_grasp_wrenches(&p, &x, &w, &mut h).py()?;
-    arrays::output_matrix(py, "minimum_norm_grasp_wrenches", p.len(), 6, None, |r, c| {
-        h[6 * r + c]
-    })
+    arrays::output_matrix(
+        py,
+        "minimum_norm_grasp_wrenches",
+        p.len(),
+        6,
+        None,
+        |r, c| h[6 * r + c],
+    )
 }

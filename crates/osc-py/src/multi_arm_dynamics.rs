@@ -264,9 +264,14 @@ impl PyAugmentedObject {
             .effort
             .distribute((0..a.arm_count()).map(|i| a.arm_jacobian(i)), &w)
             .py()?;
-        arrays::output_matrix(py, "minimum_effort_forces", forces.len(), 6, None, |r, c| {
-            forces[r][c]
-        })
+        arrays::output_matrix(
+            py,
+            "minimum_effort_forces",
+            forces.len(),
+            6,
+            None,
+            |r, c| forces[r][c],
+        )
     }
 
     /// The stacked joint torques (Σ nᵢ) Γ_i = J_iᵀ F_i of `minimum_effort_forces(wrench)`: they

@@ -68,7 +68,9 @@ fn references<'py>(
     internal_dim: usize,
 ) -> PyResult<Vec<MultiArmReference>> {
     for (k, _) in dict.iter() {
-        let name: String = k.extract().map_err(|_| osc_error("`reference` keys must be str"))?;
+        let name: String = k
+            .extract()
+            .map_err(|_| osc_error("`reference` keys must be str"))?;
         if !KEYS.contains(&name.as_str()) {
             return Err(osc_error(format!(
                 "`reference` has an unknown entry {name:?}; the entries are {}",
@@ -95,7 +97,9 @@ fn references<'py>(
     for (name, value) in &np {
         if let Some(v) = value {
             let len = v.len().map_err(|_| {
-                osc_error(format!("`reference[{name:?}]` must be an array with one sample per step"))
+                osc_error(format!(
+                    "`reference[{name:?}]` must be an array with one sample per step"
+                ))
             })?;
             if len < steps {
                 return Err(osc_error(format!(
@@ -107,7 +111,10 @@ fn references<'py>(
     for k in 0..steps {
         out.push(reference_from(
             &|name| {
-                let value = np.iter().find(|(n, _)| *n == name).and_then(|(_, v)| v.as_ref());
+                let value = np
+                    .iter()
+                    .find(|(n, _)| *n == name)
+                    .and_then(|(_, v)| v.as_ref());
                 value.map(|v| v.get_item(k)).transpose()
             },
             internal_dim,
@@ -164,7 +171,7 @@ impl PyRapierRig {
             ));
         }
         let (dof, arms) = (rig.dof(), rig.arm_count());
-        let rows = steps / record_every + 1 + usize::from(steps % record_every != 0);
+        let rows = steps / record_every + 1 + usize::from(!steps.is_multiple_of(record_every));
         let mut rec = Record::new(rows, dof, arms);
         let mut tau = vec![0.0; dof];
         let result = py.detach(|| -> Result<(), String> {
@@ -175,7 +182,7 @@ impl PyRapierRig {
                 ctrl.torque(rig, data, &input, r, &mut tau)
                     .map_err(|e| e.to_string())?;
                 err3.copy_from_slice(ctrl.last_command().position_error.as_slice());
-                if k % record_every == 0 {
+                if k.is_multiple_of(record_every) {
                     rec.push(sim, &tau, &err3).map_err(|e| e.to_string())?;
                 }
                 sim.step(&tau, None).map_err(|e| e.to_string())?;
@@ -249,7 +256,8 @@ impl Record {
             self.wrenches.extend_from_slice(h.as_slice());
         }
         self.error.extend_from_slice(error);
-        self.closure.extend_from_slice(&[closure.position, closure.orientation]);
+        self.closure
+            .extend_from_slice(&[closure.position, closure.orientation]);
         self.rows += 1;
         Ok(())
     }
