@@ -46,8 +46,9 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 ///         internal-force set-point is then ignored).
 ///     orientation_error: δΦ formula ("euler_parameters", "direction_cosines", "exact").
 ///
-/// The control step runs in Rust without the GIL's help: the state and reference are read,
-/// then the step allocates nothing.
+/// The control step runs in Rust; once the arguments are read it allocates nothing (besides
+/// the returned array, unless `out=` is given). `RapierRig.run` runs the whole loop in Rust
+/// with the GIL released.
 ///
 /// Raises:
 ///     OscError: gains not finite and ≥ 0, an unknown distribution, the virtual linkage with

@@ -256,9 +256,7 @@ impl PyAugmentedObject {
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = arrays::vector6(wrench, "wrench")?;
         arrays::check_finite("wrench", w.as_slice())?;
-        if !self.updated {
-            self.ready()?;
-        }
+        self.ready()?;
         let a = &self.augmented;
         let forces = self
             .effort
@@ -289,9 +287,7 @@ impl PyAugmentedObject {
     ) -> PyResult<Bound<'py, PyAny>> {
         let w = arrays::vector6(wrench, "wrench")?;
         arrays::check_finite("wrench", w.as_slice())?;
-        if !self.updated {
-            self.ready()?;
-        }
+        self.ready()?;
         let mut tau = vec![0.0; self.rig.dof()];
         self.effort
             .torques(&self.rig, &self.augmented, &w, &mut tau)
