@@ -6,7 +6,8 @@ dynamically consistent inverse and null-space projector), orientation representa
 operational-space controllers and the singular configurations of §5.2 (:func:`singularities`,
 :class:`PumaSingularities`, :class:`SingularityAwareController`) and macro/mini structures
 of §7.1–7.2 (:class:`MacroMini`) and the multi-arm rigs of chapter 8
-(:class:`MultiArmRig`), following the CS327A lecture notes; :mod:`osc.plot` draws
+(:class:`MultiArmRig`, :class:`AugmentedObject`, :class:`VirtualLinkage`,
+:class:`MultiArmTracking`, :class:`RapierRig`), following the CS327A lecture notes; :mod:`osc.plot` draws
 skeletons and time series with matplotlib (imported only when a plot is drawn).
 
 Quick start::
