@@ -22,10 +22,17 @@
 //! * `multi_arm.rs`: multi-arm systems of chapter 8 (`osc.MultiArmRig`);
 //! * `rig_simulator.rs`: `osc.RigSimulator`, the closed-chain simulator of a rig, and
 //!   `osc.bundled_rig`;
+//! * `multi_arm_dynamics.rs`: the augmented object and minimum-effort distribution
+//!   (`osc.AugmentedObject`);
+//! * `multi_arm_distribution.rs`: the virtual linkage and minimum-norm grasp wrenches
+//!   (`osc.VirtualLinkage`, `osc.minimum_norm_grasp_wrenches`);
+//! * `multi_arm_controller.rs`: object tracking with internal forces (`osc.MultiArmTracking`);
 //! * `controllers/`: the controller classes (one file each), their references and their place
 //!   in the simulators' loop;
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
 //! * `rapier_simulator.rs`: `osc.RapierSimulator` (the rapier3d-f64 plant, same API and loop);
+//! * `rapier_rig.rs`: `osc.RapierRig` (a multi-arm rig on rapier, grasp wrenches read back);
+//! * `rapier_rig_run.rs`: `RapierRig.run` with `osc.MultiArmTracking` (GIL-free loop);
 //! * `run.rs`: the `run(duration, controller, reference)` loop of both simulators;
 //! * `reports.rs`: readings, contact state and recorded series as Python dicts;
 //! * `scenarios.rs`: the functions of `osc.scenarios` (crate osc-scenarios).
@@ -64,7 +71,17 @@ mod models;
 #[cfg(not(doctest))]
 mod multi_arm;
 #[cfg(not(doctest))]
+mod multi_arm_controller;
+#[cfg(not(doctest))]
+mod multi_arm_distribution;
+#[cfg(not(doctest))]
+mod multi_arm_dynamics;
+#[cfg(not(doctest))]
 mod operational;
+#[cfg(not(doctest))]
+mod rapier_rig;
+#[cfg(not(doctest))]
+mod rapier_rig_run;
 #[cfg(not(doctest))]
 mod rapier_simulator;
 #[cfg(not(doctest))]
@@ -104,10 +121,14 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     singularity::register(m)?;
     macro_mini::register(m)?;
     multi_arm::register(m)?;
+    multi_arm_dynamics::register(m)?;
+    multi_arm_distribution::register(m)?;
+    multi_arm_controller::register(m)?;
     controllers::register(m)?;
     simulator::register(m)?;
     scenarios::register(m)?;
     rapier_simulator::register(m)?;
     rig_simulator::register(m)?;
+    rapier_rig::register(m)?;
     Ok(())
 }
