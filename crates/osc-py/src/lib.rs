@@ -32,7 +32,8 @@
 //! * `simulator.rs`, `simulator_environment.rs`: `osc.Simulator` (its contact and sensors);
 //! * `rapier_simulator.rs`: `osc.RapierSimulator` (the rapier3d-f64 plant, same API and loop);
 //! * `rapier_rig.rs`: `osc.RapierRig` (a multi-arm rig on rapier, grasp wrenches read back);
-//! * `rapier_rig_run.rs`: `RapierRig.run` with `osc.MultiArmTracking` (GIL-free loop);
+//! * `rig_run.rs`: `RapierRig.run` and `RigSimulator.run` with `osc.MultiArmTracking` (one
+//!   GIL-free loop over both plants);
 //! * `run.rs`: the `run(duration, controller, reference)` loop of both simulators;
 //! * `reports.rs`: readings, contact state and recorded series as Python dicts;
 //! * `scenarios.rs`: the functions of `osc.scenarios` (crate osc-scenarios).
@@ -81,8 +82,6 @@ mod operational;
 #[cfg(not(doctest))]
 mod rapier_rig;
 #[cfg(not(doctest))]
-mod rapier_rig_run;
-#[cfg(not(doctest))]
 mod rapier_simulator;
 #[cfg(not(doctest))]
 mod redundancy;
@@ -90,6 +89,8 @@ mod redundancy;
 mod reports;
 #[cfg(not(doctest))]
 mod representations;
+#[cfg(not(doctest))]
+mod rig_run;
 #[cfg(not(doctest))]
 mod rig_simulator;
 #[cfg(not(doctest))]

@@ -69,6 +69,13 @@ pub(crate) struct PyRigSimulator {
     tau: Vec<f64>,
 }
 
+impl PyRigSimulator {
+    /// The simulator, for the rig loop (`rig_run.rs`).
+    pub(crate) fn simulator_mut(&mut self) -> &mut RigSimulator {
+        &mut self.sim
+    }
+}
+
 #[pymethods]
 impl PyRigSimulator {
     #[new]

@@ -346,9 +346,6 @@ def test_degenerate_grasp_raises():
         c.torque(np.tile(Q_ARM, 2), np.zeros(12), local[:3, 3], orientation=local[:3, :3])
 
 
-@pytest.mark.xfail(strict=True, reason="osc-core MinimumEffort::distribute: the Cholesky factor of "
-                   "J_i J_iᵀ at σ_min ≈ 1e-17 succeeds (no conditioning check), so a singular arm "
-                   "gives finite garbage instead of OscError::SingularMatrix")
 def test_singular_arm_raises_in_minimum_effort():
     puma = osc.models.puma560()
     # An arm at the wrist singularity (q5 = 0): minimum effort has no M_i⁻¹.

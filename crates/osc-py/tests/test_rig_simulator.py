@@ -71,3 +71,32 @@ def test_bad_input_raises_osc_error(box):
     with pytest.raises(osc.OscError):
         sim.assemble(q, object_pose=np.eye(4) * 2.0)
     assert "RigSimulator" in repr(sim)
+
+
+def test_run_holds_the_box_with_the_commanded_tension(box):
+    rig, q, pose = box
+    sim = osc.RigSimulator(rig)
+    sim.assemble(q, object_pose=pose)
+    ctrl = osc.MultiArmTracking(rig, 400.0, 40.0)
+    rec = sim.run(0.2, ctrl, dict(position=pose[:3, 3], orientation=pose[:3, :3],
+                                  internal_forces=[10.0, 0, 0, 0, 0, 0]))
+    k = rec["t"].shape[0]
+    assert k == 201 and rec["grasp_wrenches"].shape == (k, 2, 6)
+    assert abs(sim.t - 0.2) < 1e-12
+    vl = osc.VirtualLinkage(2)
+    for i in (0, k // 2, k - 2):
+        q_i = rec["q"][i]
+        vl.update(rig.grasp_poses(q_i)[:, :3, 3], rec["object_position"][i])
+        tension = vl.internal_forces(rec["grasp_wrenches"][i])[0]
+        assert abs(tension - 10.0) < 1e-6, (i, tension)
+    assert np.abs(rec["object_position"] - pose[:3, 3]).max() < 1e-6
+    assert rec["loop_closure_error"].max() < 1e-9
+    # The same loop in Python gives the same trajectory.
+    sim2 = osc.RigSimulator(rig)
+    sim2.assemble(q, object_pose=pose)
+    ctrl2 = osc.MultiArmTracking(rig, 400.0, 40.0)
+    for _ in range(200):
+        tau = ctrl2.torque(sim2.q, sim2.qd, pose[:3, 3], orientation=pose[:3, :3],
+                           internal_forces=[10.0, 0, 0, 0, 0, 0])
+        sim2.step(tau)
+    np.testing.assert_allclose(sim2.q, sim.q, atol=1e-12)

@@ -94,6 +94,9 @@ pub fn jacobian_gram(j: &Matrix6xX<f64>) -> Matrix6<f64> {
     m
 }
 
+/// Relative pivot bound of the arms' J_i J_iᵀ in [`MinimumEffort::distribute`].
+const GRAM_PIVOT_TOLERANCE: f64 = 1e-12;
+
 /// The minimum-total-effort distribution (module docs (i)): a workspace built once for a rig.
 #[derive(Debug, Clone)]
 pub struct MinimumEffort {
@@ -116,6 +119,8 @@ impl MinimumEffort {
     ///
     /// Errors: [`OscError::DimensionMismatch`] for a wrong number of Jacobians,
     /// [`OscError::SingularMatrix`] where an arm is singular (M_i not invertible).
+    /// Errors: [`OscError::SingularMatrix`] for an arm whose J_i J_iᵀ has a Cholesky pivot
+    /// below 1e-12 of its largest diagonal entry (the arm is singular at its grasp).
     pub fn distribute<'a>(
         &mut self,
         jacobians: impl IntoIterator<Item = &'a Matrix6xX<f64>>,
@@ -129,9 +134,19 @@ impl MinimumEffort {
                 count += 1;
                 continue;
             }
-            let chol = Cholesky::new(jacobian_gram(j)).ok_or(OscError::SingularMatrix {
+            let gram = jacobian_gram(j);
+            let singular = OscError::SingularMatrix {
                 what: "J_i J_iᵀ of an arm (minimum-effort distribution)",
-            })?;
+            };
+            let chol = Cholesky::new(gram).ok_or(singular.clone())?;
+            // A Cholesky factor exists down to round-off (σ_min(J) ≈ 1e-17 at a PUMA's wrist
+            // lock): reject a pivot below 1e-12 of the largest diagonal entry of J Jᵀ, where
+            // (J Jᵀ)⁻¹ is meaningless.
+            let pivots = chol.l_dirty().diagonal();
+            let smallest = pivots.iter().fold(f64::INFINITY, |m, v| m.min(v * v));
+            if !(smallest > GRAM_PIVOT_TOLERANCE * gram.diagonal().max()) {
+                return Err(singular);
+            }
             let inv = chol.inverse();
             sum += inv;
             self.gram_inverses[count] = inv;

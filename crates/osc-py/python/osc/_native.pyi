@@ -730,6 +730,10 @@ class RigSimulator:
     @property
     def constraint_error(self) -> float: ...
     def mechanical_energy(self) -> float: ...
+    def run(
+        self, duration: float, controller: "MultiArmTracking", reference: Dict[str, Any], *, record_every: int = 1
+    ) -> Dict[str, Array]:
+        """As RapierRig.run, on the closed-chain integrator (GIL-free loop)."""
 class AugmentedObject:
     """The augmented object of a rig (§8.1, Theorem 3) at the operational point x (origin of
     O), world axes, rows [v; ω], wrenches [f; n] with the moment about x:

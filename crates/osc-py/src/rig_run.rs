@@ -1,6 +1,7 @@
-//! `RapierRig.run(duration, controller, reference)`: the servo loop of a multi-arm rig on
-//! rapier with an `osc.MultiArmTracking` controller, run in Rust with the GIL released, the
-//! grasp wrenches recorded at every step.
+//! `RapierRig.run` and `RigSimulator.run(duration, controller, reference)`: the servo loop of a
+//! multi-arm rig — on rapier or on osc-sim's own closed-chain integrator, through the one
+//! [`RigPlant`] interface — with an `osc.MultiArmTracking` controller, run in Rust with the GIL
+//! released, the grasp wrenches recorded at every step.
 //!
 //! The reference is a dict of the entries of `MultiArmTracking.torque` (position, velocity,
 //! acceleration, orientation, angular_velocity, angular_acceleration, internal_forces): fixed,
@@ -18,6 +19,93 @@ use crate::controllers::reference::{PoseReferenceKind, from_arguments};
 use crate::errors::osc_error;
 use crate::multi_arm_controller::PyMultiArmTracking;
 use crate::rapier_rig::PyRapierRig;
+use crate::rig_simulator::PyRigSimulator;
+
+/// What the rig loop needs of a closed-chain plant.
+pub(crate) trait RigPlant {
+    fn rig(&self) -> &osc_core::multi_arm::MultiArmRig;
+    fn time(&self) -> f64;
+    fn dt(&self) -> f64;
+    fn q(&self) -> &[f64];
+    fn qd(&self) -> &[f64];
+    fn object_pose(&self) -> osc_sim::Result<osc_core::spatial::Transform>;
+    /// The grasp wrenches h_i of the plant's convention (see the `run` docstrings).
+    fn grasp_wrenches(&self) -> &[nalgebra::Vector6<f64>];
+    /// Largest loop-closure error (m, rad).
+    fn loop_closure(&self) -> osc_sim::Result<(f64, f64)>;
+    /// Holds the stacked torques `tau` from now (before the state is recorded: a plant that
+    /// reports the constraint wrenches of the current state does so with these torques).
+    fn hold(&mut self, tau: &[f64]) -> osc_sim::Result<()>;
+    /// One step with the held torques `tau`.
+    fn advance(&mut self, tau: &[f64]) -> osc_sim::Result<()>;
+}
+
+impl RigPlant for osc_sim::rapier_backend::RapierRig {
+    fn rig(&self) -> &osc_core::multi_arm::MultiArmRig {
+        osc_sim::rapier_backend::RapierRig::rig(self)
+    }
+    fn time(&self) -> f64 {
+        osc_sim::rapier_backend::RapierRig::time(self)
+    }
+    fn dt(&self) -> f64 {
+        osc_sim::rapier_backend::RapierRig::dt(self)
+    }
+    fn q(&self) -> &[f64] {
+        osc_sim::rapier_backend::RapierRig::q(self)
+    }
+    fn qd(&self) -> &[f64] {
+        osc_sim::rapier_backend::RapierRig::qd(self)
+    }
+    fn object_pose(&self) -> osc_sim::Result<osc_core::spatial::Transform> {
+        osc_sim::rapier_backend::RapierRig::object_pose(self)
+    }
+    fn grasp_wrenches(&self) -> &[nalgebra::Vector6<f64>] {
+        osc_sim::rapier_backend::RapierRig::grasp_wrenches(self)
+    }
+    fn loop_closure(&self) -> osc_sim::Result<(f64, f64)> {
+        let e = self.max_loop_closure_error()?;
+        Ok((e.position, e.orientation))
+    }
+    fn hold(&mut self, _: &[f64]) -> osc_sim::Result<()> {
+        Ok(()) // rapier reads the torques at its step
+    }
+    fn advance(&mut self, tau: &[f64]) -> osc_sim::Result<()> {
+        self.step(tau, None)
+    }
+}
+
+impl RigPlant for osc_sim::rig::RigSimulator {
+    fn rig(&self) -> &osc_core::multi_arm::MultiArmRig {
+        osc_sim::rig::RigSimulator::rig(self)
+    }
+    fn time(&self) -> f64 {
+        osc_sim::rig::RigSimulator::time(self)
+    }
+    fn dt(&self) -> f64 {
+        self.step_size()
+    }
+    fn q(&self) -> &[f64] {
+        self.state().q.as_slice()
+    }
+    fn qd(&self) -> &[f64] {
+        self.state().qd.as_slice()
+    }
+    fn object_pose(&self) -> osc_sim::Result<osc_core::spatial::Transform> {
+        Ok(self.state().object_pose)
+    }
+    fn grasp_wrenches(&self) -> &[nalgebra::Vector6<f64>] {
+        osc_sim::rig::RigSimulator::grasp_wrenches(self)
+    }
+    fn loop_closure(&self) -> osc_sim::Result<(f64, f64)> {
+        Ok((self.constraint_position_error(), self.constraint_error()))
+    }
+    fn hold(&mut self, tau: &[f64]) -> osc_sim::Result<()> {
+        self.set_command(tau)
+    }
+    fn advance(&mut self, _: &[f64]) -> osc_sim::Result<()> {
+        self.step()
+    }
+}
 
 /// The reference entries of a multi-arm run.
 const KEYS: [&str; 7] = [
@@ -123,6 +211,63 @@ fn references<'py>(
     Ok(out)
 }
 
+/// The body of both `run` methods (their docstrings).
+fn run_loop<'py, P: RigPlant + Send>(
+    py: Python<'py>,
+    sim: &mut P,
+    duration: f64,
+    mut controller: PyRefMut<'py, PyMultiArmTracking>,
+    reference: &Bound<'py, PyDict>,
+    record_every: usize,
+) -> PyResult<Bound<'py, PyDict>> {
+    if !(duration.is_finite() && duration >= 0.0) {
+        return Err(osc_error(format!(
+            "`duration` must be finite and non-negative, got {duration}"
+        )));
+    }
+    if record_every == 0 {
+        return Err(osc_error("`record_every` must be at least 1"));
+    }
+    let steps = (duration / sim.dt() - 1e-9).ceil().max(0.0) as usize;
+    let internal_dim = controller.internal_dim();
+    let refs = references(reference, steps.max(1), internal_dim)?;
+    let (rig, data, ctrl) = controller.loop_parts();
+    if rig != sim.rig() {
+        return Err(osc_error(
+            "`controller` is for another rig than this simulator's",
+        ));
+    }
+    let (dof, arms) = (rig.dof(), rig.arm_count());
+    let rows = steps / record_every + 1 + usize::from(!steps.is_multiple_of(record_every));
+    let mut rec = Record::new(rows, dof, arms);
+    let mut tau = vec![0.0; dof];
+    let result = py.detach(|| -> Result<(), String> {
+        let mut err3 = [0.0; 3];
+        for k in 0..steps {
+            let r = &refs[k.min(refs.len() - 1)];
+            let input = ControlInput::new(sim.q(), sim.qd()).at_time(sim.time());
+            ctrl.torque(rig, data, &input, r, &mut tau)
+                .map_err(|e| e.to_string())?;
+            err3.copy_from_slice(ctrl.last_command().position_error.as_slice());
+            sim.hold(&tau).map_err(|e| e.to_string())?;
+            if k.is_multiple_of(record_every) {
+                rec.push(&*sim, &tau, &err3).map_err(|e| e.to_string())?;
+            }
+            sim.advance(&tau).map_err(|e| e.to_string())?;
+        }
+        tau.fill(0.0);
+        sim.hold(&tau).map_err(|e| e.to_string())?;
+        rec.push(&*sim, &tau, &[0.0; 3])
+            .map_err(|e| e.to_string())?;
+        Ok(())
+    });
+    if steps > 0 && result.is_ok() {
+        controller.set_stepped();
+    }
+    result.map_err(osc_error)?;
+    rec.into_dict(py)
+}
+
 #[pymethods]
 impl PyRapierRig {
     /// Runs `controller` (an `osc.MultiArmTracking` for this rig) for `duration` s, one control
@@ -148,55 +293,51 @@ impl PyRapierRig {
         &mut self,
         py: Python<'py>,
         duration: f64,
-        mut controller: PyRefMut<'py, PyMultiArmTracking>,
+        controller: PyRefMut<'py, PyMultiArmTracking>,
         reference: &Bound<'py, PyDict>,
         record_every: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
-        if !(duration.is_finite() && duration >= 0.0) {
-            return Err(osc_error(format!(
-                "`duration` must be finite and non-negative, got {duration}"
-            )));
-        }
-        if record_every == 0 {
-            return Err(osc_error("`record_every` must be at least 1"));
-        }
-        let steps = (duration / self.sim.dt() - 1e-9).ceil().max(0.0) as usize;
-        let internal_dim = controller.internal_dim();
-        let refs = references(reference, steps.max(1), internal_dim)?;
-        let sim = &mut self.sim;
-        let (rig, data, ctrl) = controller.loop_parts();
-        if rig != sim.rig() {
-            return Err(osc_error(
-                "`controller` is for another rig than this simulator's",
-            ));
-        }
-        let (dof, arms) = (rig.dof(), rig.arm_count());
-        let rows = steps / record_every + 1 + usize::from(!steps.is_multiple_of(record_every));
-        let mut rec = Record::new(rows, dof, arms);
-        let mut tau = vec![0.0; dof];
-        let result = py.detach(|| -> Result<(), String> {
-            let mut err3 = [0.0; 3];
-            for k in 0..steps {
-                let r = &refs[k.min(refs.len() - 1)];
-                let input = ControlInput::new(sim.q(), sim.qd()).at_time(sim.time());
-                ctrl.torque(rig, data, &input, r, &mut tau)
-                    .map_err(|e| e.to_string())?;
-                err3.copy_from_slice(ctrl.last_command().position_error.as_slice());
-                if k.is_multiple_of(record_every) {
-                    rec.push(sim, &tau, &err3).map_err(|e| e.to_string())?;
-                }
-                sim.step(&tau, None).map_err(|e| e.to_string())?;
-            }
-            tau.fill(0.0);
-            rec.push(sim, &tau, &[0.0; 3]).map_err(|e| e.to_string())?;
-            Ok(())
-        });
-        if steps > 0 && result.is_ok() {
-            controller.set_stepped();
-        }
-        result.map_err(osc_error)?;
+        let out = run_loop(
+            py,
+            &mut self.sim,
+            duration,
+            controller,
+            reference,
+            record_every,
+        );
         self.tau.fill(0.0);
-        rec.into_dict(py)
+        out
+    }
+}
+
+#[pymethods]
+impl PyRigSimulator {
+    /// As `RapierRig.run`, on osc-sim's closed-chain integrator: `controller` (an
+    /// `osc.MultiArmTracking` for this rig) for `duration` s, one control step per simulation
+    /// step, GIL released. The recorded "grasp_wrenches" are the constraint wrenches at that
+    /// instant with the torque applied from it (the last row: with zero torque);
+    /// "loop_closure_error" is (position m, largest |Φ| component). Call `assemble` first.
+    ///
+    /// Raises:
+    ///     OscError: a controller for another rig, a bad reference, a failing control step or
+    ///         simulation step (the state is that of the last completed step).
+    #[pyo3(signature = (duration, controller, reference, *, record_every = 1))]
+    fn run<'py>(
+        &mut self,
+        py: Python<'py>,
+        duration: f64,
+        controller: PyRefMut<'py, PyMultiArmTracking>,
+        reference: &Bound<'py, PyDict>,
+        record_every: usize,
+    ) -> PyResult<Bound<'py, PyDict>> {
+        run_loop(
+            py,
+            self.simulator_mut(),
+            duration,
+            controller,
+            reference,
+            record_every,
+        )
     }
 }
 
@@ -234,14 +375,9 @@ impl Record {
         }
     }
 
-    fn push(
-        &mut self,
-        sim: &osc_sim::rapier_backend::RapierRig,
-        tau: &[f64],
-        error: &[f64; 3],
-    ) -> osc_sim::Result<()> {
+    fn push<P: RigPlant>(&mut self, sim: &P, tau: &[f64], error: &[f64; 3]) -> osc_sim::Result<()> {
         let pose = sim.object_pose()?;
-        let closure = sim.max_loop_closure_error()?;
+        let closure = sim.loop_closure()?;
         self.t.push(sim.time());
         self.q.extend_from_slice(sim.q());
         self.qd.extend_from_slice(sim.qd());
@@ -256,8 +392,7 @@ impl Record {
             self.wrenches.extend_from_slice(h.as_slice());
         }
         self.error.extend_from_slice(error);
-        self.closure
-            .extend_from_slice(&[closure.position, closure.orientation]);
+        self.closure.extend_from_slice(&[closure.0, closure.1]);
         self.rows += 1;
         Ok(())
     }
