@@ -143,7 +143,7 @@ type Adjust<'a> = dyn FnMut(f64, &mut MultiArmTracking) -> Result<()> + 'a;
 fn run_rig(
     file: &RigFile,
     label: &str,
-    step: f64,
+    (step, continuous): (f64, bool),
     duration: f64,
     mut reference: impl FnMut(f64, &Transform) -> Result<Sample>,
     adjust: &mut Adjust<'_>,
@@ -214,7 +214,20 @@ fn run_rig(
         if t + 0.5 * step >= duration {
             break;
         }
-        sim.step()?;
+        if continuous {
+            // The control law at every RK4 stage (no zero-order hold inside the step).
+            let internal = sample.internal.clone();
+            let mut law = |t: f64, q: &[f64], qd: &[f64], out: &mut [f64]| -> Result<()> {
+                let sample = reference(t, &start)?;
+                let mut command = MultiArmReference::new(sample.pose, internal.len() / 6 + 1);
+                command.internal_forces.copy_from_slice(&internal);
+                controller.torque(&rig, &mut data, &ControlInput::new(q, qd), &command, out)?;
+                Ok(())
+            };
+            sim.step_with_control(&mut law)?;
+        } else {
+            sim.step()?;
+        }
     }
     Ok(run)
 }
@@ -258,11 +271,13 @@ pub const BOX_CIRCLE: (f64, f64) = (0.15, 3.0);
 
 /// Scenario (a) (module docs) at the servo rate of [`SERVO_STEP`].
 pub fn box_circle() -> Result<BoxCircle> {
-    box_circle_with_step(SERVO_STEP)
+    box_circle_with_step(SERVO_STEP, false)
 }
 
-/// Scenario (a) with servo period (and simulator step) `step`.
-pub fn box_circle_with_step(step: f64) -> Result<BoxCircle> {
+/// Scenario (a) with servo period (and simulator step) `step`; with `continuous`, the control
+/// law is evaluated at every RK4 stage ([`RigSimulator::step_with_control`]: continuous-time
+/// control, no zero-order hold of the torques inside a step).
+pub fn box_circle_with_step(step: f64, continuous: bool) -> Result<BoxCircle> {
     let file = bundled("two_puma560_box")?;
     let (radius, period) = BOX_CIRCLE;
     let omega = 2.0 * std::f64::consts::PI / period;
@@ -292,7 +307,7 @@ pub fn box_circle_with_step(step: f64) -> Result<BoxCircle> {
     let with_tension_step = run_rig(
         &file,
         "tension 5 N → 15 N at 1.5 s",
-        step,
+        (step, continuous),
         period,
         circle(true),
         &mut no_adjustment,
@@ -300,7 +315,7 @@ pub fn box_circle_with_step(step: f64) -> Result<BoxCircle> {
     let with_constant_tension = run_rig(
         &file,
         "tension 5 N",
-        step,
+        (step, continuous),
         period,
         circle(false),
         &mut no_adjustment,
@@ -322,7 +337,7 @@ pub fn plate_line() -> Result<RigRun> {
     run_rig(
         &file,
         "line 0.1 m + turn 0.2 rad, internal 0 then 5 N",
-        SERVO_STEP,
+        (SERVO_STEP, false),
         duration,
         |t, start| {
             let (s, sd, sdd) = minimum_jerk(t, 0.0, duration);
@@ -356,8 +371,14 @@ pub struct PandasPosture {
     pub fixed_postures: RigRun,
 }
 
-/// Scenario (c) (module docs).
+/// Scenario (c) (module docs) at the servo rate of [`SERVO_STEP`].
 pub fn pandas_posture() -> Result<PandasPosture> {
+    pandas_posture_with(false)
+}
+
+/// Scenario (c); with `continuous`, the control law at every RK4 stage (see
+/// [`box_circle_with_step`]).
+pub fn pandas_posture_with(continuous: bool) -> Result<PandasPosture> {
     let file = bundled("two_panda_box")?;
     let duration = 2.0;
     let lift = Vector3::new(0.0, 0.0, 0.1);
@@ -396,7 +417,7 @@ pub fn pandas_posture() -> Result<PandasPosture> {
     let moving_postures = run_rig(
         &file,
         "postures swinging",
-        SERVO_STEP,
+        (SERVO_STEP, continuous),
         duration,
         reference,
         &mut |t, c| posture_at(t, true, c),
@@ -404,7 +425,7 @@ pub fn pandas_posture() -> Result<PandasPosture> {
     let fixed_postures = run_rig(
         &file,
         "postures fixed",
-        SERVO_STEP,
+        (SERVO_STEP, false),
         duration,
         reference,
         &mut |t, c| posture_at(t, false, c),

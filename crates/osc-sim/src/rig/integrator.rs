@@ -53,6 +53,9 @@ fn linear(v: &Vector6<f64>) -> Vector3<f64> {
     Vector3::new(v[0], v[1], v[2])
 }
 
+/// A control law evaluated inside a step: Γ(t, q, q̇) into the last argument (stacked).
+pub type StageControl<'a> = dyn FnMut(f64, &[f64], &[f64], &mut [f64]) -> Result<()> + 'a;
+
 impl RigStages {
     pub(crate) fn new(dof: usize) -> Self {
         let z = || DVector::zeros(dof);
@@ -95,7 +98,10 @@ impl RigStages {
         Ok(())
     }
 
-    /// One RK4 step (module docs); `dynamics` holds the evaluation at `state` on entry.
+    /// One RK4 step (module docs); `dynamics` holds the evaluation at `state` on entry. With
+    /// `control`, the torques of stages 2–4 are recomputed by the control law at each stage's
+    /// time and state into `tau_stage` (continuous-time control); without it `tau` is held.
+    #[allow(clippy::too_many_arguments)]
     pub(crate) fn rk4(
         &mut self,
         dynamics: &mut ConstrainedDynamics,
@@ -104,8 +110,11 @@ impl RigStages {
         external: &Vector6<f64>,
         state: &mut RigState,
         h: f64,
+        mut control: Option<&mut StageControl<'_>>,
+        tau_stage: &mut [f64],
     ) -> Result<()> {
         let half = 0.5 * h;
+        let t0 = state.t;
         let (r0, p0) = (state.object_pose.rotation, state.object_pose.translation);
         let nu0 = state.object_velocity;
         self.take(0, dynamics, rig);
@@ -120,7 +129,14 @@ impl RigStages {
         let xi = self.xi_rate[0] * half;
         let pose = Transform::new(exp_so3(&xi) * r0, p0 + linear(&nu0) * half);
         let nu = self.nu[0];
-        self.evaluate(1, dynamics, rig, tau, external, &pose, &nu)?;
+        let torque: &[f64] = match control.as_deref_mut() {
+            Some(law) => {
+                law(t0 + half, self.q.as_slice(), self.qd.as_slice(), tau_stage)?;
+                &*tau_stage
+            }
+            None => tau,
+        };
+        self.evaluate(1, dynamics, rig, torque, external, &pose, &nu)?;
         self.xi_rate[1] = dexp_inv(&xi, &angular(&nu));
         // Stage 3.
         self.q.copy_from(&state.q);
@@ -132,7 +148,14 @@ impl RigStages {
         let xi = self.xi_rate[1] * half;
         let pose = Transform::new(exp_so3(&xi) * r0, p0 + linear(&self.nu[0]) * half);
         let nu = self.nu[1];
-        self.evaluate(2, dynamics, rig, tau, external, &pose, &nu)?;
+        let torque: &[f64] = match control.as_deref_mut() {
+            Some(law) => {
+                law(t0 + half, self.q.as_slice(), self.qd.as_slice(), tau_stage)?;
+                &*tau_stage
+            }
+            None => tau,
+        };
+        self.evaluate(2, dynamics, rig, torque, external, &pose, &nu)?;
         self.xi_rate[2] = dexp_inv(&xi, &angular(&nu));
         // Stage 4.
         self.q.copy_from(&state.q);
@@ -144,7 +167,14 @@ impl RigStages {
         let xi = self.xi_rate[2] * h;
         let pose = Transform::new(exp_so3(&xi) * r0, p0 + linear(&self.nu[1]) * h);
         let nu = self.nu[2];
-        self.evaluate(3, dynamics, rig, tau, external, &pose, &nu)?;
+        let torque: &[f64] = match control.as_deref_mut() {
+            Some(law) => {
+                law(t0 + h, self.q.as_slice(), self.qd.as_slice(), tau_stage)?;
+                &*tau_stage
+            }
+            None => tau,
+        };
+        self.evaluate(3, dynamics, rig, torque, external, &pose, &nu)?;
         self.xi_rate[3] = dexp_inv(&xi, &angular(&nu));
         // Combination.
         let sixth = h / 6.0;

@@ -74,6 +74,7 @@ pub mod simulator;
 pub mod state;
 
 pub use dynamics::{BaumgarteGains, RankLossPolicy};
+pub use integrator::StageControl;
 pub use projection::ProjectionConfig;
 pub use simulator::{Assembly, RigSimulator, RigSimulatorConfig};
 pub use state::RigState;

@@ -8,7 +8,7 @@ use osc_core::multi_arm::MultiArmRig;
 use osc_core::spatial::Transform;
 
 use super::dynamics::{BaumgarteGains, ConstrainedDynamics, RankLossPolicy};
-use super::integrator::RigStages;
+use super::integrator::{RigStages, StageControl};
 use super::projection::ProjectionConfig;
 use super::state::RigState;
 use crate::error::{Result, SimError, check_positive, check_vector};
@@ -82,6 +82,10 @@ pub struct RigSimulator {
     qdd: DVector<f64>,
     scratch: DVector<f64>,
     evaluated: bool,
+    /// Torques of a control law at the stages of a step and at its start
+    /// ([`Self::step_with_control`]).
+    stage_torque: Vec<f64>,
+    law_torque: Vec<f64>,
 }
 
 impl RigSimulator {
@@ -116,6 +120,8 @@ impl RigSimulator {
             qdd: DVector::zeros(n),
             scratch: DVector::zeros(6 * rig.arm_count()),
             evaluated: false,
+            stage_torque: vec![0.0; n],
+            law_torque: vec![0.0; n],
             dynamics,
             config,
             rig,
@@ -406,6 +412,10 @@ impl RigSimulator {
     /// velocities (M-orthogonal), then the evaluation at the new state (grasp wrenches,
     /// accelerations). On error the state is left as it was. No allocation.
     pub fn step(&mut self) -> Result<()> {
+        self.step_inner(None)
+    }
+
+    fn step_inner(&mut self, control: Option<&mut StageControl<'_>>) -> Result<()> {
         if !self.evaluated {
             return Err(SimError::InvalidParameter {
                 name: "state",
@@ -414,7 +424,7 @@ impl RigSimulator {
         }
         let h = self.config.step;
         self.backup.clone_from(&self.state);
-        let result = self.advance(h);
+        let result = self.advance(h, control);
         if let Err(e) = result {
             let time = self.backup.t;
             self.state.clone_from(&self.backup);
@@ -441,16 +451,46 @@ impl RigSimulator {
         Ok(())
     }
 
-    fn advance(&mut self, h: f64) -> Result<()> {
+    /// One step with the torques of a control law Γ(t, q, q̇) evaluated at the current state and,
+    /// with RK4, again at every stage of the step (continuous-time control: no zero-order hold
+    /// of the torques inside the step; the semi-implicit Euler step holds the first evaluation).
+    /// The held command afterwards is the law's torque at the start of the step. No allocation
+    /// besides what the law does.
+    ///
+    /// Errors: those of the law and of [`Self::step`].
+    pub fn step_with_control(&mut self, control: &mut StageControl<'_>) -> Result<()> {
+        let t = self.state.t;
+        let mut tau = std::mem::take(&mut self.law_torque);
+        let first = control(
+            t,
+            self.state.q.as_slice(),
+            self.state.qd.as_slice(),
+            &mut tau,
+        );
+        let result = first
+            .and_then(|()| self.set_command(&tau))
+            .and_then(|()| self.step_inner(Some(control)));
+        self.law_torque = tau;
+        result
+    }
+
+    fn advance(&mut self, h: f64, control: Option<&mut StageControl<'_>>) -> Result<()> {
         match self.config.integrator {
-            Integrator::Rk4 => self.stages.rk4(
-                &mut self.dynamics,
-                &self.rig,
-                self.command.as_slice(),
-                &self.external,
-                &mut self.state,
-                h,
-            )?,
+            Integrator::Rk4 => {
+                let mut buffer = std::mem::take(&mut self.stage_torque);
+                let r = self.stages.rk4(
+                    &mut self.dynamics,
+                    &self.rig,
+                    self.command.as_slice(),
+                    &self.external,
+                    &mut self.state,
+                    h,
+                    control,
+                    &mut buffer,
+                );
+                self.stage_torque = buffer;
+                r?
+            }
             Integrator::SemiImplicitEuler => {
                 self.stages
                     .semi_implicit_euler(&self.dynamics, &self.rig, &mut self.state, h)
