@@ -337,21 +337,30 @@ def test_python_controller_errors_stop_the_run():
     lambda m: osc.RapierSimulator(m, dt=1e-3),
 ], ids=["Simulator", "RapierSimulator"])
 def test_ctrl_c_interrupts_a_long_step_with_a_consistent_state(make):
-    import _thread
-    import threading
+    import signal
     import time
 
     sim = make(osc.models.panda())
-    timer = threading.Timer(0.3, _thread.interrupt_main)
-    timer.start()
-    t0 = time.perf_counter()
-    with pytest.raises(KeyboardInterrupt):
-        sim.step(None, 10**9)
-    elapsed = time.perf_counter() - t0
-    timer.cancel()
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    # SIGALRM from the OS (no second Python thread that would need the GIL to interrupt):
+    # the C-level handler trips Python's signal flag while the step runs without the GIL, and
+    # the step's check between chunks raises. A bounded step count keeps a failure finite.
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            sim.step(None, 5_000_000)
+        elapsed = time.perf_counter() - t0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
     assert elapsed < 5.0, elapsed
     # The state is that of a completed step: t is a whole number of steps, q finite.
     steps = sim.t / 1e-3
-    assert abs(steps - round(steps)) < 1e-6 and steps > 0
+    assert abs(steps - round(steps)) < 1e-6 and 0 < steps < 5_000_000
     assert np.all(np.isfinite(sim.q)) and np.all(np.isfinite(sim.qd))
     sim.step(None, 10)  # and the simulator keeps working
