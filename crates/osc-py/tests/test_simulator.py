@@ -345,9 +345,11 @@ def test_ctrl_c_interrupts_a_long_step_with_a_consistent_state(make):
     def interrupt(signum, frame):
         raise KeyboardInterrupt
 
-    # SIGALRM from the OS (no second Python thread that would need the GIL to interrupt):
-    # the C-level handler trips Python's signal flag while the step runs without the GIL, and
-    # the step's check between chunks raises. A bounded step count keeps a failure finite.
+    # SIGALRM from the OS, with our handler: the C-level handler trips Python's signal flag
+    # while the step runs without the GIL, and the step's check between chunks raises.
+    # (`_thread.interrupt_main` simulates SIGINT, which does nothing in a process started in
+    # the background with SIGINT ignored — as `nohup … &` does.) A bounded step count keeps a
+    # failure finite.
     previous = signal.signal(signal.SIGALRM, interrupt)
     try:
         signal.setitimer(signal.ITIMER_REAL, 0.3)
