@@ -203,7 +203,7 @@ pub fn parse_rig_file<S: AsRef<str>>(
 mod tests {
     use super::*;
 
-    const PLANAR: &str = include_str!("../../../../models/planar_3r.urdf");
+    const PLANAR: &str = osc_models::PLANAR_3R;
 
     fn resolver(name: &str) -> Option<&'static str> {
         (name == "planar_3r").then_some(PLANAR)
