@@ -167,7 +167,11 @@ fn gravity_arg(g: Option<&Bound<'_, PyAny>>) -> PyResult<Vector3<f64>> {
     }
 }
 
-fn homogeneous<'py>(py: Python<'py>, name: &str, x: &Transform) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn homogeneous<'py>(
+    py: Python<'py>,
+    name: &str,
+    x: &Transform,
+) -> PyResult<Bound<'py, PyAny>> {
     let h = x.to_homogeneous();
     arrays::output_matrix(py, name, 4, 4, None, |r, c| h[(r, c)])
 }

@@ -166,23 +166,12 @@ impl PyRapierRig {
         };
         let sim = &mut self.sim;
         let tau = &self.tau;
-        let mut advance = |n: u64| -> osc_sim::Result<()> {
+        crate::run::step_in_chunks(py, steps, |n| {
             for _ in 0..n {
                 sim.step(tau, wrench.as_ref())?;
             }
             Ok(())
-        };
-        if steps <= 1000 {
-            return advance(steps).sim();
-        }
-        let mut left = steps;
-        while left > 0 {
-            let chunk = left.min(crate::run::STEPS_PER_SIGNAL_CHECK);
-            py.detach(|| advance(chunk)).sim()?;
-            left -= chunk;
-            py.check_signals()?;
-        }
-        Ok(())
+        })
     }
 
     /// Simulated time t (s).

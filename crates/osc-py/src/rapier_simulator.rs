@@ -253,24 +253,12 @@ impl PyRapierSimulator {
             self.plant.set_command(&t).sim()?;
         }
         let plant = &mut self.plant;
-        let mut advance = |n: u64| -> osc_sim::Result<()> {
+        crate::run::step_in_chunks(py, steps, |n| {
             for _ in 0..n {
                 plant.step_held()?;
             }
             Ok(())
-        };
-        if steps <= 1000 {
-            return advance(steps).sim();
-        }
-        // Long runs: GIL-free chunks, with Ctrl-C checked between them.
-        let mut left = steps;
-        while left > 0 {
-            let chunk = left.min(crate::run::STEPS_PER_SIGNAL_CHECK);
-            py.detach(|| advance(chunk)).sim()?;
-            left -= chunk;
-            py.check_signals()?;
-        }
-        Ok(())
+        })
     }
 
     /// Current simulated time t (s).

@@ -4,7 +4,6 @@
 //! constraints — and `osc.bundled_rig(name)`, the bundled rig files.
 
 use nalgebra::Vector6;
-use osc_core::spatial::Transform;
 use osc_sim::Integrator;
 use osc_sim::rig::{RigSimulator, RigSimulatorConfig};
 use pyo3::prelude::*;
@@ -14,19 +13,13 @@ use crate::args;
 use crate::arrays;
 use crate::dh::transform_arg;
 use crate::errors::{IntoSimResult, osc_error};
-use crate::multi_arm::PyMultiArmRig;
-use crate::run::STEPS_PER_SIGNAL_CHECK;
+use crate::multi_arm::{PyMultiArmRig, homogeneous};
 
 /// Registers `RigSimulator` and `bundled_rig`.
 pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<PyRigSimulator>()?;
     m.add_function(wrap_pyfunction!(bundled_rig, m)?)?;
     Ok(())
-}
-
-fn homogeneous<'py>(py: Python<'py>, name: &str, x: &Transform) -> PyResult<Bound<'py, PyAny>> {
-    let h = x.to_homogeneous();
-    arrays::output_matrix(py, name, 4, 4, None, |r, c| h[(r, c)])
 }
 
 /// A bundled multi-arm rig (`osc_models::RIGS`: "two_puma560_box", "three_puma560_plate",
@@ -173,17 +166,7 @@ impl PyRigSimulator {
             self.sim.set_external_wrench(&w).sim()?;
         }
         let sim = &mut self.sim;
-        if steps <= 1000 {
-            return sim.step_n(steps).sim();
-        }
-        let mut left = steps;
-        while left > 0 {
-            let chunk = left.min(STEPS_PER_SIGNAL_CHECK);
-            py.detach(|| sim.step_n(chunk)).sim()?;
-            left -= chunk;
-            py.check_signals()?;
-        }
-        Ok(())
+        crate::run::step_in_chunks(py, steps, |n| sim.step_n(n))
     }
 
     /// Simulated time t (s).

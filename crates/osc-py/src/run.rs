@@ -32,6 +32,28 @@ use crate::reports::{readings_dict, recorder_dict};
 /// 10–50 ms of computation for the bundled arms).
 pub(crate) const STEPS_PER_SIGNAL_CHECK: u64 = 10_000;
 
+/// Runs `advance(n)` for `steps` steps in total: at once with the GIL held for up to 1000
+/// steps, else in GIL-free chunks of [`STEPS_PER_SIGNAL_CHECK`] with Ctrl-C checked between
+/// them (the state is that of the last completed chunk when `KeyboardInterrupt` is raised).
+/// The `step(…, steps)` of every simulator class.
+pub(crate) fn step_in_chunks(
+    py: Python<'_>,
+    steps: u64,
+    mut advance: impl FnMut(u64) -> osc_sim::Result<()> + Send,
+) -> PyResult<()> {
+    if steps <= 1000 {
+        return advance(steps).sim();
+    }
+    let mut left = steps;
+    while left > 0 {
+        let chunk = left.min(STEPS_PER_SIGNAL_CHECK);
+        py.detach(|| advance(chunk)).sim()?;
+        left -= chunk;
+        py.check_signals()?;
+    }
+    Ok(())
+}
+
 /// What a run hands back: the recorded series (or the error that ended the run) and the loop,
 /// whose controller the Python object takes back.
 type Executed<'py, C, S> = (PyResult<Bound<'py, PyDict>>, ControlLoop<C, S>);

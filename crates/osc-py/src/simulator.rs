@@ -131,19 +131,7 @@ impl PySimulator {
             self.sim.set_command(&t).sim()?;
         }
         let sim = &mut self.sim;
-        if steps <= 1000 {
-            return sim.step_n(steps).sim();
-        }
-        // Long runs: GIL-free chunks, with Ctrl-C checked between them (the state is that of
-        // the last completed step when KeyboardInterrupt is raised).
-        let mut left = steps;
-        while left > 0 {
-            let chunk = left.min(crate::run::STEPS_PER_SIGNAL_CHECK);
-            py.detach(|| sim.step_n(chunk)).sim()?;
-            left -= chunk;
-            py.check_signals()?;
-        }
-        Ok(())
+        crate::run::step_in_chunks(py, steps, |n| sim.step_n(n))
     }
 
     /// The state as a dict: t (float), q (n), qd (n).
