@@ -65,6 +65,22 @@ sys.exit(1 if bad or known - matched else 0)
 PY
 
 step "2. cargo package ${CRATES[*]} (with the verify build)"
+# The verify build unpacks each local package into cargo's source cache under a directory
+# named by the crate and version only, and reuses an existing one: a copy left by an earlier
+# run of this script (same version, older code) would be built instead of the new package.
+# Our crates are not on crates.io, so every unpacked copy of them is such a leftover. Likewise
+# the verify builds' target directory keeps the unpacked crates' builds, judged fresh by file
+# times that unpacking does not renew: the verify builds (steps 2 and 3) get a target
+# directory of their own, emptied here.
+cargo_home=${CARGO_HOME:-$HOME/.cargo}
+for c in "${CRATES[@]}"; do
+    rm -rf "$cargo_home"/registry/src/*/"$c"-[0-9]* "$cargo_home"/registry/cache/*/"$c"-[0-9]*.crate
+done
+target_dir=$(cargo metadata --format-version 1 --no-deps |
+    python3 -c 'import json, sys; print(json.load(sys.stdin)["target_directory"])')
+verify_target="$target_dir/packaging"
+rm -rf "$verify_target" "$target_dir/package"
+export CARGO_TARGET_DIR="$verify_target"
 cargo package --allow-dirty "${PACKAGES[@]}"
 listing=$(cargo package --allow-dirty --list -p osc-models)
 if grep -E '\.py$' <<<"$listing"; then
@@ -79,6 +95,7 @@ step "3. cargo publish --dry-run ${CRATES[*]}"
 cargo publish --dry-run --allow-dirty "${PACKAGES[@]}"
 
 step "4. builds without default features"
+export CARGO_TARGET_DIR="$target_dir"
 cargo build -p osc-sim --no-default-features
 cargo build -p osc --no-default-features
 tree=$(cargo tree -p osc --no-default-features -e normal --prefix none)

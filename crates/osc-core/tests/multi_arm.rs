@@ -497,7 +497,7 @@ fn virtual_linkage_grasp_matrix_and_internal_forces() {
         let mut vl = VirtualLinkage::new(n).unwrap();
         vl.update(points, &x).unwrap();
         let g = vl.grasp_matrix();
-        let gi = vl.grasp_matrix_inverse();
+        let gi = vl.grasp_matrix_inverse().unwrap();
         let e = (g * gi - DMatrix::identity(6 * n, 6 * n)).amax();
         eprintln!("N = {n}: |G G⁻¹ − I| = {e:e}");
         assert!(e < 1e-10, "N = {n}: |G G⁻¹ − I| = {e:e}");

@@ -45,6 +45,10 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 ///         "minimum_effort" (the object's need split with minimum total effort; the
 ///         internal-force set-point is then ignored).
 ///     orientation_error: δΦ formula ("euler_parameters", "direction_cosines", "exact").
+///     estimate: an `osc.MultiArmRig` with the rig's kinematics (arms, bases, grasps) and other
+///         dynamic parameters (arm inertias, object, gravity), from which every hatted
+///         quantity Λ̂_i, μ̂_i, p̂_i, Λ̂_L, μ̂_L, p̂_L of eq. 8.13 is taken; the object then obeys
+///         Λ⊕ ẍ + μ⊕ + p⊕ = Λ̂⊕ F* + μ̂⊕ + p̂⊕. Default: the rig itself (perfect estimates).
 ///
 /// The control step runs in Rust; once the arguments are read it allocates nothing (besides
 /// the returned array, unless `out=` is given). `RapierRig.run` runs the whole loop in Rust
@@ -113,7 +117,7 @@ impl PyMultiArmTracking {
 #[pymethods]
 impl PyMultiArmTracking {
     #[new]
-    #[pyo3(signature = (rig, kp, kv, *, kp_rot = None, kv_rot = None, distribution = None, orientation_error = None))]
+    #[pyo3(signature = (rig, kp, kv, *, kp_rot = None, kv_rot = None, distribution = None, orientation_error = None, estimate = None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         rig: PyRef<'_, PyMultiArmRig>,
@@ -123,6 +127,7 @@ impl PyMultiArmTracking {
         kv_rot: Option<f64>,
         distribution: Option<&Bound<'_, PyAny>>,
         orientation_error: Option<&Bound<'_, PyAny>>,
+        estimate: Option<PyRef<'_, PyMultiArmRig>>,
     ) -> PyResult<Self> {
         let rig = rig.rig.clone();
         let translation = gains(kp, kv, "kp/kv")?;
@@ -131,6 +136,10 @@ impl PyMultiArmTracking {
         let controller = MultiArmTracking::new(&rig, translation, rotation, distribution)
             .py()?
             .with_orientation_error(args::orientation_error_kind(orientation_error)?);
+        let controller = match estimate {
+            Some(e) => controller.with_estimate_rig(&rig, e.rig.clone()).py()?,
+            None => controller,
+        };
         let n = rig.dof();
         let reference = MultiArmReference::new(
             PoseReference::stationary(nalgebra::Vector3::zeros(), nalgebra::Matrix3::identity())

@@ -149,12 +149,8 @@ impl PyVirtualLinkage {
     /// G⁻¹ (6N × 6N) of the last `update`.
     #[getter]
     fn grasp_matrix_inverse<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
-        arrays::output_dmatrix(
-            py,
-            "grasp_matrix_inverse",
-            self.ready()?.grasp_matrix_inverse(),
-            None,
-        )
+        let inverse = self.ready()?.grasp_matrix_inverse().py()?;
+        arrays::output_dmatrix(py, "grasp_matrix_inverse", &inverse, None)
     }
 
     /// [t; m] (6N − 6), rows 6.. of G h: the internal forces and moments of the grasp wrenches

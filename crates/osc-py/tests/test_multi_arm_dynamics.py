@@ -235,6 +235,48 @@ def test_postures_of_six_joint_arms_change_nothing():
     c.clear_posture(1)
 
 
+def estimate_rig(rig, arm_scale=1.2, object_scale=1.5, gravity_scale=1.02, base_shift=0.0):
+    """The rig rebuilt with scaled arm inertias, object and gravity (and arm 1's base moved by
+    `base_shift` along x): an estimate rig."""
+    n = rig.arm_count
+    bases = [rig.base(i) for i in range(n)]
+    bases[1] = bases[1].copy()
+    bases[1][0, 3] += base_shift
+    return osc.MultiArmRig(
+        [rig.arm_model(i).with_scaled_inertias(arm_scale) for i in range(n)],
+        bases,
+        [rig.grasp_frame(i) for i in range(n)],
+        [rig.object_to_grasp(i) for i in range(n)],
+        rig.object_mass * object_scale,
+        object_com=rig.object_com,
+        object_inertia=rig.object_inertia * object_scale,
+        gravity_acceleration=rig.gravity_acceleration * gravity_scale,
+    )
+
+
+def test_estimate_rig_gives_the_hatted_decoupling_force():
+    # Σ F_i = Λ̂⊕ F* + μ̂⊕ + p̂⊕ of the estimate rig (eq. 8.13 with hats), not the plant's.
+    rig, q, pose = two_pumas_box()
+    qd = RNG.normal(size=12) * 0.3
+    ref = dict(position=pose[:3, 3] + 0.01, orientation=pose[:3, :3], acceleration=[0.3, 0.0, -0.2])
+    est = estimate_rig(rig)
+    c = osc.MultiArmTracking(rig, 100.0, 20.0, estimate=est)
+    tau = c.torque(q, qd, **ref)
+    f_star = c.acceleration_command
+    total = sum(c.arm_force(i) for i in range(rig.arm_count))
+    expected = updated(est, q, qd).decoupling_force(f_star)
+    np.testing.assert_allclose(total, expected, atol=1e-9 * np.abs(expected).max())
+    plant = updated(rig, q, qd).decoupling_force(f_star)
+    assert np.abs(total - plant).max() > 1.0
+    # The rig's own parameters as the estimate: the perfect-estimate torques.
+    same = osc.MultiArmTracking(rig, 100.0, 20.0, estimate=estimate_rig(rig, 1.0, 1.0, 1.0))
+    plain = osc.MultiArmTracking(rig, 100.0, 20.0)
+    np.testing.assert_allclose(same.torque(q, qd, **ref), plain.torque(q, qd, **ref), atol=1e-12)
+    assert np.abs(tau - plain.torque(q, qd, **ref)).max() > 1e-3
+    with pytest.raises(osc.OscError, match="arm 1: the base placement differs"):
+        osc.MultiArmTracking(rig, 100.0, 20.0, estimate=estimate_rig(rig, base_shift=0.01))
+
+
 # -- rapier -----------------------------------------------------------------------------------
 def test_rapier_rig_holds_the_box_with_g_plus_jt_h():
     rig, q, _ = two_pumas_box()

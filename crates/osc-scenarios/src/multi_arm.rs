@@ -373,12 +373,12 @@ pub struct PandasPosture {
 
 /// Scenario (c) (module docs) at the servo rate of [`SERVO_STEP`].
 pub fn pandas_posture() -> Result<PandasPosture> {
-    pandas_posture_with(false)
+    pandas_posture_with(SERVO_STEP, false)
 }
 
-/// Scenario (c); with `continuous`, the control law at every RK4 stage (see
-/// [`box_circle_with_step`]).
-pub fn pandas_posture_with(continuous: bool) -> Result<PandasPosture> {
+/// Scenario (c) at the servo period `step` (both runs); with `continuous`, the control law at
+/// every RK4 stage in both runs (see [`box_circle_with_step`]).
+pub fn pandas_posture_with(step: f64, continuous: bool) -> Result<PandasPosture> {
     let file = bundled("two_panda_box")?;
     let duration = 2.0;
     let lift = Vector3::new(0.0, 0.0, 0.1);
@@ -417,7 +417,7 @@ pub fn pandas_posture_with(continuous: bool) -> Result<PandasPosture> {
     let moving_postures = run_rig(
         &file,
         "postures swinging",
-        (SERVO_STEP, continuous),
+        (step, continuous),
         duration,
         reference,
         &mut |t, c| posture_at(t, true, c),
@@ -425,7 +425,7 @@ pub fn pandas_posture_with(continuous: bool) -> Result<PandasPosture> {
     let fixed_postures = run_rig(
         &file,
         "postures fixed",
-        (SERVO_STEP, false),
+        (step, continuous),
         duration,
         reference,
         &mut |t, c| posture_at(t, false, c),

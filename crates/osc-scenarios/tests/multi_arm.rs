@@ -62,21 +62,31 @@ fn scenario_b_moves_the_plate_with_the_internal_forces_at_their_set_points() {
 
 #[test]
 fn scenario_c_postures_move_and_the_object_does_not_notice() {
-    let c = pandas_posture_with(false).unwrap();
+    let c = pandas_posture_with(1e-3, false).unwrap();
     let swing = c.moving_postures.joint_excursion(0);
     let path = c.moving_postures.max_path_difference(&c.fixed_postures);
     println!("joint 1 swing {swing:.3} rad, object path change {path:.3e} m");
     assert!(swing > 0.1, "{swing}");
     assert!(path < 2e-5, "{path}");
-    // Per-stage control removes the zero-order-hold part; 2.2e-6 m remain, which the
-    // instantaneous Theorem 4 check of `osc-sim/tests/rig_theorems.rs` (4e-14) does not explain
-    // (open: see the README).
-    let d = pandas_posture_with(true).unwrap();
+    // With the torques held over the servo period the null-space torque is consistent only at
+    // the start of each period (J̄(q(t)) drifts from J̄(q_k)): first order in h.
+    let c_half = pandas_posture_with(5e-4, false).unwrap();
+    let path_half = c_half
+        .moving_postures
+        .max_path_difference(&c_half.fixed_postures);
+    println!(
+        "path change at h/2: {path_half:.3e} m (ratio {:.2})",
+        path / path_half
+    );
+    assert!(
+        (1.6..2.5).contains(&(path / path_half)),
+        "{path} {path_half}"
+    );
+    // The law at every RK4 stage in both runs: Theorem 4 holds at every instant and the object
+    // path does not change beyond the integrator's error (1.5e-12 m at 1 ms, 3e-13 m at 0.5 ms).
+    let d = pandas_posture_with(1e-3, true).unwrap();
     let path_continuous = d.moving_postures.max_path_difference(&d.fixed_postures);
     println!("object path change with per-stage control: {path_continuous:.3e} m");
     assert!(d.moving_postures.joint_excursion(0) > 0.1);
-    assert!(
-        path_continuous < path && path_continuous < 5e-6,
-        "{path_continuous}"
-    );
+    assert!(path_continuous < 1e-10, "{path_continuous}");
 }

@@ -7,14 +7,19 @@
 //!   `MultiArmTracking` controller, perfect estimates) give ẍ = F*, also moving and with gravity.
 //! * Theorem 4 (two Pandas): null-space torques projected with each arm's dynamically consistent
 //!   J̄_i do not accelerate the object; projected with the pseudo-inverse J⁺ they do.
+//! * Eq. 8.13 with estimates: with an estimate rig (other inertias, object, gravity) the object
+//!   obeys Λ⊕ ẍ + μ⊕ + p⊕ = Λ̂⊕ F* + μ̂⊕ + p̂⊕.
 
 use nalgebra::{DMatrix, DVector, Vector3, Vector6};
+use osc_core::OscError;
 use osc_core::controller::{ControlInput, Controller};
 use osc_core::multi_arm::{
-    AugmentedObject, MultiArmReference, MultiArmRig, MultiArmTracking, RigFile, WrenchDistribution,
+    AugmentedObject, MultiArmReference, MultiArmRig, MultiArmTracking, RigArm, RigFile, RigObject,
+    WrenchDistribution,
 };
 use osc_core::operational::controllers::ServoGains;
 use osc_core::operational::reference::PoseReference;
+use osc_core::spatial::SpatialInertia;
 use osc_sim::rig::{RigSimulator, RigSimulatorConfig};
 
 fn rig_file(name: &str, gravity: Option<Vector3<f64>>) -> RigFile {
@@ -177,4 +182,134 @@ fn theorem_4_null_space_torques_with_the_consistent_inverse_leave_the_object_alo
         internal_motion.norm() > 1e-2,
         "the null-space torques did move the arms"
     );
+}
+
+/// The rig with every arm body's inertia scaled by 1 + 0.07 (k + 1) (k the body), the object's
+/// by 1.5 and gravity by 1.02: an estimate with the plant's kinematics and wrong dynamics.
+fn perturbed(rig: &MultiArmRig) -> MultiArmRig {
+    let scale = |i: &SpatialInertia, s: f64| {
+        let mut i = *i;
+        i.mass *= s;
+        i.first_moment *= s;
+        i.inertia_origin *= s;
+        i
+    };
+    let arms = rig
+        .arms()
+        .iter()
+        .map(|a| RigArm {
+            model: a
+                .model
+                .map_inertias(|k, inertia| scale(inertia, 1.0 + 0.07 * (k + 1) as f64)),
+            ..a.clone()
+        })
+        .collect();
+    let object = RigObject {
+        inertia: scale(&rig.object().inertia, 1.5),
+    };
+    MultiArmRig::new(arms, object, 1.02 * rig.gravity_acceleration()).unwrap()
+}
+
+#[test]
+fn eq_8_13_with_estimates_the_object_obeys_the_augmented_dynamics_with_hats() {
+    for name in ["two_puma560_box", "three_puma560_plate", "two_panda_box"] {
+        let file = rig_file(name, None);
+        let mut sim = assembled(&file, true);
+        let rig = sim.rig().clone();
+        let estimate = perturbed(&rig);
+        let gains = ServoGains::critically_damped(10.0).unwrap();
+        let plain =
+            MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
+        let mut ctl = plain
+            .clone()
+            .with_estimate_rig(&rig, estimate.clone())
+            .unwrap();
+        let s = sim.state().clone();
+        let input = ControlInput::new(s.q.as_slice(), s.qd.as_slice());
+        let (a_d, alpha_d) = (Vector3::new(0.4, -0.2, 0.3), Vector3::new(0.1, 0.5, -0.2));
+        let v = s.object_velocity;
+        let pose = PoseReference::new(
+            s.object_pose.translation,
+            Vector3::new(v[0], v[1], v[2]),
+            a_d,
+            s.object_pose.rotation,
+            Vector3::new(v[3], v[4], v[5]),
+            alpha_d,
+        )
+        .unwrap();
+        let mut reference = MultiArmReference::new(pose, rig.arm_count());
+        reference.internal_forces[0] = 7.0;
+        let mut data = rig.create_data();
+        let mut tau = vec![0.0; rig.dof()];
+        ctl.torque(&rig, &mut data, &input, &reference, &mut tau)
+            .unwrap();
+        sim.set_command(&tau).unwrap();
+        let f_star = Vector6::new(a_d.x, a_d.y, a_d.z, alpha_d.x, alpha_d.y, alpha_d.z);
+        let mut aug = AugmentedObject::new(&rig).unwrap();
+        aug.update(&rig, &mut data, s.q.as_slice(), s.qd.as_slice())
+            .unwrap();
+        let mut aug_hat = AugmentedObject::new(&estimate).unwrap();
+        let mut data_hat = estimate.create_data();
+        aug_hat
+            .update(&estimate, &mut data_hat, s.q.as_slice(), s.qd.as_slice())
+            .unwrap();
+        let applied = aug_hat.inertia() * f_star
+            + aug_hat.coriolis_centrifugal_force()
+            + aug_hat.gravity_force();
+        let expected = aug.inertia().try_inverse().unwrap()
+            * (applied - aug.coriolis_centrifugal_force() - aug.gravity_force());
+        let e = relative(&sim.object_acceleration(), &expected);
+        let off = relative(&expected, &f_star);
+        println!("{name}: |ẍ − Λ⊕⁻¹(F̂⊕ − μ⊕ − p⊕)| / |…| = {e:.2e}; |ẍ − F*| / |F*| = {off:.2e}");
+        assert!(e < 1e-8, "{name}: {e}");
+        assert!(off > 0.05, "{name}: the estimates should matter ({off})");
+        // The plant's own rig as the estimate is the perfect-estimate law, to the last bit.
+        let mut own = plain.clone().with_estimate_rig(&rig, rig.clone()).unwrap();
+        let mut plain = plain;
+        let mut tau_own = vec![0.0; rig.dof()];
+        let mut tau_plain = vec![0.0; rig.dof()];
+        own.torque(&rig, &mut data, &input, &reference, &mut tau_own)
+            .unwrap();
+        plain
+            .torque(&rig, &mut data, &input, &reference, &mut tau_plain)
+            .unwrap();
+        assert_eq!(tau_own, tau_plain);
+    }
+}
+
+#[test]
+fn an_estimate_rig_with_other_kinematics_is_rejected() {
+    let rig = rig_file("two_puma560_box", None).rig;
+    let gains = ServoGains::critically_damped(10.0).unwrap();
+    let ctl =
+        MultiArmTracking::new(&rig, gains, gains, WrenchDistribution::VirtualLinkage).unwrap();
+    let mut arms = rig.arms().to_vec();
+    arms[1].base.translation.x += 0.01;
+    let moved = MultiArmRig::new(arms, *rig.object(), rig.gravity_acceleration()).unwrap();
+    let one_arm = MultiArmRig::new(
+        rig.arms()[..1].to_vec(),
+        *rig.object(),
+        rig.gravity_acceleration(),
+    )
+    .unwrap();
+    for (estimate, message) in [
+        (moved, "arm 1: the base placement differs"),
+        (
+            one_arm,
+            "the estimate rig must have the plant's 2 arms, got 1",
+        ),
+    ] {
+        let err = ctl.clone().with_estimate_rig(&rig, estimate).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                OscError::InvalidArgument {
+                    argument: "estimate",
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains(message), "{err}");
+    }
 }

@@ -44,7 +44,7 @@ impl EstimateModel {
 /// Checks that `estimate` has the kinematics of `plant`: same tree, joint types, axes and
 /// placements, and the same frames. Inertias, rotor inertias, friction, limits and gravity may
 /// differ.
-fn check_same_kinematics(plant: &Model, estimate: &Model) -> Result<()> {
+pub(crate) fn check_same_kinematics(plant: &Model, estimate: &Model) -> Result<()> {
     let mismatch = |reason: String| {
         Err(OscError::InvalidArgument {
             argument: "estimate",

@@ -90,7 +90,7 @@
 mod estimate;
 mod input;
 
-pub(crate) use estimate::EstimateModel;
+pub(crate) use estimate::{EstimateModel, check_same_kinematics};
 pub use input::{ControlInput, SensedWrench};
 
 use crate::{Data, Model, Result};

@@ -31,12 +31,18 @@
 //! With [`WrenchDistribution::MinimumEffort`] the object's need is split by
 //! [`MinimumEffort`] instead and the internal-force set-point is ignored.
 //!
-//! Perfect estimates: Λ̂ = Λ, μ̂ = μ, p̂ = p (no estimate models for the arms or the object).
+//! **Estimates.** By default the law uses the plant's own dynamics (Λ̂ = Λ, μ̂ = μ, p̂ = p,
+//! and ẍ = F* by eq. 8.14). [`MultiArmTracking::with_estimate_rig`] takes every hatted
+//! quantity — the arms' Λ̂_i, μ̂_i, p̂_i, Â_i of the posture torques, and the load's Λ̂_L, μ̂_L,
+//! p̂_L — from a second rig with the plant's kinematics and other inertias, object or gravity;
+//! the object then obeys Λ⊕ ẍ + μ⊕ + p⊕ = Λ̂⊕ F* + μ̂⊕ + p̂⊕ (eq. 8.13 with hats), the internal
+//! forces stay zero-resultant whatever the estimates.
 
 use nalgebra::{DVector, Vector3, Vector6};
 
 use super::augmented::AugmentedObject;
 use super::distribution::MinimumEffort;
+use super::estimate::EstimateRig;
 use super::rig::{MultiArmRig, RigData};
 use super::virtual_linkage::VirtualLinkage;
 use crate::controller::{ControlInput, Controller};
@@ -83,6 +89,7 @@ impl MultiArmReference {
 #[derive(Debug, Clone)]
 pub struct MultiArmTracking {
     augmented: AugmentedObject,
+    estimate: Option<EstimateRig>,
     linkage: Option<VirtualLinkage>,
     effort: MinimumEffort,
     distribution: WrenchDistribution,
@@ -116,6 +123,7 @@ impl MultiArmTracking {
         };
         Ok(Self {
             augmented: AugmentedObject::new(rig)?,
+            estimate: None,
             linkage,
             effort: MinimumEffort::new(n),
             distribution,
@@ -140,6 +148,24 @@ impl MultiArmTracking {
     pub fn with_orientation_error(mut self, kind: OrientationErrorKind) -> Self {
         self.orientation_error = kind;
         self
+    }
+
+    /// Takes every dynamic estimate of the law (Λ̂_i, μ̂_i, p̂_i, Â_i of each arm and Λ̂_L, μ̂_L,
+    /// p̂_L of the object) from `estimate`, a rig with the kinematics of `rig` (the plant) and
+    /// other dynamic parameters, e.g. arms from [`crate::Model::map_inertias`], another object
+    /// inertia or gravity (module docs). The `data` passed to [`Controller::torque`] is then
+    /// not used: the estimate rig has its own workspace.
+    ///
+    /// Errors: [`OscError::InvalidArgument`] if the kinematics differ (number of arms, an arm's
+    /// tree, joints or frames, a base placement or a grasp).
+    pub fn with_estimate_rig(mut self, rig: &MultiArmRig, estimate: MultiArmRig) -> Result<Self> {
+        self.estimate = Some(EstimateRig::new(rig, estimate)?);
+        Ok(self)
+    }
+
+    /// The estimate rig, if one is held.
+    pub fn estimate_rig(&self) -> Option<&MultiArmRig> {
+        self.estimate.as_ref().map(|e| &e.rig)
     }
 
     /// A posture task in arm `i`'s null space (eq. 8.21, Γ_i0 = A_i q̈_i0).
@@ -210,6 +236,7 @@ impl Controller for MultiArmTracking {
                 6 * n_arms - 6,
             )?;
         }
+        let (rig, data) = EstimateRig::select(&mut self.estimate, rig, data);
         let aug = &mut self.augmented;
         aug.update(rig, data, input.q, input.qd)?;
         let pose = aug.pose();

@@ -40,6 +40,7 @@ pub mod augmented;
 pub mod controller;
 mod dense;
 pub mod distribution;
+mod estimate;
 pub mod load;
 pub mod redundant;
 pub mod rig;

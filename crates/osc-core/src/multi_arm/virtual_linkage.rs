@@ -50,29 +50,34 @@
 //!   moments are the bending moments [u·n_1, w·n_1, u·n_2, w·n_2] and the twist
 //!   ½ e·(n_2 − n_1) (positive: arm 2 turns the object about +e, arm 1 about −e).
 //!
-//! G is then square (6N × 6N) and invertible for distinct grasp points in general position;
-//! G⁻¹ is computed by Gauss–Jordan into a preallocated matrix. Coincident grasp points,
+//! G is then square (6N × 6N) and invertible for distinct grasp points in general position.
+//! [`VirtualLinkage::update`] factors it (LU with partial pivoting, in preallocated storage)
+//! and [`VirtualLinkage::grasp_wrenches`] applies G⁻¹ by a solve; the explicit G⁻¹ is formed
+//! only on request ([`VirtualLinkage::grasp_matrix_inverse`]). Coincident grasp points,
 //! collinear points for N = 3 or coplanar ones for N = 4 give [`OscError::SingularMatrix`].
 
 use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
 
-use super::dense::invert_in_place;
+use super::dense::DenseLu;
 use crate::error::{check_len, check_vector};
 use crate::spatial::skew;
 use crate::{OscError, Result};
 
 /// The grasp matrix G of the virtual linkage and its inverse for N = 2, 3 or 4 grasps (module
 /// docs). Built once with [`VirtualLinkage::new`]; [`VirtualLinkage::update`] recomputes G
-/// and G⁻¹ for the current grasp points without allocation.
+/// and its factorisation for the current grasp points without allocation.
 #[derive(Debug, Clone)]
 pub struct VirtualLinkage {
     grasps: usize,
     members: Vec<(usize, usize)>,
     grasp_matrix: DMatrix<f64>,
-    grasp_matrix_inverse: DMatrix<f64>,
-    scratch: DMatrix<f64>,
+    /// The LU factors of G (of the last successful update).
+    grasp_factor: DenseLu,
+    /// Whether the last [`Self::update`] succeeded (the factors are usable).
+    factored: bool,
+    /// The members' Gram matrix BᵀB (K × K), its factors and inverse (tension rows of G).
     gram: DMatrix<f64>,
-    gram_scratch: DMatrix<f64>,
+    gram_factor: DenseLu,
     gram_inverse: DMatrix<f64>,
     directions: Vec<Vector3<f64>>,
 }
@@ -102,10 +107,10 @@ impl VirtualLinkage {
         Ok(Self {
             grasps,
             grasp_matrix: DMatrix::zeros(n, n),
-            grasp_matrix_inverse: DMatrix::zeros(n, n),
-            scratch: DMatrix::zeros(n, n),
+            grasp_factor: DenseLu::new(n),
+            factored: false,
             gram: DMatrix::zeros(k, k),
-            gram_scratch: DMatrix::zeros(k, k),
+            gram_factor: DenseLu::new(k),
             gram_inverse: DMatrix::zeros(k, k),
             directions: vec![Vector3::zeros(); k],
             members,
@@ -132,13 +137,14 @@ impl VirtualLinkage {
         6 * self.grasps - 6
     }
 
-    /// Recomputes G and G⁻¹ for the grasp points `points` (world) and the operational point
-    /// `x`.
+    /// Recomputes G and its LU factors for the grasp points `points` (world) and the
+    /// operational point `x`.
     ///
     /// Errors: [`OscError::DimensionMismatch`] for a wrong number of points,
     /// [`OscError::NonFinite`], [`OscError::SingularMatrix`] for coincident grasp points or a
     /// degenerate arrangement (module docs).
     pub fn update(&mut self, points: &[Vector3<f64>], x: &Vector3<f64>) -> Result<()> {
+        self.factored = false;
         let n_g = self.grasps;
         if points.len() != n_g {
             return Err(OscError::DimensionMismatch {
@@ -210,12 +216,12 @@ impl VirtualLinkage {
                 self.gram[(k, l)] = s;
             }
         }
-        self.gram_scratch.copy_from(&self.gram);
-        if !invert_in_place(&mut self.gram_scratch, &mut self.gram_inverse) {
+        if !self.gram_factor.factor(&self.gram) {
             return Err(OscError::SingularMatrix {
                 what: "grasp matrix G (degenerate grasp arrangement)",
             });
         }
+        self.gram_factor.inverse_into(&mut self.gram_inverse);
         for k in 0..k_count {
             for grasp in 0..n_g {
                 let mut row = Vector3::zeros();
@@ -248,12 +254,12 @@ impl VirtualLinkage {
                 }
             }
         }
-        self.scratch.copy_from(&self.grasp_matrix);
-        if !invert_in_place(&mut self.scratch, &mut self.grasp_matrix_inverse) {
+        if !self.grasp_factor.factor(&self.grasp_matrix) {
             return Err(OscError::SingularMatrix {
                 what: "grasp matrix G (degenerate grasp arrangement)",
             });
         }
+        self.factored = true;
         Ok(())
     }
 
@@ -262,9 +268,26 @@ impl VirtualLinkage {
         &self.grasp_matrix
     }
 
-    /// G⁻¹ (6N × 6N) of the last [`Self::update`].
-    pub fn grasp_matrix_inverse(&self) -> &DMatrix<f64> {
-        &self.grasp_matrix_inverse
+    /// G⁻¹ (6N × 6N) of the last [`Self::update`], formed from the factors (6N solves, a new
+    /// matrix: for analysis; the control path uses [`Self::grasp_wrenches`]).
+    ///
+    /// Errors: [`OscError::SingularMatrix`] when no update has succeeded yet.
+    pub fn grasp_matrix_inverse(&self) -> Result<DMatrix<f64>> {
+        self.check_factored()?;
+        let n = 6 * self.grasps;
+        let mut inverse = DMatrix::zeros(n, n);
+        self.grasp_factor.inverse_into(&mut inverse);
+        Ok(inverse)
+    }
+
+    fn check_factored(&self) -> Result<()> {
+        if self.factored {
+            Ok(())
+        } else {
+            Err(OscError::SingularMatrix {
+                what: "grasp matrix G (no successful update(points, x) yet)",
+            })
+        }
     }
 
     /// [t; m] = rows 6.. of G h: the internal forces and moments of the grasp wrenches `h`
@@ -280,7 +303,11 @@ impl VirtualLinkage {
     }
 
     /// h = G⁻¹ [resultant; internal]: the grasp wrenches (6N, into `out`) that apply
-    /// `resultant` at x and hold the internal forces and moments `internal` (6N − 6).
+    /// `resultant` at x and hold the internal forces and moments `internal` (6N − 6), by a
+    /// solve with the factors of G.
+    ///
+    /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`], and
+    /// [`OscError::SingularMatrix`] when no update has succeeded yet.
     pub fn grasp_wrenches(
         &self,
         resultant: &Vector6<f64>,
@@ -291,17 +318,10 @@ impl VirtualLinkage {
         check_vector("resultant", resultant.as_slice(), 6)?;
         check_vector("internal", internal, n - 6)?;
         check_len("out", out, n)?;
-        for (r, o) in out.iter_mut().enumerate() {
-            let gi = &self.grasp_matrix_inverse;
-            let mut s = 0.0;
-            for c in 0..6 {
-                s += gi[(r, c)] * resultant[c];
-            }
-            for (c, v) in internal.iter().enumerate() {
-                s += gi[(r, 6 + c)] * v;
-            }
-            *o = s;
-        }
+        self.check_factored()?;
+        out[..6].copy_from_slice(resultant.as_slice());
+        out[6..].copy_from_slice(internal);
+        self.grasp_factor.solve_in_place(out);
         Ok(())
     }
 }

@@ -843,6 +843,7 @@ class MultiArmTracking:
         kv_rot: Optional[float] = None,
         distribution: Optional[Literal["virtual_linkage", "minimum_effort"]] = None,
         orientation_error: Optional[str] = None,
+        estimate: Optional[MultiArmRig] = None,
     ) -> None: ...
     def torque(
         self,
