@@ -549,12 +549,44 @@ fn virtual_linkage_grasp_matrix_and_internal_forces() {
         vl3.update(&collinear, &x),
         Err(OscError::SingularMatrix { .. })
     ));
+    // After a failed update nothing is applied with a stale G.
+    let mut h3 = vec![0.0; 18];
+    assert!(matches!(
+        vl3.grasp_wrenches(&Vector6::zeros(), &[0.0; 12], &mut h3),
+        Err(OscError::SingularMatrix { .. })
+    ));
+    let mut vl4 = VirtualLinkage::new(4).unwrap();
+    let coplanar = [
+        Vector3::new(0.0, 0.0, 0.3),
+        Vector3::new(0.5, 0.0, 0.3),
+        Vector3::new(0.0, 0.4, 0.3),
+        Vector3::new(0.6, 0.5, 0.3),
+    ];
+    assert!(matches!(
+        vl4.update(&coplanar, &x),
+        Err(OscError::SingularMatrix { .. })
+    ));
     let mut vl2 = VirtualLinkage::new(2).unwrap();
     let same = [Vector3::new(0.1, 0.0, 0.0), Vector3::new(0.1, 0.0, 0.0)];
     assert!(matches!(
         vl2.update(&same, &x),
         Err(OscError::SingularMatrix { .. })
     ));
+    // G⁻¹ applied by the block structure inverts the assembled G on random layouts.
+    for n in 2..=4 {
+        let mut vl = VirtualLinkage::new(n).unwrap();
+        for _ in 0..50 {
+            let points: Vec<Vector3<f64>> = (0..n)
+                .map(|_| Vector3::from_column_slice(rng.vector(3, 0.6).as_slice()))
+                .collect();
+            let x = Vector3::from_column_slice(rng.vector(3, 0.3).as_slice());
+            vl.update(&points, &x).unwrap();
+            let g = vl.grasp_matrix();
+            let e =
+                (g * vl.grasp_matrix_inverse().unwrap() - DMatrix::identity(6 * n, 6 * n)).amax();
+            assert!(e < 1e-9, "N = {n}: |G G⁻¹ − I| = {e:e}");
+        }
+    }
     assert!(matches!(
         VirtualLinkage::new(5),
         Err(OscError::InvalidArgument { .. })

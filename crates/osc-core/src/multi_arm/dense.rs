@@ -1,7 +1,6 @@
-//! The LU factorisation with partial pivoting of a small dense square matrix (the grasp
-//! matrix G of the virtual linkage, 12 × 12 to 24 × 24, and its K × K member Gram matrix),
-//! in preallocated storage: factor once per update (n³/3 multiply-adds), then solve per
-//! right-hand side (n²) — no explicit inverse on the hot path.
+//! The LU factorisation with partial pivoting of a small dense square matrix (the virtual
+//! linkage's K × K member Gram matrix BᵀB, K ≤ 6), in preallocated storage: factor once per
+//! update (n³/3 multiply-adds), then solve per right-hand side (n²) or form the inverse.
 
 use nalgebra::DMatrix;
 
@@ -34,10 +33,14 @@ impl DenseLu {
         let n = self.n;
         debug_assert!(a.nrows() == n && a.ncols() == n);
         self.lu.copy_from_slice(a.as_slice());
-        if a.iter().any(|v| !v.is_finite()) {
-            return false;
+        // On the slice: nalgebra's element iterator costs several times more here.
+        let mut scale = 0.0f64;
+        for v in &self.lu {
+            if !v.is_finite() {
+                return false;
+            }
+            scale = scale.max(v.abs());
         }
-        let scale = a.amax();
         if !(scale > 0.0) {
             return false;
         }

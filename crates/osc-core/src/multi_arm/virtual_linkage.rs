@@ -51,12 +51,29 @@
 //!   ½ e·(n_2 − n_1) (positive: arm 2 turns the object about +e, arm 1 about −e).
 //!
 //! G is then square (6N × 6N) and invertible for distinct grasp points in general position.
-//! [`VirtualLinkage::update`] factors it (LU with partial pivoting, in preallocated storage)
-//! and [`VirtualLinkage::grasp_wrenches`] applies G⁻¹ by a solve; the explicit G⁻¹ is formed
-//! only on request ([`VirtualLinkage::grasp_matrix_inverse`]). Coincident grasp points,
+//!
+//! # Applying G⁻¹ without a 6N × 6N solve
+//!
+//! G has the block form [[W_f, W_n], [T_f, 0], [0, M_n]] on the forces f and moments n, with
+//! W_f = [I …; r̂_i …] (r_i = p_i − x), W_n = [0 …; I …], T_f = (BᵀB)⁻¹Bᵀ and M_n the internal
+//! moment rows. Since B spans null(W_f), which is orthogonal to range(W_fᵀ), T_f W_fᵀ = 0,
+//! T_f B = I and W_f B = 0. [`VirtualLinkage::grasp_wrenches`] solves G [f; n] = [F_R; t; m]
+//! by these identities:
+//!
+//! * N ≥ 3: n_i = m_i; f = W_fᵀ y + B t with (W_f W_fᵀ) y = F_R − W_n m, a 6 × 6 symmetric
+//!   positive definite system (non-collinear points), i.e. f_i = y_f + y_n × r_i + Σ ± t_ij e_ij.
+//! * N = 2: W_f has rank 5 (no moment about e). With the bending moments b and the twist τ,
+//!   n_1 = u b_1 + w b_2 − τ e + ν e, n_2 = u b_3 + w b_4 + τ e + ν e, where ν makes the e
+//!   component of the resultant moment right (e·Σ r_i × f_i = e·(r_2 × f_R), whatever f);
+//!   then f_1 = ½ f_R − t e − g, f_2 = ½ f_R + t e + g with g = (z × e)/L, L = |p_2 − p_1| and
+//!   z = n_R − n_1 − n_2 − r̄ × f_R (r̄ the midpoint's offset), which solves L e × g = z, g ⟂ e.
+//!
+//! G itself is assembled by [`VirtualLinkage::update`] (for [`VirtualLinkage::grasp_matrix`]
+//! and [`VirtualLinkage::internal_forces`]); the tests check G · G⁻¹ = I with G⁻¹ from the
+//! closed form above ([`VirtualLinkage::grasp_matrix_inverse`]). Coincident grasp points,
 //! collinear points for N = 3 or coplanar ones for N = 4 give [`OscError::SingularMatrix`].
 
-use nalgebra::{DMatrix, Matrix3, Vector3, Vector6};
+use nalgebra::{Cholesky, DMatrix, Matrix3, Matrix6, U6, Vector3, Vector6};
 
 use super::dense::DenseLu;
 use crate::error::{check_len, check_vector};
@@ -65,16 +82,22 @@ use crate::{OscError, Result};
 
 /// The grasp matrix G of the virtual linkage and its inverse for N = 2, 3 or 4 grasps (module
 /// docs). Built once with [`VirtualLinkage::new`]; [`VirtualLinkage::update`] recomputes G
-/// and its factorisation for the current grasp points without allocation.
+/// and what its inverse needs for the current grasp points without allocation.
 #[derive(Debug, Clone)]
 pub struct VirtualLinkage {
     grasps: usize,
     members: Vec<(usize, usize)>,
     grasp_matrix: DMatrix<f64>,
-    /// The LU factors of G (of the last successful update).
-    grasp_factor: DenseLu,
-    /// Whether the last [`Self::update`] succeeded (the factors are usable).
+    /// Whether the last [`Self::update`] succeeded (G⁻¹ can be applied).
     factored: bool,
+    /// r_i = p_i − x of the last update.
+    offsets: Vec<Vector3<f64>>,
+    /// |p_j − p_i| per member.
+    lengths: Vec<f64>,
+    /// N = 2: the bending axes (u, w) ⟂ e.
+    bending_axes: (Vector3<f64>, Vector3<f64>),
+    /// N ≥ 3: the Cholesky factor of W_f W_fᵀ (module docs).
+    resultant_metric: Option<Cholesky<f64, U6>>,
     /// The members' Gram matrix BᵀB (K × K), its factors and inverse (tension rows of G).
     gram: DMatrix<f64>,
     gram_factor: DenseLu,
@@ -107,8 +130,11 @@ impl VirtualLinkage {
         Ok(Self {
             grasps,
             grasp_matrix: DMatrix::zeros(n, n),
-            grasp_factor: DenseLu::new(n),
             factored: false,
+            offsets: vec![Vector3::zeros(); grasps],
+            lengths: vec![0.0; k],
+            bending_axes: (Vector3::zeros(), Vector3::zeros()),
+            resultant_metric: None,
             gram: DMatrix::zeros(k, k),
             gram_factor: DenseLu::new(k),
             gram_inverse: DMatrix::zeros(k, k),
@@ -175,6 +201,10 @@ impl VirtualLinkage {
                 });
             }
             self.directions[k] = d / len;
+            self.lengths[k] = len;
+        }
+        for (r, p) in self.offsets.iter_mut().zip(points) {
+            *r = p - x;
         }
         let g = &mut self.grasp_matrix;
         g.fill(0.0);
@@ -239,6 +269,7 @@ impl VirtualLinkage {
         if n_g == 2 {
             let e = self.directions[0];
             let (u, w) = perpendicular_basis(&e);
+            self.bending_axes = (u, w);
             for c in 0..3 {
                 g[(base, 3 + c)] = u[c];
                 g[(base + 1, 3 + c)] = w[c];
@@ -254,10 +285,31 @@ impl VirtualLinkage {
                 }
             }
         }
-        if !self.grasp_factor.factor(&self.grasp_matrix) {
-            return Err(OscError::SingularMatrix {
-                what: "grasp matrix G (degenerate grasp arrangement)",
-            });
+        if n_g >= 3 {
+            // W_f W_fᵀ = [[N I, −Σ r̂_i], [Σ r̂_i, −Σ r̂_i²]].
+            let mut sum = Matrix3::zeros();
+            let mut sum_sq = Matrix3::zeros();
+            for r in &self.offsets {
+                let rx = skew(r);
+                sum += rx;
+                sum_sq -= rx * rx;
+            }
+            let mut metric = Matrix6::zeros();
+            metric
+                .fixed_view_mut::<3, 3>(0, 0)
+                .fill_diagonal(n_g as f64);
+            metric.fixed_view_mut::<3, 3>(0, 3).copy_from(&(-sum));
+            metric.fixed_view_mut::<3, 3>(3, 0).copy_from(&sum);
+            metric.fixed_view_mut::<3, 3>(3, 3).copy_from(&sum_sq);
+            let scale = metric.diagonal().max();
+            let factor = Cholesky::new(metric)
+                .filter(|c| c.l_dirty().diagonal().min() > 1e-6 * scale.sqrt());
+            if factor.is_none() {
+                return Err(OscError::SingularMatrix {
+                    what: "grasp matrix G (collinear grasp points)",
+                });
+            }
+            self.resultant_metric = factor;
         }
         self.factored = true;
         Ok(())
@@ -268,15 +320,21 @@ impl VirtualLinkage {
         &self.grasp_matrix
     }
 
-    /// G⁻¹ (6N × 6N) of the last [`Self::update`], formed from the factors (6N solves, a new
-    /// matrix: for analysis; the control path uses [`Self::grasp_wrenches`]).
+    /// G⁻¹ (6N × 6N) of the last [`Self::update`], column by column with
+    /// [`Self::grasp_wrenches`] (a new matrix: for analysis).
     ///
     /// Errors: [`OscError::SingularMatrix`] when no update has succeeded yet.
     pub fn grasp_matrix_inverse(&self) -> Result<DMatrix<f64>> {
         self.check_factored()?;
         let n = 6 * self.grasps;
         let mut inverse = DMatrix::zeros(n, n);
-        self.grasp_factor.inverse_into(&mut inverse);
+        let mut unit = vec![0.0; n];
+        for (c, column) in inverse.as_mut_slice().chunks_exact_mut(n).enumerate() {
+            unit.fill(0.0);
+            unit[c] = 1.0;
+            let resultant = Vector6::from_column_slice(&unit[..6]);
+            self.grasp_wrenches(&resultant, &unit[6..], column)?;
+        }
         Ok(inverse)
     }
 
@@ -303,8 +361,8 @@ impl VirtualLinkage {
     }
 
     /// h = G⁻¹ [resultant; internal]: the grasp wrenches (6N, into `out`) that apply
-    /// `resultant` at x and hold the internal forces and moments `internal` (6N − 6), by a
-    /// solve with the factors of G.
+    /// `resultant` at x and hold the internal forces and moments `internal` (6N − 6), by the
+    /// block structure of G (module docs: no 6N × 6N solve).
     ///
     /// Errors: [`OscError::DimensionMismatch`], [`OscError::NonFinite`], and
     /// [`OscError::SingularMatrix`] when no update has succeeded yet.
@@ -319,9 +377,53 @@ impl VirtualLinkage {
         check_vector("internal", internal, n - 6)?;
         check_len("out", out, n)?;
         self.check_factored()?;
-        out[..6].copy_from_slice(resultant.as_slice());
-        out[6..].copy_from_slice(internal);
-        self.grasp_factor.solve_in_place(out);
+        let f_r = resultant.fixed_rows::<3>(0).into_owned();
+        let n_r = resultant.fixed_rows::<3>(3).into_owned();
+        let k_count = self.members.len();
+        let (tensions, moments) = internal.split_at(k_count);
+        let mut put = |i: usize, f: &Vector3<f64>, n: &Vector3<f64>| {
+            out[6 * i..6 * i + 3].copy_from_slice(f.as_slice());
+            out[6 * i + 3..6 * i + 6].copy_from_slice(n.as_slice());
+        };
+        if self.grasps == 2 {
+            let e = self.directions[0];
+            let (u, w) = self.bending_axes;
+            let m = moments;
+            let t = tensions[0];
+            let (r1, r2) = (self.offsets[0], self.offsets[1]);
+            let n1 = u * m[0] + w * m[1] - e * m[4];
+            let n2 = u * m[2] + w * m[3] + e * m[4];
+            let nu = 0.5 * (e.dot(&(n_r - n1 - n2)) - e.dot(&r2.cross(&f_r)));
+            let (n1, n2) = (n1 + e * nu, n2 + e * nu);
+            let z = n_r - n1 - n2 - (0.5 * (r1 + r2)).cross(&f_r);
+            let g = z.cross(&e) / self.lengths[0];
+            put(0, &(0.5 * f_r - e * t - g), &n1);
+            put(1, &(0.5 * f_r + e * t + g), &n2);
+        } else {
+            let metric = self
+                .resultant_metric
+                .as_ref()
+                .expect("set by a successful update");
+            let mut c_n = n_r;
+            for i in 0..self.grasps {
+                c_n -= Vector3::from_column_slice(&moments[3 * i..3 * i + 3]);
+            }
+            let y = metric.solve(&Vector6::new(f_r.x, f_r.y, f_r.z, c_n.x, c_n.y, c_n.z));
+            let y_f = y.fixed_rows::<3>(0).into_owned();
+            let y_n = y.fixed_rows::<3>(3).into_owned();
+            for (i, r) in self.offsets.iter().enumerate() {
+                let mut f = y_f + y_n.cross(r);
+                for (k, &(a, b)) in self.members.iter().enumerate() {
+                    if a == i {
+                        f -= self.directions[k] * tensions[k];
+                    } else if b == i {
+                        f += self.directions[k] * tensions[k];
+                    }
+                }
+                let n = Vector3::from_column_slice(&moments[3 * i..3 * i + 3]);
+                put(i, &f, &n);
+            }
+        }
         Ok(())
     }
 }
