@@ -78,6 +78,8 @@ mod multi_arm_distribution;
 #[cfg(not(doctest))]
 mod multi_arm_dynamics;
 #[cfg(not(doctest))]
+mod multi_arm_scenarios;
+#[cfg(not(doctest))]
 mod operational;
 #[cfg(not(doctest))]
 mod rapier_rig;
@@ -128,6 +130,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     controllers::register(m)?;
     simulator::register(m)?;
     scenarios::register(m)?;
+    multi_arm_scenarios::register(m)?;
     rapier_simulator::register(m)?;
     rig_simulator::register(m)?;
     rapier_rig::register(m)?;

@@ -127,6 +127,21 @@ def test_macro_mini_3dof(tmp_path, capsys):
     assert m["min_mass_ratio"] < 0.9
 
 
+def test_multi_arm_scenarios(tmp_path, capsys):
+    # Ch. 8 (a)–(c) on osc-sim's RigSimulator, the bounds of osc-scenarios' tests: circle error
+    # 3e-6 m, tension 3e-9 N, path change by the tension step 8e-7 m (torques held 1 ms);
+    # plate 7e-7 m, internal forces 1e-9 N; Pandas' posture swing 0.3 rad moves the box by
+    # 1.5e-12 m with the law at every RK4 stage.
+    m = run_example("multi_arm_scenarios", tmp_path, capsys)
+    for name in ("box_circle", "plate_line", "pandas_posture"):
+        assert (tmp_path / f"multi_arm_{name}.csv").is_file()
+    assert m["box_circle_error"] < 5e-3 and m["box_tension_error"] < 0.1
+    assert m["box_path_change"] < 5e-6
+    assert m["plate_position_error"] < 1e-3 and m["plate_internal_force_error"] < 1e-3
+    assert m["pandas_joint_swing"] > 0.1 and m["pandas_path_change"] < 1e-10
+    assert m["closure_error"] < 1e-9
+
+
 def test_multi_arm_box(tmp_path, capsys):
     # Ch. 8 (eq. 8.13 with the virtual linkage) on rapier: two PUMAs carry a 2 kg box once
     # around a 5 cm circle in 1 s holding 10 N of tension. Measured: max path error 9e-5 m,

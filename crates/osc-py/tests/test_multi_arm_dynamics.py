@@ -277,6 +277,14 @@ def test_estimate_rig_gives_the_hatted_decoupling_force():
         osc.MultiArmTracking(rig, 100.0, 20.0, estimate=estimate_rig(rig, base_shift=0.01))
 
 
+def test_multi_arm_scenarios_reject_bad_periods():
+    for bad in (0.0, -1e-3, float("nan")):
+        with pytest.raises(osc.OscError, match="dt"):
+            osc.scenarios.multi_arm_box_circle(dt=bad)
+        with pytest.raises(osc.OscError, match="dt"):
+            osc.scenarios.multi_arm_pandas_posture(dt=bad)
+
+
 # -- rapier -----------------------------------------------------------------------------------
 def test_rapier_rig_holds_the_box_with_g_plus_jt_h():
     rig, q, _ = two_pumas_box()

@@ -1716,3 +1716,13 @@ def scenario_macro_mini_coordination(
     integrator: Optional[Integrator] = None,
     model: Optional[Model] = None,
 ) -> Dict[str, Any]: ...
+def scenario_multi_arm_box_circle(
+    *, dt: Optional[float] = None, per_stage: bool = False
+) -> Dict[str, Any]:
+    """Chapter 8 scenario (a): two PUMAs carry a box around a circle with a tension step."""
+def scenario_multi_arm_plate_line() -> Dict[str, Any]:
+    """Chapter 8 scenario (b): three PUMAs move and turn a plate, internal forces commanded."""
+def scenario_multi_arm_pandas_posture(
+    *, dt: Optional[float] = None, per_stage: bool = False
+) -> Dict[str, Any]:
+    """Chapter 8 scenario (c): two Pandas lift a box while their null-space postures swing."""

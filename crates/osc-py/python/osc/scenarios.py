@@ -26,6 +26,11 @@ fig_5_6                   §5.2.3, Fig. 5.6 (wrist lock)  final_orientation_erro
                                                          joint_change, arm_joint_motion
 macro_mini_coordination   §7.3, eq. 7.19-7.21            per strategy: rise_time,
                                                          circle_peak_error, mini_excursion
+multi_arm_box_circle      ch. 8 (a), eq. 8.13, G⁻¹       circle_error, tension_error,
+                                                         path_change
+multi_arm_plate_line      ch. 8 (b), virtual linkage     position_error, orientation_error,
+                                                         internal_force_error
+multi_arm_pandas_posture  ch. 8 (c), Theorem 4, eq. 8.21 joint_swing, path_change
 ========================  =============================  ====================================
 
 The singularity scenarios (``fig_5_5``, ``fig_5_6``) run :class:`osc.SingularityAwareController`
@@ -38,6 +43,15 @@ numeric detector) and ``distance`` (m) / ``angle`` (rad).
 with three strategies (the gantry alone, whole-system control without and with the mid-range
 potential of :class:`osc.DextrousCoordination`); its ``strategies`` entry maps each strategy's
 name to its metrics.
+
+The chapter 8 scenarios (``multi_arm_*``) run :class:`osc.MultiArmTracking` on osc-sim's
+closed-chain ``RigSimulator`` (RK4 with projection onto the loop closures) for the bundled
+rigs; they take ``dt`` (the servo period = simulator step) and, for (a) and (c),
+``per_stage`` (the control law at every RK4 stage), not the single-arm overrides. Their runs
+hold ``t``, ``position`` and ``reference`` (N, 3), ``orientation_error`` (N,),
+``internal_commanded`` and ``internal_measured`` (N, 6N − 6: tensions, then internal
+moments, measured from the simulator's grasp wrenches), ``q`` (N, n) and
+``max_closure_error``; ``csv`` has a leading ``run`` column.
 """
 
 from . import _native
@@ -51,6 +65,9 @@ robustness = _native.scenario_robustness
 fig_5_5 = _native.scenario_fig_5_5
 fig_5_6 = _native.scenario_fig_5_6
 macro_mini_coordination = _native.scenario_macro_mini_coordination
+multi_arm_box_circle = _native.scenario_multi_arm_box_circle
+multi_arm_plate_line = _native.scenario_multi_arm_plate_line
+multi_arm_pandas_posture = _native.scenario_multi_arm_pandas_posture
 
 __all__ = [
     "dynamic_consistency",
@@ -62,4 +79,7 @@ __all__ = [
     "fig_5_5",
     "fig_5_6",
     "macro_mini_coordination",
+    "multi_arm_box_circle",
+    "multi_arm_plate_line",
+    "multi_arm_pandas_posture",
 ]
