@@ -5,8 +5,10 @@
 //!
 //! The reference is a dict of the entries of `MultiArmTracking.torque` (position, velocity,
 //! acceleration, orientation, angular_velocity, angular_acceleration, internal_forces): fixed,
-//! or with one more leading dimension, one sample per step. It is parsed (and validated) before
-//! the loop; the loop itself allocates only inside rapier's step.
+//! or with one more leading dimension, one sample per step — parsed (and validated) before the
+//! loop, which then allocates only inside rapier's step — or a callable `t -> dict`, called at
+//! every step with the GIL taken for that call only (as `Simulator.run`). Ctrl-C stops a run
+//! within 256 steps (KeyboardInterrupt; the state is that of the last completed step).
 
 use osc_core::controller::{ControlInput, Controller};
 use osc_core::multi_arm::MultiArmReference;
@@ -149,12 +151,8 @@ fn reference_from<'py>(
     })
 }
 
-/// The references of a run of `steps` steps: one fixed, or one per step.
-fn references<'py>(
-    dict: &Bound<'py, PyDict>,
-    steps: usize,
-    internal_dim: usize,
-) -> PyResult<Vec<MultiArmReference>> {
+/// Checks that every key of a reference dict is one of [`KEYS`].
+fn check_keys(dict: &Bound<'_, PyDict>) -> PyResult<()> {
     for (k, _) in dict.iter() {
         let name: String = k
             .extract()
@@ -166,6 +164,110 @@ fn references<'py>(
             )));
         }
     }
+    Ok(())
+}
+
+/// Where the reference of each step comes from.
+enum RigReference {
+    /// Parsed before the run: one fixed reference, or one per step.
+    Parsed(Vec<MultiArmReference>),
+    /// A Python function of time, with the reference it returned last and the exception it
+    /// raised, if any.
+    Callable {
+        function: Py<PyAny>,
+        current: MultiArmReference,
+        internal_dim: usize,
+        error: Option<PyErr>,
+    },
+}
+
+impl RigReference {
+    /// The source from the `reference` argument of `run`, for a run of `steps` steps from
+    /// time `t0` (a callable is called once at `t0` to check it).
+    fn new(
+        reference: &Bound<'_, PyAny>,
+        steps: usize,
+        internal_dim: usize,
+        t0: f64,
+    ) -> PyResult<Self> {
+        if let Ok(dict) = reference.cast::<PyDict>() {
+            return Ok(Self::Parsed(references(dict, steps, internal_dim)?));
+        }
+        if reference.is_callable() {
+            let current = returned(&reference.call1((t0,))?, internal_dim)?;
+            return Ok(Self::Callable {
+                function: reference.clone().unbind(),
+                current,
+                internal_dim,
+                error: None,
+            });
+        }
+        Err(osc_error(format!(
+            "`reference` must be a dict with the entries {} (fixed, or one sample per step), \
+             or a callable t -> dict",
+            KEYS.join(", ")
+        )))
+    }
+
+    /// The reference of step `k` at time `t` (a callable is called with the GIL); `None` when
+    /// the callable raised or returned a bad dict (the exception is kept in `error`).
+    fn at(&mut self, k: usize, t: f64) -> Option<&MultiArmReference> {
+        match self {
+            Self::Parsed(refs) => Some(&refs[k.min(refs.len() - 1)]),
+            Self::Callable {
+                function,
+                current,
+                internal_dim,
+                error,
+            } => {
+                let value = Python::attach(|py| {
+                    returned(function.bind(py).call1((t,))?.as_any(), *internal_dim)
+                });
+                match value {
+                    Ok(r) => {
+                        *current = r;
+                        Some(current)
+                    }
+                    Err(e) => {
+                        *error = Some(e);
+                        None
+                    }
+                }
+            }
+        }
+    }
+
+    /// The exception a reference function raised, if any.
+    fn take_error(&mut self) -> Option<PyErr> {
+        match self {
+            Self::Parsed(_) => None,
+            Self::Callable { error, .. } => error.take(),
+        }
+    }
+}
+
+/// The reference a reference function returned.
+fn returned(value: &Bound<'_, PyAny>, internal_dim: usize) -> PyResult<MultiArmReference> {
+    let dict = value.cast::<PyDict>().map_err(|_| {
+        osc_error("the `reference` function must return a dict of the reference entries")
+    })?;
+    check_keys(dict)?;
+    if dict.get_item("position")?.is_none() {
+        return Err(osc_error("`reference` needs \"position\" (3)"));
+    }
+    reference_from(
+        &|name| Ok(dict.get_item(name)?.filter(|v| !v.is_none())),
+        internal_dim,
+    )
+}
+
+/// The references of a run of `steps` steps: one fixed, or one per step.
+fn references<'py>(
+    dict: &Bound<'py, PyDict>,
+    steps: usize,
+    internal_dim: usize,
+) -> PyResult<Vec<MultiArmReference>> {
+    check_keys(dict)?;
     let position = dict
         .get_item("position")?
         .ok_or_else(|| osc_error("`reference` needs \"position\" (3, or (steps, 3))"))?;
@@ -211,13 +313,16 @@ fn references<'py>(
     Ok(out)
 }
 
+/// Steps between two checks for Ctrl-C in a run.
+const SIGNAL_CHECK_STEPS: usize = 256;
+
 /// The body of both `run` methods (their docstrings).
 fn run_loop<'py, P: RigPlant + Send>(
     py: Python<'py>,
     sim: &mut P,
     duration: f64,
     mut controller: PyRefMut<'py, PyMultiArmTracking>,
-    reference: &Bound<'py, PyDict>,
+    reference: &Bound<'py, PyAny>,
     record_every: usize,
 ) -> PyResult<Bound<'py, PyDict>> {
     if !(duration.is_finite() && duration >= 0.0) {
@@ -230,7 +335,7 @@ fn run_loop<'py, P: RigPlant + Send>(
     }
     let steps = (duration / sim.dt() - 1e-9).ceil().max(0.0) as usize;
     let internal_dim = controller.internal_dim();
-    let refs = references(reference, steps.max(1), internal_dim)?;
+    let mut refs = RigReference::new(reference, steps.max(1), internal_dim, sim.time())?;
     let (rig, data, ctrl) = controller.loop_parts();
     if rig != sim.rig() {
         return Err(osc_error(
@@ -241,10 +346,19 @@ fn run_loop<'py, P: RigPlant + Send>(
     let rows = steps / record_every + 1 + usize::from(!steps.is_multiple_of(record_every));
     let mut rec = Record::new(rows, dof, arms);
     let mut tau = vec![0.0; dof];
+    let mut interrupt: Option<PyErr> = None;
     let result = py.detach(|| -> Result<(), String> {
         let mut err3 = [0.0; 3];
         for k in 0..steps {
-            let r = &refs[k.min(refs.len() - 1)];
+            if k % SIGNAL_CHECK_STEPS == SIGNAL_CHECK_STEPS - 1 {
+                if let Err(e) = Python::attach(|py| py.check_signals()) {
+                    interrupt = Some(e);
+                    return Err(String::new());
+                }
+            }
+            let Some(r) = refs.at(k, sim.time()) else {
+                return Err(String::new());
+            };
             let input = ControlInput::new(sim.q(), sim.qd()).at_time(sim.time());
             ctrl.torque(rig, data, &input, r, &mut tau)
                 .map_err(|e| e.to_string())?;
@@ -263,6 +377,9 @@ fn run_loop<'py, P: RigPlant + Send>(
     });
     if steps > 0 && result.is_ok() {
         controller.set_stepped();
+    }
+    if let Some(e) = interrupt.or_else(|| refs.take_error()) {
+        return Err(e);
     }
     result.map_err(osc_error)?;
     rec.into_dict(py)
@@ -283,18 +400,21 @@ impl PyRapierRig {
     ///
     /// `reference`: a dict of the entries of `MultiArmTracking.torque` (position, velocity,
     /// acceleration, orientation, angular_velocity, angular_acceleration, internal_forces),
-    /// fixed, or with one more leading dimension: one sample per step.
+    /// fixed, or with one more leading dimension: one sample per step; or a callable t -> dict
+    /// of those entries, called at every step (with the GIL, for that call only).
     ///
     /// Raises:
     ///     OscError: a controller for another rig, a bad reference, a failing control step or
     ///         a diverged simulation step.
+    ///     KeyboardInterrupt: Ctrl-C (checked every 256 steps); the exception a reference
+    ///         function raised, as it is. The state is that of the last completed step.
     #[pyo3(signature = (duration, controller, reference, *, record_every = 1))]
     fn run<'py>(
         &mut self,
         py: Python<'py>,
         duration: f64,
         controller: PyRefMut<'py, PyMultiArmTracking>,
-        reference: &Bound<'py, PyDict>,
+        reference: &Bound<'py, PyAny>,
         record_every: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
         let out = run_loop(
@@ -327,7 +447,7 @@ impl PyRigSimulator {
         py: Python<'py>,
         duration: f64,
         controller: PyRefMut<'py, PyMultiArmTracking>,
-        reference: &Bound<'py, PyDict>,
+        reference: &Bound<'py, PyAny>,
         record_every: usize,
     ) -> PyResult<Bound<'py, PyDict>> {
         run_loop(

@@ -437,6 +437,13 @@ def test_rapier_rig_run_is_the_python_loop():
     np.testing.assert_array_equal(rec["q"][-1], manual_sim.q)
     np.testing.assert_array_equal(rec["grasp_wrenches"][1:], np.array(wrenches))
     np.testing.assert_allclose(ctrl.grasp_wrenches, manual_ctrl.grasp_wrenches, atol=0)
+    # The same reference as a function of time.
+    def at(t):
+        k = int(round(t / dt))
+        return dict(position=position[k], velocity=velocity[k], orientation=pose[:3, :3],
+                    internal_forces=internal[k])
+    rec_f = osc.RapierRig(rig, q).run(steps * dt, osc.MultiArmTracking(rig, 400.0, 40.0), at)
+    np.testing.assert_array_equal(rec_f["q"], rec["q"])
     np.testing.assert_allclose(rec["object_position"][-1], sim.object_pose[:3, 3], atol=0)
     # The measured tension follows the set-point change (rapier's bound: about 0.1 N).
     vl = osc.VirtualLinkage(2)

@@ -100,3 +100,102 @@ def test_run_holds_the_box_with_the_commanded_tension(box):
                            internal_forces=[10.0, 0, 0, 0, 0, 0])
         sim2.step(tau)
     np.testing.assert_allclose(sim2.q, sim.q, atol=1e-12)
+
+
+def circle_reference(pose, radius=0.02, period=0.5):
+    """t -> dict: the object's point on a horizontal circle about its start, tension 8 N."""
+    c0 = pose[:3, 3]
+
+    def reference(t):
+        w = 2 * np.pi / period
+        th = w * t
+        return dict(
+            position=c0 + radius * np.array([np.cos(th) - 1.0, np.sin(th), 0.0]),
+            velocity=radius * w * np.array([-np.sin(th), np.cos(th), 0.0]),
+            acceleration=-radius * w * w * np.array([np.cos(th), np.sin(th), 0.0]),
+            orientation=pose[:3, :3],
+            internal_forces=[8.0, 0, 0, 0, 0, 0],
+        )
+
+    return reference
+
+
+def test_run_with_a_reference_function_equals_the_sampled_reference(box):
+    rig, q, pose = box
+    ref = circle_reference(pose)
+    steps = 150
+    times = []
+
+    def logged(t):
+        times.append(t)
+        return ref(t)
+
+    sim = osc.RigSimulator(rig)
+    sim.assemble(q, object_pose=pose)
+    rec = sim.run(steps * 1e-3, osc.MultiArmTracking(rig, 400.0, 40.0), logged)
+    # Called once to check it, then at every step's time.
+    np.testing.assert_allclose(times[1:], np.arange(steps) * 1e-3, atol=1e-12)
+    samples = [ref(k * 1e-3) for k in range(steps)]
+    sampled = {key: np.array([s[key] for s in samples]) for key in samples[0]}
+    sim2 = osc.RigSimulator(rig)
+    sim2.assemble(q, object_pose=pose)
+    rec2 = sim2.run(steps * 1e-3, osc.MultiArmTracking(rig, 400.0, 40.0), sampled)
+    np.testing.assert_array_equal(rec["q"], rec2["q"])
+    np.testing.assert_array_equal(rec["tau"], rec2["tau"])
+    # The circle starts at speed from rest: a transient of 1.8 mm on the 2 cm circle.
+    assert np.abs(rec["position_error"]).max() < 5e-3
+
+
+def test_run_reference_function_errors(box):
+    rig, q, pose = box
+    sim = osc.RigSimulator(rig)
+    sim.assemble(q, object_pose=pose)
+    ctrl = osc.MultiArmTracking(rig, 400.0, 40.0)
+    ref = circle_reference(pose)
+
+    def failing(t):
+        if t > 0.01:
+            raise ValueError("reference failed")
+        return ref(t)
+
+    with pytest.raises(ValueError, match="reference failed"):
+        sim.run(0.05, ctrl, failing)
+    # The state is that of the last completed step (t = 0.011 s).
+    assert abs(sim.t - 0.011) < 1e-12 and np.all(np.isfinite(sim.q))
+    with pytest.raises(osc.OscError, match="must return a dict"):
+        sim.run(0.01, ctrl, lambda t: [0.0, 0.0, 0.0])
+    with pytest.raises(osc.OscError, match="unknown entry"):
+        sim.run(0.01, ctrl, lambda t: dict(ref(t), speed=1.0))
+    with pytest.raises(osc.OscError, match="position"):
+        sim.run(0.01, ctrl, lambda t: dict(orientation=pose[:3, :3]))
+    with pytest.raises(osc.OscError, match="callable"):
+        sim.run(0.01, ctrl, 3.0)
+
+
+def test_run_stops_on_ctrl_c(box):
+    import signal
+    import time
+
+    rig, q, pose = box
+    sim = osc.RigSimulator(rig)
+    sim.assemble(q, object_pose=pose)
+    ctrl = osc.MultiArmTracking(rig, 400.0, 40.0)
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    # SIGALRM (see test_simulator.py's Ctrl-C test): the run checks between chunks of steps.
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            sim.run(1000.0, ctrl, dict(position=pose[:3, 3], orientation=pose[:3, :3]))
+        elapsed = time.perf_counter() - t0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert elapsed < 5.0, elapsed
+    steps = sim.t / 1e-3
+    assert abs(steps - round(steps)) < 1e-6 and 0 < steps < 1_000_000
+    assert np.all(np.isfinite(sim.q))

@@ -731,7 +731,12 @@ class RigSimulator:
     def constraint_error(self) -> float: ...
     def mechanical_energy(self) -> float: ...
     def run(
-        self, duration: float, controller: "MultiArmTracking", reference: Dict[str, Any], *, record_every: int = 1
+        self,
+        duration: float,
+        controller: "MultiArmTracking",
+        reference: Union[Dict[str, Any], Callable[[float], Dict[str, Any]]],
+        *,
+        record_every: int = 1,
     ) -> Dict[str, Array]:
         """As RapierRig.run, on the closed-chain integrator (GIL-free loop)."""
 class AugmentedObject:
@@ -1631,13 +1636,14 @@ class RapierRig:
         self,
         duration: float,
         controller: MultiArmTracking,
-        reference: Dict[str, Any],
+        reference: Union[Dict[str, Any], Callable[[float], Dict[str, Any]]],
         *,
         record_every: int = 1,
     ) -> Dict[str, Array]:
         """Runs ``controller`` (for this rig) for ``duration`` s in Rust without the GIL, one
         control step per step. ``reference``: the entries of ``MultiArmTracking.torque``
-        (fixed, or one sample per step). Returns t, q, qd, tau, object_position,
+        (fixed, or one sample per step), or a callable t -> dict of them (called every step,
+        with the GIL). Ctrl-C stops the run within 256 steps. Returns t, q, qd, tau, object_position,
         object_rotation, grasp_wrenches (K, N, 6), position_error, loop_closure_error."""
 
 def scenario_dynamic_consistency(
