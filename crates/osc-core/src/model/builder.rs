@@ -1,8 +1,24 @@
+use std::collections::HashSet;
+
 use nalgebra::Vector3;
 
 use super::{DEFAULT_GRAVITY_ACCELERATION, Frame, Joint, JointAxis, JointKind, JointLimits, Model};
 use crate::spatial::{SpatialInertia, Transform};
 use crate::{OscError, Result};
+
+/// The largest link mass a model may have (kg). Heavier links are a units or typing error
+/// (`mass="1e308"` would make A(q) overflow and every other link's inertia vanish in it).
+pub const MAX_LINK_MASS: f64 = 1e9;
+
+/// The largest coordinate of a joint or frame placement (m): a larger offset is a units or
+/// typing error, and offsets near f64's range (1e308) make A(q) overflow to infinity.
+pub const MAX_PLACEMENT_OFFSET: f64 = 1e6;
+
+/// The largest entry of a body's rotational inertia about its frame origin (kg·m²) and of its
+/// first moment (kg·m): a link of [`MAX_LINK_MASS`] with its centre of mass
+/// [`MAX_PLACEMENT_OFFSET`] away.
+pub const MAX_INERTIA_ENTRY: f64 = MAX_LINK_MASS * MAX_PLACEMENT_OFFSET * MAX_PLACEMENT_OFFSET;
+const MAX_FIRST_MOMENT_ENTRY: f64 = MAX_LINK_MASS * MAX_PLACEMENT_OFFSET;
 
 /// Builds a [`Model`] joint by joint.
 ///
@@ -29,6 +45,9 @@ pub struct ModelBuilder {
     frames: Vec<Frame>,
     gravity_acceleration: Vector3<f64>,
     warnings: Vec<String>,
+    /// The names used so far (duplicate checks in O(1): a 10⁴-link chain loads in linear time).
+    joint_names: HashSet<String>,
+    frame_names: HashSet<String>,
 }
 
 impl ModelBuilder {
@@ -42,6 +61,8 @@ impl ModelBuilder {
             frames: Vec::new(),
             gravity_acceleration: DEFAULT_GRAVITY_ACCELERATION,
             warnings: Vec::new(),
+            joint_names: HashSet::new(),
+            frame_names: HashSet::new(),
         }
     }
 
@@ -64,7 +85,7 @@ impl ModelBuilder {
                 )));
             }
         }
-        if self.joints.iter().any(|j| j.name == name) {
+        if self.joint_names.contains(&name) {
             return Err(OscError::InvalidModel(format!(
                 "duplicate joint name `{name}`"
             )));
@@ -73,6 +94,7 @@ impl ModelBuilder {
             OscError::InvalidModel(format!("joint `{name}`: zero or non-finite axis"))
         })?;
         check_transform(&name, &placement)?;
+        self.joint_names.insert(name.clone());
         self.joints.push(Joint {
             name,
             kind,
@@ -167,12 +189,13 @@ impl ModelBuilder {
                 )));
             }
         }
-        if self.frames.iter().any(|f| f.name == name) {
+        if self.frame_names.contains(&name) {
             return Err(OscError::InvalidModel(format!(
                 "duplicate frame name `{name}`"
             )));
         }
         check_transform(&name, &placement)?;
+        self.frame_names.insert(name.clone());
         self.frames.push(Frame {
             name,
             body,
@@ -199,16 +222,7 @@ impl ModelBuilder {
 
     /// Finishes the model.
     pub fn build(self) -> Result<Model> {
-        let n = self.joints.len();
-        let mut supports: Vec<Vec<usize>> = Vec::with_capacity(n);
-        for i in 0..n {
-            let mut s = match self.parents[i] {
-                Some(p) => supports[p].clone(),
-                None => Vec::new(),
-            };
-            s.push(i);
-            supports.push(s);
-        }
+        let supports = super::support::Supports::new(&self.parents);
         for (inertia, joint) in self.inertias.iter().zip(&self.joints) {
             let ok = inertia.mass.is_finite()
                 && inertia.mass >= 0.0
@@ -218,6 +232,16 @@ impl ModelBuilder {
                 return Err(OscError::InvalidModel(format!(
                     "body moved by joint `{}`: negative or non-finite inertia",
                     joint.name
+                )));
+            }
+            let plausible = inertia.mass <= MAX_LINK_MASS
+                && inertia.first_moment.amax() <= MAX_FIRST_MOMENT_ENTRY
+                && inertia.inertia_origin.amax() <= MAX_INERTIA_ENTRY;
+            if !plausible {
+                return Err(OscError::InvalidModel(format!(
+                    "body moved by joint `{}`: inertia out of range (mass {:e} kg, at most \
+                     {MAX_LINK_MASS:e} kg; inertia entries at most {MAX_INERTIA_ENTRY:e} kg·m²)",
+                    joint.name, inertia.mass
                 )));
             }
         }
@@ -261,6 +285,13 @@ fn check_transform(name: &str, t: &Transform) -> Result<()> {
     if !finite || !orthonormal {
         return Err(OscError::InvalidModel(format!(
             "`{name}`: placement is not a rigid transformation"
+        )));
+    }
+    let offset = t.translation.amax();
+    if offset > MAX_PLACEMENT_OFFSET {
+        return Err(OscError::InvalidModel(format!(
+            "`{name}`: placement offset {offset:e} m is out of range (at most \
+             {MAX_PLACEMENT_OFFSET:e} m)"
         )));
     }
     Ok(())

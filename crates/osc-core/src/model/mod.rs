@@ -13,9 +13,10 @@ mod data;
 pub mod dh;
 mod joint;
 mod sin_cos;
+mod support;
 pub mod urdf;
 
-pub use builder::ModelBuilder;
+pub use builder::{MAX_INERTIA_ENTRY, MAX_LINK_MASS, MAX_PLACEMENT_OFFSET, ModelBuilder};
 pub use data::Data;
 pub(crate) use data::Scratch;
 pub use joint::{Joint, JointAxis, JointKind, JointLimits};
@@ -58,8 +59,8 @@ pub struct Model {
     pub(crate) inertias: Vec<SpatialInertia>,
     pub(crate) frames: Vec<Frame>,
     pub(crate) gravity_acceleration: Vector3<f64>,
-    /// `supports[i]`: bodies on the path from the base to body i, in increasing order, i included.
-    pub(crate) supports: Vec<Vec<usize>>,
+    /// The bodies on the path from the base to each body, in increasing order, itself included.
+    pub(crate) supports: support::Supports,
     /// What a loader changed or interpreted on the way (see [`Model::warnings`]).
     pub(crate) warnings: Vec<String>,
 }
@@ -106,13 +107,13 @@ impl Model {
 
     /// Bodies from the base to body i (i included), in increasing order.
     pub fn support(&self, i: usize) -> &[usize] {
-        &self.supports[i]
+        self.supports.of(i)
     }
 
     /// True when body `ancestor` is on the path from the base to body `body` (or is `body`).
     #[inline]
     pub fn is_ancestor(&self, ancestor: usize, body: usize) -> bool {
-        self.supports[body].binary_search(&ancestor).is_ok()
+        self.supports.of(body).binary_search(&ancestor).is_ok()
     }
 
     /// Inertia of body i in its own frame (including merged fixed children).

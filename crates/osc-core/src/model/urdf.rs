@@ -104,9 +104,8 @@ use crate::{OscError, Result};
 /// The source name used in errors for URDF given as a string.
 pub const STRING_SOURCE: &str = "<string>";
 
-/// The largest link mass the loader accepts (kg). Heavier links are a units or typing error
-/// (`mass="1e308"` would make A(q) overflow-prone and every other link's inertia vanish in it).
-pub const MAX_LINK_MASS: f64 = 1e9;
+/// The largest link mass the loader accepts (kg), the builder's bound ([`super::ModelBuilder`]).
+pub use super::MAX_LINK_MASS;
 
 /// The deepest element nesting the loader accepts (a URDF needs about 6 levels).
 pub const MAX_XML_DEPTH: usize = 256;
@@ -207,6 +206,8 @@ struct TransmissionSpec {
 struct Tree {
     /// Joint indices having link l as parent, in file order.
     children: Vec<Vec<usize>>,
+    /// (parent link, child link) of each joint, by index in the file.
+    joint_links: Vec<(usize, usize)>,
     root: usize,
 }
 
@@ -243,8 +244,7 @@ fn build(
     let mut stack: Vec<usize> = tree.children[tree.root].iter().rev().copied().collect();
     while let Some(j) = stack.pop() {
         let joint = &robot.joints[j];
-        let parent_link = link_index(robot, &joint.parent.link);
-        let child_link = link_index(robot, &joint.child.link);
+        let (parent_link, child_link) = tree.joint_links[j];
         let (parent_body, parent_pose) = attachment[parent_link]
             .ok_or_else(|| format!("joint `{}`: internal error, parent not placed", joint.name))?;
         let origin = joint_origin(joint)?;
@@ -255,8 +255,14 @@ fn build(
                 (parent_body, placement, false)
             }
             _ => {
-                let body =
-                    add_moving_joint(&mut builder, robot, options, joint, parent_body, placement)?;
+                let body = add_moving_joint(
+                    &mut builder,
+                    &robot.links[child_link],
+                    options,
+                    joint,
+                    parent_body,
+                    placement,
+                )?;
                 body_of_joint.insert(joint.name.as_str(), Some(body));
                 (Some(body), Transform::identity(), true)
             }
@@ -431,6 +437,7 @@ fn resolve_tree(robot: &urdf_rs::Robot) -> std::result::Result<Tree, String> {
     let n = robot.links.len();
     let mut parent_joint: Vec<Option<usize>> = vec![None; n];
     let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+    let mut joint_links = Vec::with_capacity(robot.joints.len());
     for (j, joint) in robot.joints.iter().enumerate() {
         let parent = *links.get(joint.parent.link.as_str()).ok_or_else(|| {
             format!(
@@ -452,6 +459,7 @@ fn resolve_tree(robot: &urdf_rs::Robot) -> std::result::Result<Tree, String> {
         }
         parent_joint[child] = Some(j);
         children[parent].push(j);
+        joint_links.push((parent, child));
     }
     let roots: Vec<usize> = (0..n).filter(|&l| parent_joint[l].is_none()).collect();
     let root = match roots.as_slice() {
@@ -475,13 +483,17 @@ fn resolve_tree(robot: &urdf_rs::Robot) -> std::result::Result<Tree, String> {
     while let Some(l) = stack.pop() {
         reached[l] = true;
         for &j in &children[l] {
-            stack.push(links[robot.joints[j].child.link.as_str()]);
+            stack.push(joint_links[j].1);
         }
     }
     if let Some(l) = reached.iter().position(|r| !r) {
         return Err(cycle_message(robot, &parent_joint, l));
     }
-    Ok(Tree { children, root })
+    Ok(Tree {
+        children,
+        joint_links,
+        root,
+    })
 }
 
 /// Follows parent joints from link `start` until a link repeats and names the joints of the
@@ -527,7 +539,7 @@ fn joint_origin(joint: &urdf_rs::Joint) -> std::result::Result<Transform, String
 /// friction; returns the body index.
 fn add_moving_joint(
     builder: &mut ModelBuilder,
-    robot: &urdf_rs::Robot,
+    child: &urdf_rs::Link,
     options: &UrdfOptions,
     joint: &urdf_rs::Joint,
     parent_body: Option<usize>,
@@ -546,7 +558,6 @@ fn add_moving_joint(
             axis.x, axis.y, axis.z
         ));
     }
-    let child = &robot.links[link_index(robot, &joint.child.link)];
     let inertia = link_inertia(child, options, builder)?;
     let body = builder
         .add_joint(
