@@ -302,6 +302,136 @@ fn a_servo_tick_allocates_nothing() {
     );
 }
 
+/// The allocations of a 1-tick and of a 100-tick run of `control` on `sim` (after warm-up).
+fn run_allocations<C, S>(sim: &mut Simulator, control: &mut ControlLoop<C, S>) -> (u64, u64)
+where
+    C: Controller<System = Model>,
+    S: osc_sim::ReferenceSource<C::Reference>,
+{
+    let short = allocations_after_warm_up(|| {
+        sim.run(1e-3, control, None).unwrap();
+    });
+    let long = allocations_after_warm_up(|| {
+        sim.run(0.1, control, None).unwrap();
+    });
+    (short as u64, long as u64)
+}
+
+#[test]
+fn every_built_in_controller_in_the_loop_allocates_nothing_per_tick() {
+    // The whole servo tick — measure, the controller's torque, set_command, step — for the
+    // joint-space and operational-space controllers and every integrator: a 100-tick run
+    // allocates what a 1-tick run does (the run's own buffers), i.e. nothing per tick.
+    use osc_core::control::{ComputedTorque, JointPid, JointReference};
+    use osc_core::operational::controllers::{
+        DynamicDecoupling, GoalPositionController, PassiveController, ServoGains, TaskCommand,
+        TrajectoryTracking, TwoRateController,
+    };
+    use osc_core::operational::reference::{PoseReference, PoseSetPoint};
+    use osc_core::operational::{Task, TaskSelection};
+    let model = puma();
+    let q0 = [0.1, -0.5, 0.4, 0.2, 0.3, 0.1];
+    let task = Task::new(&model, "flange", TaskSelection::Pose).unwrap();
+    let g = ServoGains::new(100.0, 20.0).unwrap();
+    let decoupling = DynamicDecoupling::new(&model, task).unwrap();
+    let mut data = model.create_data();
+    let pose = osc_core::kinematics::frame_pose(&model, &mut data, &q0, task.frame).unwrap();
+    let set_point = PoseSetPoint::new(pose.translation, pose.rotation).unwrap();
+    let held = PoseReference::stationary(pose.translation, pose.rotation).unwrap();
+    let joint = JointReference::set_point(&[0.0; 6]).unwrap();
+    for integrator in Integrator::ALL {
+        let mut sim = Simulator::new(
+            model.clone(),
+            SimulatorConfig {
+                progress: ProgressMode::Off,
+                ..SimulatorConfig::with_integrator(integrator)
+            },
+        )
+        .unwrap();
+        sim.set_state(0.0, &q0, &[0.0; 6]).unwrap();
+        let mut counts = Vec::new();
+        let m = model.clone();
+        counts.push((
+            "zero torque",
+            run_allocations(&mut sim, &mut ControlLoop::fixed(ZeroTorque, m.clone(), ())),
+        ));
+        let pid = JointPid::new(&[50.0; 6], &[1.0; 6], &[10.0; 6])
+            .unwrap()
+            .with_sample_period(1e-3)
+            .unwrap();
+        counts.push((
+            "PID",
+            run_allocations(
+                &mut sim,
+                &mut ControlLoop::fixed(pid, m.clone(), joint.clone()),
+            ),
+        ));
+        let ct = ComputedTorque::new(&model, &[50.0; 6], &[10.0; 6]).unwrap();
+        counts.push((
+            "computed torque",
+            run_allocations(
+                &mut sim,
+                &mut ControlLoop::fixed(ct, m.clone(), joint.clone()),
+            ),
+        ));
+        let command = TaskCommand::new(&[0.1; 6]).unwrap();
+        counts.push((
+            "decoupling",
+            run_allocations(
+                &mut sim,
+                &mut ControlLoop::fixed(decoupling.clone(), m.clone(), command),
+            ),
+        ));
+        let passive = PassiveController::new(&model, task, g, g).unwrap();
+        counts.push((
+            "passive",
+            run_allocations(
+                &mut sim,
+                &mut ControlLoop::fixed(passive, m.clone(), set_point),
+            ),
+        ));
+        let goal = GoalPositionController::new(decoupling.clone(), g, 0.5, g, 1.0).unwrap();
+        counts.push((
+            "goal position",
+            run_allocations(
+                &mut sim,
+                &mut ControlLoop::fixed(goal, m.clone(), set_point),
+            ),
+        ));
+        let tracking = TrajectoryTracking::new(decoupling.clone(), g, g);
+        counts.push((
+            "trajectory tracking",
+            run_allocations(&mut sim, &mut ControlLoop::fixed(tracking, m.clone(), held)),
+        ));
+        // The two-rate controller with its low-rate refresh every 5 servo ticks.
+        let mut sim_two_rate = Simulator::new(
+            model.clone(),
+            SimulatorConfig {
+                servo_period: Some(1e-3),
+                refresh_period: Some(5e-3),
+                progress: ProgressMode::Off,
+                ..SimulatorConfig::with_integrator(integrator)
+            },
+        )
+        .unwrap();
+        sim_two_rate.set_state(0.0, &q0, &[0.0; 6]).unwrap();
+        let two_rate = TwoRateController::new(&model, decoupling.clone(), g, g).unwrap();
+        counts.push((
+            "two-rate",
+            run_allocations(
+                &mut sim_two_rate,
+                &mut ControlLoop::fixed(two_rate, m.clone(), held),
+            ),
+        ));
+        for (name, (short, long)) in counts {
+            assert_eq!(
+                short, long,
+                "{integrator:?}, {name}: {short} allocations in a 1-tick run, {long} in 100 ticks"
+            );
+        }
+    }
+}
+
 /// Joint PD with gravity compensation, Γ = g(q) + K_p (q_d − q) − K_v q̇, on the measured state.
 struct JointPd {
     goal: Vec<f64>,
