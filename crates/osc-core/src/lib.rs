@@ -75,6 +75,13 @@
 //! * *force* is operational (F, μ, p), *torque* is joint space (Γ, g, Γ0).
 //! * State arguments are `q`, `qd` (q̇), `qdd` (q̈) and `tau` (Γ) everywhere.
 
+// No panic paths in library code (issue 14): input reaches no `unwrap`, `expect` or `panic!`;
+// `scripts/check_lints.sh` (run by `.ci/run`) denies them with clippy. Test code may use them.
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+
 pub mod control;
 pub mod controller;
 pub mod dynamics;

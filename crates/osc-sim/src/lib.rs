@@ -38,6 +38,13 @@
 //! assert!((sim.mechanical_energy().unwrap() - e0).abs() < 1e-6 * (1.0 + e0.abs()));
 //! ```
 
+// No panic paths in library code (issue 14): input reaches no `unwrap`, `expect` or `panic!`;
+// `scripts/check_lints.sh` (run by `.ci/run`) denies them with clippy. Test code may use them.
+#![cfg_attr(
+    not(test),
+    deny(clippy::unwrap_used, clippy::expect_used, clippy::panic)
+)]
+
 pub mod actuation;
 pub mod contact;
 pub mod error;

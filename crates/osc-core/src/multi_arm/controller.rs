@@ -262,7 +262,13 @@ impl Controller for MultiArmTracking {
         let x = pose.translation;
         match self.distribution {
             WrenchDistribution::VirtualLinkage => {
-                let linkage = self.linkage.as_mut().expect("built for this distribution");
+                // Built by `new` for this distribution.
+                let Some(linkage) = self.linkage.as_mut() else {
+                    return Err(OscError::InvalidArgument {
+                        argument: "distribution",
+                        reason: "the controller has no virtual linkage".into(),
+                    });
+                };
                 for (i, p) in self.grasp_points.iter_mut().enumerate() {
                     *p = *aug.grasp_point(i);
                 }

@@ -222,7 +222,8 @@ impl MultiArmRig {
 
     /// Total number of joints, Σ nᵢ.
     pub fn dof(&self) -> usize {
-        *self.offsets.last().expect("offsets has N + 1 entries")
+        // `offsets` has N + 1 entries (N ≥ 1), the last being Σ nᵢ.
+        self.offsets.last().copied().unwrap_or(0)
     }
 
     /// Where arm `i`'s joints sit in the rig's stacked q, q̇ and Γ.

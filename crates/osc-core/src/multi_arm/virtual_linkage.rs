@@ -400,10 +400,12 @@ impl VirtualLinkage {
             put(0, &(0.5 * f_r - e * t - g), &n1);
             put(1, &(0.5 * f_r + e * t + g), &n2);
         } else {
-            let metric = self
-                .resultant_metric
-                .as_ref()
-                .expect("set by a successful update");
+            // Set by every successful update with N ≥ 3 (checked above).
+            let Some(metric) = self.resultant_metric.as_ref() else {
+                return Err(OscError::SingularMatrix {
+                    what: "grasp matrix G (no successful update(points, x) yet)",
+                });
+            };
             let mut c_n = n_r;
             for i in 0..self.grasps {
                 c_n -= Vector3::from_column_slice(&moments[3 * i..3 * i + 3]);
