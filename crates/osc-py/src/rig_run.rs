@@ -22,6 +22,7 @@ use crate::errors::osc_error;
 use crate::multi_arm_controller::PyMultiArmTracking;
 use crate::rapier_rig::PyRapierRig;
 use crate::rig_simulator::PyRigSimulator;
+use crate::run::TICKS_PER_SIGNAL_CHECK;
 
 /// What the rig loop needs of a closed-chain plant.
 pub(crate) trait RigPlant {
@@ -313,9 +314,6 @@ fn references<'py>(
     Ok(out)
 }
 
-/// Steps between two checks for Ctrl-C in a run.
-const SIGNAL_CHECK_STEPS: usize = 256;
-
 /// The body of both `run` methods (their docstrings).
 fn run_loop<'py, P: RigPlant + Send>(
     py: Python<'py>,
@@ -350,7 +348,7 @@ fn run_loop<'py, P: RigPlant + Send>(
     let result = py.detach(|| -> Result<(), String> {
         let mut err3 = [0.0; 3];
         for k in 0..steps {
-            if k % SIGNAL_CHECK_STEPS == SIGNAL_CHECK_STEPS - 1 {
+            if (k as u64 + 1).is_multiple_of(TICKS_PER_SIGNAL_CHECK) {
                 if let Err(e) = Python::attach(|py| py.check_signals()) {
                     interrupt = Some(e);
                     return Err(String::new());

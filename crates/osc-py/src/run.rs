@@ -54,6 +54,53 @@ pub(crate) fn step_in_chunks(
     Ok(())
 }
 
+/// Servo ticks between two checks for Ctrl-C in a GIL-free `run` (the GIL is taken for the
+/// check only; a few milliseconds of simulation for the bundled arms).
+pub(crate) const TICKS_PER_SIGNAL_CHECK: u64 = 256;
+
+/// Counts the servo ticks of a run and checks for Ctrl-C every [`TICKS_PER_SIGNAL_CHECK`].
+#[derive(Debug, Default)]
+struct SignalCheck {
+    ticks: u64,
+}
+
+impl SignalCheck {
+    /// One tick: `KeyboardInterrupt` (or the exception of another signal handler) when due.
+    fn tick(&mut self) -> PyResult<()> {
+        self.ticks += 1;
+        if self.ticks.is_multiple_of(TICKS_PER_SIGNAL_CHECK) {
+            Python::attach(|py| py.check_signals())
+        } else {
+            Ok(())
+        }
+    }
+}
+
+/// The error that stops the servo loop when a signal handler raised (the exception itself is
+/// kept and re-raised after the run).
+fn interrupted() -> SimError {
+    SimError::InvalidParameter {
+        name: "run",
+        reason: "interrupted by a signal".into(),
+    }
+}
+
+/// The reference source of a run without a reference (zero torque): only the Ctrl-C checks.
+#[derive(Debug, Default)]
+struct Interruptible {
+    signals: SignalCheck,
+    error: Option<PyErr>,
+}
+
+impl ReferenceSource<()> for Interruptible {
+    fn update(&mut self, _: f64, _: &mut ()) -> osc_sim::Result<()> {
+        self.signals.tick().map_err(|e| {
+            self.error = Some(e);
+            interrupted()
+        })
+    }
+}
+
 /// What a run hands back: the recorded series (or the error that ended the run) and the loop,
 /// whose controller the Python object takes back.
 type Executed<'py, C, S> = (PyResult<Bound<'py, PyDict>>, ControlLoop<C, S>);
@@ -112,8 +159,9 @@ pub(crate) fn run_plant<'py, P: Plant + Send>(
         None => {
             run.no_reference("a run without a controller")?;
             let model = run.plant.model.clone();
-            run.execute(ControlLoop::fixed(ZeroTorque, model, ()), None, true)
-                .and_then(|(dict, _)| dict)
+            let control = ControlLoop::new(ZeroTorque, model, (), Interruptible::default());
+            let (dict, control) = run.execute(control, None, true)?;
+            dict_or_raised(dict, control.into_parts().1.error)
         }
         Some(c) => {
             let run = match visit_controller(c, run) {
@@ -268,6 +316,7 @@ enum ReferenceOrigin<R> {
 struct PyReference<K: ReferenceKind> {
     kind: K,
     origin: ReferenceOrigin<K::Reference>,
+    signals: SignalCheck,
     error: Option<PyErr>,
 }
 
@@ -333,6 +382,7 @@ impl<K: ReferenceKind> PyReference<K> {
         Self {
             kind,
             origin,
+            signals: SignalCheck::default(),
             error: None,
         }
     }
@@ -348,6 +398,10 @@ impl<K: ReferenceKind> PyReference<K> {
 
 impl<K: ReferenceKind> ReferenceSource<K::Reference> for PyReference<K> {
     fn update(&mut self, time: f64, reference: &mut K::Reference) -> osc_sim::Result<()> {
+        if let Err(e) = self.signals.tick() {
+            self.error = Some(e);
+            return Err(interrupted());
+        }
         match &mut self.origin {
             ReferenceOrigin::Fixed => Ok(()),
             ReferenceOrigin::Sampled { samples, next } => {

@@ -366,3 +366,39 @@ def test_ctrl_c_interrupts_a_long_step_with_a_consistent_state(make):
     assert abs(steps - round(steps)) < 1e-6 and 0 < steps < 5_000_000
     assert np.all(np.isfinite(sim.q)) and np.all(np.isfinite(sim.qd))
     sim.step(None, 10)  # and the simulator keeps working
+
+
+@pytest.mark.parametrize("controller", ["none", "decoupling", "pid"])
+def test_ctrl_c_interrupts_a_long_run_with_a_built_in_controller(controller):
+    import signal
+    import time
+
+    model = osc.models.panda()
+    sim = osc.Simulator(model, dt=1e-3)
+    q0 = sim.q.copy()
+    if controller == "none":
+        args = ()
+    elif controller == "decoupling":
+        args = (osc.DynamicDecoupling(model, "flange"), dict(f_star=np.zeros(6)))
+    else:
+        args = (osc.JointPid(np.full(7, 50.0), np.zeros(7), np.full(7, 5.0)), dict(q_des=q0))
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    # SIGALRM as in the test above: the GIL-free run checks for signals every 256 servo ticks.
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            sim.run(1e5, *args, record_every=1000)
+        elapsed = time.perf_counter() - t0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert elapsed < 5.0, elapsed
+    steps = sim.t / 1e-3
+    assert abs(steps - round(steps)) < 1e-6 and 0 < steps < 1e8
+    assert np.all(np.isfinite(sim.q))
+    sim.step(None, 10)  # and the simulator keeps working
