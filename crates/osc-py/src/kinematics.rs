@@ -3,6 +3,7 @@
 //! Jacobian J = E J0 (eq. 2.16), inverse kinematics.
 
 use nalgebra::{DMatrix, Matrix6xX};
+use osc_core::OscError;
 use osc_core::kinematics::geometric_model::{
     MAX_COORDINATES, coordinate_count, geometric_model, representation_jacobian,
 };
@@ -18,8 +19,11 @@ use pyo3::types::PyDict;
 use crate::args;
 use crate::arrays;
 use crate::dh::transform_arg;
-use crate::errors::IntoPyResult;
+use crate::errors::{IntoPyResult, core_error};
 use crate::model::PyModel;
+
+/// Iterations of `inverse_kinematics` between two checks for Ctrl-C.
+const IK_ITERATIONS_PER_SIGNAL_CHECK: usize = 10_000;
 
 /// Entry (r, c) of the task Jacobian S J0 for the selection S.
 #[inline]
@@ -359,9 +363,17 @@ impl PyModel {
         }
         let mut rate_ws = ResolvedRateWorkspace::new(&self.model);
         let (model, data) = (&self.model, &mut ws.data);
-        // iterative: always releases the GIL
-        let solution = py
-            .detach(|| {
+        // Iterative: releases the GIL, in chunks of IK_ITERATIONS_PER_SIGNAL_CHECK iterations
+        // with Ctrl-C checked between them. Each iteration depends only on q, so a chunk that
+        // starts from the last one's iterate continues the same iteration.
+        let mut done = 0;
+        let solution = loop {
+            let chunk = (max_iterations - done).min(IK_ITERATIONS_PER_SIGNAL_CHECK);
+            let chunk_options = InverseKinematicsOptions {
+                max_iterations: chunk,
+                ..options
+            };
+            let result = py.detach(|| {
                 inverse_kinematics(
                     model,
                     data,
@@ -369,11 +381,29 @@ impl PyModel {
                     &target,
                     &mut q,
                     posture.as_deref(),
-                    &options,
+                    &chunk_options,
                     &mut rate_ws,
                 )
-            })
-            .py()?;
+            });
+            match result {
+                Ok(mut s) => {
+                    s.iterations += done;
+                    break s;
+                }
+                Err(OscError::NoConvergence { .. }) if done + chunk < max_iterations => {
+                    done += chunk;
+                    py.check_signals()?;
+                }
+                Err(OscError::NoConvergence { what, residual, .. }) => {
+                    return Err(core_error(OscError::NoConvergence {
+                        what,
+                        iterations: max_iterations,
+                        residual,
+                    }));
+                }
+                Err(e) => return Err(core_error(e)),
+            }
+        };
         let info = PyDict::new(py);
         info.set_item("iterations", solution.iterations)?;
         info.set_item("position_error", solution.position_error)?;

@@ -167,6 +167,34 @@ def test_inverse_kinematics_round_trip():
         m.inverse_kinematics("flange", far, q_true, max_iterations=20)
 
 
+def test_inverse_kinematics_counts_every_chunk_and_stops_on_ctrl_c():
+    import signal
+    import time
+
+    m = osc.models.puma560()
+    q_true = np.array([0.3, -0.8, 1.1, 0.4, 0.9, -0.5])
+    far = m.frame_pose(q_true, "flange")
+    far[:3, 3] = [5.0, 0, 0]  # out of reach: the iteration never converges
+    # More iterations than one GIL-free chunk (10 000): the message counts them all.
+    with pytest.raises(osc.OscError, match="25000"):
+        m.inverse_kinematics("flange", far, q_true, max_iterations=25_000)
+
+    def interrupt(signum, frame):
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGALRM, interrupt)
+    try:
+        signal.setitimer(signal.ITIMER_REAL, 0.3)
+        t0 = time.perf_counter()
+        with pytest.raises(KeyboardInterrupt):
+            m.inverse_kinematics("flange", far, q_true, max_iterations=10**9)
+        elapsed = time.perf_counter() - t0
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+    assert elapsed < 5.0, elapsed
+
+
 def test_inverse_kinematics_redundant_with_posture():
     m = osc.models.panda()
     q0 = np.array([0, -0.785398, 0, -2.35619, 0, 1.5707, 0.785398])
