@@ -316,3 +316,68 @@ fn friction_dissipates_energy_monotonically_at_the_friction_power() {
         "{delta} vs {dissipated}"
     );
 }
+
+/// max |E − E0| over consecutive windows of `window` steps, E sampled every `every` steps.
+fn sampled_energy_error(
+    sim: &mut Simulator,
+    window: usize,
+    windows: usize,
+    every: usize,
+) -> Vec<f64> {
+    let model = sim.model().clone();
+    let mut data = model.create_data();
+    let s = sim.state();
+    let e0 = energy(&model, &mut data, s.q.as_slice(), s.qd.as_slice());
+    (0..windows)
+        .map(|_| {
+            let mut worst = 0.0f64;
+            for k in 0..window {
+                sim.step().unwrap();
+                if (k + 1) % every == 0 {
+                    let s = sim.state();
+                    let e = energy(&model, &mut data, s.q.as_slice(), s.qd.as_slice());
+                    assert!(e.is_finite(), "non-finite energy at t = {}", sim.time());
+                    worst = worst.max((e - e0).abs());
+                }
+            }
+            worst
+        })
+        .collect()
+}
+
+#[test]
+fn soak_rk4_puma_passive_for_a_million_steps() {
+    // Issue 14's soak run: 10⁶ RK4 steps at 1 ms (1000 s simulated) of the unactuated PUMA.
+    let model = model_file("puma560_akb.urdf");
+    let mut sim = ideal_sim(&model, Integrator::Rk4, 1e-3);
+    sim.set_state(0.0, &Q0, &QD0).unwrap();
+    let t0 = sim.kinetic_energy().unwrap();
+    let w = sampled_energy_error(&mut sim, 100_000, 10, 10);
+    let worst = w.iter().cloned().fold(0.0, f64::max);
+    let relative = worst / t0;
+    println!(
+        "RK4, PUMA, 10⁶ steps: max |ΔE| per 100 s window {:?} J; worst relative to T0 {relative:.3e}",
+        w.iter().map(|e| format!("{e:.2e}")).collect::<Vec<_>>()
+    );
+    assert!(relative < 1e-6, "relative energy drift {relative:e}");
+    assert!((sim.time() - 1000.0).abs() < 1e-9);
+}
+
+#[test]
+fn soak_symplectic_euler_puma_energy_bounded_for_a_million_steps() {
+    // 10⁶ symplectic Euler steps at 1 ms: no 100 s window's energy error above 1.5× the first's.
+    let model = model_file("puma560_akb.urdf");
+    let mut sim = ideal_sim(&model, Integrator::SymplecticEuler, 1e-3);
+    sim.set_state(0.0, &Q0, &QD0).unwrap();
+    let w = sampled_energy_error(&mut sim, 100_000, 10, 10);
+    println!(
+        "symplectic Euler, PUMA, 10⁶ steps: max |ΔE| per 100 s window {:?} J",
+        w.iter().map(|e| format!("{e:.3e}")).collect::<Vec<_>>()
+    );
+    let peak = w.iter().cloned().fold(0.0, f64::max);
+    assert!(
+        peak <= 1.5 * w[0],
+        "first window {:e}, worst {peak:e}",
+        w[0]
+    );
+}
