@@ -188,7 +188,7 @@ fn is_native_f64(array: &Bound<'_, PyUntypedArray>) -> bool {
 
 /// `obj` as a float64 numpy array in native byte order: `obj` itself when it already is one,
 /// otherwise `numpy.asarray(obj)` cast to float64, provided its dtype is real (bool, integer or
-/// floating point).
+/// floating point), or it is an object array of real numbers.
 pub(crate) fn float_array<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
@@ -219,7 +219,24 @@ pub(crate) fn float_array<'py>(
             .map_err(|_| osc_error(format!("`{name}`: numpy.asarray did not return an array")))?,
     };
     let kind = array.dtype().kind();
-    if !matches!(kind, b'b' | b'i' | b'u' | b'f') {
+    if kind == b'O' {
+        // An object array converts when every element is a real number (Python or numpy
+        // ints, floats and bools, or anything with `__float__`); strings, None and complex
+        // numbers are refused with their index.
+        let flat = array.call_method0("ravel")?;
+        for (i, item) in flat.try_iter()?.enumerate() {
+            let item = item?;
+            let real = !item.is_instance_of::<PyString>()
+                && !item.is_instance_of::<PyBytes>()
+                && item.extract::<f64>().is_ok();
+            if !real {
+                return Err(osc_error(format!(
+                    "`{name}` is an object array whose element {i} is not a real number ({})",
+                    describe(&item)
+                )));
+            }
+        }
+    } else if !matches!(kind, b'b' | b'i' | b'u' | b'f') {
         let dtype = array
             .dtype()
             .str()
