@@ -7,8 +7,9 @@ use osc_core::multi_arm::{
     MultiArmReference, MultiArmRig, MultiArmTracking, RigData, WrenchDistribution,
 };
 use osc_core::operational::TaskSelection;
-use osc_core::operational::controllers::ServoGains;
+use osc_core::operational::controllers::{ForceGains, ServoGains};
 use osc_core::operational::reference::PoseReference;
+use osc_core::operational::selection::SelectionMatrices;
 use pyo3::prelude::*;
 
 use crate::args;
@@ -45,6 +46,13 @@ pub(crate) fn register(m: &Bound<'_, PyModule>) -> PyResult<()> {
 ///         "minimum_effort" (the object's need split with minimum total effort; the
 ///         internal-force set-point is then ignored).
 ///     orientation_error: δΦ formula ("euler_parameters", "direction_cosines", "exact").
+///     force_axes, moment_axes: three booleans each: the axes of `force_frame` (default the
+///         world axes) along which the object's force, and about which its moment, on the
+///         environment is controlled instead of its motion (Ω̄ of eq. 4.40; default: none).
+///         Then F*_force = −kf (F_s − F_d) − kvf ẋ in those directions, and the desired wrench
+///         F_d (`torque(force=…)`) is added to what the object needs (eq. 4.50–4.52 for the
+///         augmented object); F_s is `torque(sensed_force=…)` when measured.
+///     kf, kvf: the force-loop gains (≥ 0, default 0).
 ///     estimate: an `osc.MultiArmRig` with the rig's kinematics (arms, bases, grasps) and other
 ///         dynamic parameters (arm inertias, object, gravity), from which every hatted
 ///         quantity Λ̂_i, μ̂_i, p̂_i, Λ̂_L, μ̂_L, p̂_L of eq. 8.13 is taken; the object then obeys
@@ -68,6 +76,27 @@ pub(crate) struct PyMultiArmTracking {
     qd: Vec<f64>,
     tau: Vec<f64>,
     stepped: bool,
+}
+
+/// F_d (default 0) and F_s (if given) of a multi-arm reference, 6-vectors, finite.
+pub(crate) fn contact_wrenches(
+    force: Option<&Bound<'_, PyAny>>,
+    sensed_force: Option<&Bound<'_, PyAny>>,
+) -> PyResult<(nalgebra::Vector6<f64>, Option<nalgebra::Vector6<f64>>)> {
+    let read = |obj: &Bound<'_, PyAny>, name: &str| -> PyResult<nalgebra::Vector6<f64>> {
+        let v = arrays::vector6(obj, name)?;
+        arrays::check_finite(name, v.as_slice())?;
+        Ok(v)
+    };
+    let f_d = match force.filter(|o| !o.is_none()) {
+        Some(f) => read(f, "force")?,
+        None => nalgebra::Vector6::zeros(),
+    };
+    let f_s = sensed_force
+        .filter(|o| !o.is_none())
+        .map(|f| read(f, "sensed_force"))
+        .transpose()?;
+    Ok((f_d, f_s))
 }
 
 fn gains(kp: f64, kv: f64, name: &str) -> PyResult<ServoGains> {
@@ -117,7 +146,7 @@ impl PyMultiArmTracking {
 #[pymethods]
 impl PyMultiArmTracking {
     #[new]
-    #[pyo3(signature = (rig, kp, kv, *, kp_rot = None, kv_rot = None, distribution = None, orientation_error = None, estimate = None))]
+    #[pyo3(signature = (rig, kp, kv, *, kp_rot = None, kv_rot = None, distribution = None, orientation_error = None, estimate = None, force_axes = None, moment_axes = None, force_frame = None, kf = 0.0, kvf = 0.0))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         rig: PyRef<'_, PyMultiArmRig>,
@@ -128,6 +157,11 @@ impl PyMultiArmTracking {
         distribution: Option<&Bound<'_, PyAny>>,
         orientation_error: Option<&Bound<'_, PyAny>>,
         estimate: Option<PyRef<'_, PyMultiArmRig>>,
+        force_axes: Option<[bool; 3]>,
+        moment_axes: Option<[bool; 3]>,
+        force_frame: Option<&Bound<'_, PyAny>>,
+        kf: f64,
+        kvf: f64,
     ) -> PyResult<Self> {
         let rig = rig.rig.clone();
         let translation = gains(kp, kv, "kp/kv")?;
@@ -139,6 +173,20 @@ impl PyMultiArmTracking {
         let controller = match estimate {
             Some(e) => controller.with_estimate_rig(&rig, e.rig.clone()).py()?,
             None => controller,
+        };
+        let controller = if force_axes.is_some() || moment_axes.is_some() {
+            let frame = match force_frame.filter(|f| !f.is_none()) {
+                Some(f) => arrays::rotation(f, "force_frame")?,
+                None => nalgebra::Matrix3::identity(),
+            };
+            let free = |axes: Option<[bool; 3]>| axes.unwrap_or([false; 3]).map(|force| !force);
+            let selection =
+                SelectionMatrices::from_frames(&frame, free(force_axes), &frame, free(moment_axes))
+                    .py()?;
+            let gains = ForceGains::new(kf, kvf).py()?;
+            controller.with_force_control(selection, gains)
+        } else {
+            controller
         };
         let n = rig.dof();
         let reference = MultiArmReference::new(
@@ -170,12 +218,15 @@ impl PyMultiArmTracking {
     ///     angular_velocity, angular_acceleration: ω_d, ω̇_d (3 each, world, default 0).
     ///     internal_forces: [t_d; m_d] (6N − 6, the order of `osc.VirtualLinkage`: tensions,
     ///         then internal moments; default 0).
+    ///     force: F_d, the desired wrench of the object on the environment at x (6, world
+    ///         [f; n], default 0; used in the force-controlled directions only).
+    ///     sensed_force: F_s, the measured one (6), closing the force loop (default: open).
     ///     out: optional (Σ nᵢ,) float64 array for Γ.
     ///
     /// Raises:
     ///     OscError: wrong lengths, non-finite values, a rotation that is not one, a singular
     ///         arm or grasp arrangement.
-    #[pyo3(signature = (q, qd, position, velocity = None, acceleration = None, orientation = None, angular_velocity = None, angular_acceleration = None, *, internal_forces = None, out = None))]
+    #[pyo3(signature = (q, qd, position, velocity = None, acceleration = None, orientation = None, angular_velocity = None, angular_acceleration = None, *, internal_forces = None, force = None, sensed_force = None, out = None))]
     #[allow(clippy::too_many_arguments)]
     fn torque<'py>(
         &mut self,
@@ -189,6 +240,8 @@ impl PyMultiArmTracking {
         angular_velocity: Option<&Bound<'py, PyAny>>,
         angular_acceleration: Option<&Bound<'py, PyAny>>,
         internal_forces: Option<&Bound<'py, PyAny>>,
+        force: Option<&Bound<'py, PyAny>>,
+        sensed_force: Option<&Bound<'py, PyAny>>,
         out: Option<&Bound<'py, PyAny>>,
     ) -> PyResult<Bound<'py, PyAny>> {
         self.reference.pose = from_arguments(
@@ -212,6 +265,9 @@ impl PyMultiArmTracking {
             }
             None => self.reference.internal_forces.fill(0.0),
         }
+        let (f_d, f_s) = contact_wrenches(force, sensed_force)?;
+        self.reference.force = f_d;
+        self.reference.sensed_force = f_s;
         arrays::read_vector(q, "q", &mut self.q)?;
         arrays::read_vector(qd, "qd", &mut self.qd)?;
         arrays::check_finite("q", &self.q)?;

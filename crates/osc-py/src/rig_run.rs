@@ -111,7 +111,7 @@ impl RigPlant for osc_sim::rig::RigSimulator {
 }
 
 /// The reference entries of a multi-arm run.
-const KEYS: [&str; 7] = [
+const KEYS: [&str; 9] = [
     "position",
     "velocity",
     "acceleration",
@@ -119,6 +119,8 @@ const KEYS: [&str; 7] = [
     "angular_velocity",
     "angular_acceleration",
     "internal_forces",
+    "force",
+    "sensed_force",
 ];
 
 /// One reference from the entries `get(name)` (None: absent).
@@ -146,9 +148,15 @@ fn reference_from<'py>(
         arrays::read_vector(&t, "internal_forces", internal.as_mut_slice())?;
         arrays::check_finite("internal_forces", internal.as_slice())?;
     }
+    let (force, sensed_force) = crate::multi_arm_controller::contact_wrenches(
+        get("force")?.as_ref(),
+        get("sensed_force")?.as_ref(),
+    )?;
     Ok(MultiArmReference {
         pose,
         internal_forces: internal,
+        force,
+        sensed_force,
     })
 }
 

@@ -199,3 +199,32 @@ def test_run_stops_on_ctrl_c(box):
     steps = sim.t / 1e-3
     assert abs(steps - round(steps)) < 1e-6 and 0 < steps < 1_000_000
     assert np.all(np.isfinite(sim.q))
+
+
+def test_motion_force_control_of_the_object(box):
+    # Force along world z (Ω̄), the environment returning −F_d as an external wrench on the
+    # object: ẍ = Ω F*_motion + Ω̄ F*_force, F*_force = −kf (F_s − F_d) − kvf ẋ.
+    rig, q, pose = box
+    sim = osc.RigSimulator(rig)
+    sim.assemble(q, object_pose=pose)
+    kf, kvf = 0.05, 4.0
+    ctrl = osc.MultiArmTracking(rig, 100.0, 20.0, force_axes=[False, False, True], kf=kf, kvf=kvf)
+    f_d = np.array([0.5, 0.0, -8.0, 0.0, 0.0, 0.0])
+    f_s = np.array([0.3, 0.1, -6.5, 0.2, 0.0, 0.0])
+    tau = ctrl.torque(sim.q, sim.qd, pose[:3, 3] + [0.01, 0.0, 0.02], orientation=pose[:3, :3],
+                      force=f_d, sensed_force=f_s)
+    omega_bar = np.zeros((6, 6))
+    omega_bar[2, 2] = 1.0
+    sim.step(tau, wrench=-omega_bar @ f_d, steps=0)
+    f_force = -kf * (f_s - f_d) - kvf * sim.object_velocity
+    expected = (np.eye(6) - omega_bar) @ ctrl.acceleration_command + omega_bar @ f_force
+    np.testing.assert_allclose(sim.object_acceleration, expected, atol=1e-9 * np.abs(expected).max())
+    with pytest.raises(osc.OscError, match="force"):
+        ctrl.torque(sim.q, sim.qd, pose[:3, 3], orientation=pose[:3, :3], force=np.zeros(5))
+    with pytest.raises(osc.OscError, match="sensed_force"):
+        ctrl.torque(sim.q, sim.qd, pose[:3, 3], orientation=pose[:3, :3], sensed_force=[np.nan] * 6)
+    with pytest.raises(osc.OscError, match="kf"):
+        osc.MultiArmTracking(rig, 100.0, 20.0, force_axes=[False, False, True], kf=-1.0)
+    # The same entries in a run's reference.
+    rec = sim.run(0.01, ctrl, dict(position=pose[:3, 3], orientation=pose[:3, :3], force=f_d))
+    assert np.all(np.isfinite(rec["q"]))

@@ -313,3 +313,69 @@ fn an_estimate_rig_with_other_kinematics_is_rejected() {
         assert!(err.to_string().contains(message), "{err}");
     }
 }
+
+#[test]
+fn motion_force_control_of_the_object_against_an_environment_returning_the_desired_force() {
+    // Ω̄: force along world z; the environment (an external wrench on the object) returns −F_d.
+    // Then ẍ = Ω F*_motion + Ω̄ F*_force with F*_force = −k_f (F_s − F_d) − k_vf ẋ (module docs).
+    use osc_core::operational::controllers::ForceGains;
+    use osc_core::operational::selection::SelectionMatrices;
+    let selection = SelectionMatrices::from_frames(
+        &nalgebra::Matrix3::identity(),
+        [true, true, false],
+        &nalgebra::Matrix3::identity(),
+        [true, true, true],
+    )
+    .unwrap();
+    let gains = ForceGains::new(0.05, 4.0).unwrap();
+    for name in ["two_puma560_box", "three_puma560_plate", "two_panda_box"] {
+        let file = rig_file(name, None);
+        let mut sim = assembled(&file, true);
+        let rig = sim.rig().clone();
+        let g = ServoGains::critically_damped(10.0).unwrap();
+        let mut ctl = MultiArmTracking::new(&rig, g, g, WrenchDistribution::VirtualLinkage)
+            .unwrap()
+            .with_force_control(selection, gains);
+        let s = sim.state().clone();
+        let mut reference = MultiArmReference::new(
+            PoseReference::new(
+                s.object_pose.translation + Vector3::new(0.01, -0.02, 0.03),
+                Vector3::new(0.1, 0.0, 0.0),
+                Vector3::new(0.2, 0.3, 0.0),
+                s.object_pose.rotation,
+                Vector3::zeros(),
+                Vector3::new(0.0, 0.1, 0.0),
+            )
+            .unwrap(),
+            rig.arm_count(),
+        );
+        let f_d = Vector6::new(0.5, 0.0, -8.0, 0.0, 0.0, 0.0);
+        reference.force = f_d;
+        reference.sensed_force = Some(Vector6::new(0.3, 0.1, -6.5, 0.2, 0.0, 0.0));
+        reference.internal_forces[0] = 5.0;
+        let mut data = rig.create_data();
+        let mut tau = vec![0.0; rig.dof()];
+        ctl.torque(
+            &rig,
+            &mut data,
+            &ControlInput::new(s.q.as_slice(), s.qd.as_slice()),
+            &reference,
+            &mut tau,
+        )
+        .unwrap();
+        sim.set_command(&tau).unwrap();
+        sim.set_external_wrench(&(-selection.force_part(&f_d)))
+            .unwrap();
+        let f_motion = ctl.last_command().acceleration;
+        let f_force =
+            -gains.kf() * (reference.sensed_force.unwrap() - f_d) - gains.kvf() * s.object_velocity;
+        let expected = selection.motion_part(&f_motion) + selection.force_part(&f_force);
+        let e = relative(&sim.object_acceleration(), &expected);
+        println!("{name}: |ẍ − (ΩF*_m + Ω̄F*_f)| / |…| = {e:.2e}");
+        assert!(e < 1e-8, "{name}: {e}");
+        // The force term matters: without the environment the object accelerates along z.
+        sim.set_external_wrench(&Vector6::zeros()).unwrap();
+        let free = (sim.object_acceleration() - expected).norm();
+        assert!(free > 1e-2, "{name}: {free}");
+    }
+}

@@ -28,6 +28,23 @@
 //! A_i⁻¹ J_iᵀ Λ_i ([`super::redundant`]), so the projector is the one of the arm's
 //! [`crate::operational::TaskDynamics`] at x.
 //!
+//! **Motion and force (eq. 4.50–4.52 for the augmented object).** With
+//! [`MultiArmTracking::with_force_control`] (Ω, Ω̄ of eq. 4.39–4.40 in world axes and force
+//! gains k_f, k_vf) the object's acceleration input becomes a* = Ω F*_motion + Ω̄ F*_force with
+//! F*_force = −k_f Ω̄ (F_s − F_d) − k_vf Ω̄ ẋ, and the desired contact wrench F_d
+//! ([`MultiArmReference::force`], at x) is added to what the object needs:
+//!
+//! ```text
+//! F_i = Λ_i a* + μ_i + p_i + F_c,i,   [h_i] = G⁻¹ [Λ_L a* + μ_L + p_L + Ω̄ F_d; t_d],
+//! Σ F_i = Λ⊕ Ω F*_motion + Λ⊕ Ω̄ F*_force + μ⊕ + p⊕ + Ω̄ F_d
+//! ```
+//!
+//! ([`AugmentedObject::motion_force_decoupling_force`]). F_s, the wrench the object exerts on
+//! the environment at x, comes with the reference ([`MultiArmReference::sensed_force`], e.g.
+//! from a sensor between object and environment); without it the force loop is open (F_d
+//! feed-forward and the damping −k_vf Ω̄ ẋ). Against an environment that returns −F_d,
+//! ẍ = Ω F*_motion + Ω̄ F*_force exactly (perfect estimates).
+//!
 //! With [`WrenchDistribution::MinimumEffort`] the object's need is split by
 //! [`MinimumEffort`] instead and the internal-force set-point is ignored.
 //!
@@ -48,9 +65,11 @@ use super::virtual_linkage::VirtualLinkage;
 use crate::controller::{ControlInput, Controller};
 use crate::error::{check_len, check_vector};
 use crate::operational::controllers::{
-    OperationalState, OrientationErrorKind, ServoGains, TrackingCommand, tracking_acceleration,
+    ForceGains, OperationalState, OrientationErrorKind, ServoGains, TrackingCommand,
+    tracking_acceleration,
 };
 use crate::operational::reference::PoseReference;
+use crate::operational::selection::SelectionMatrices;
 use crate::redundancy::PostureTask;
 use crate::{OscError, Result};
 
@@ -73,6 +92,12 @@ pub struct MultiArmReference {
     pub pose: PoseReference,
     /// [t_d; m_d] (6N − 6).
     pub internal_forces: DVector<f64>,
+    /// F_d, the desired wrench of the object on the environment at x (world axes [f; n]); used
+    /// in the force-controlled directions Ω̄ only ([`MultiArmTracking::with_force_control`]).
+    pub force: Vector6<f64>,
+    /// F_s, the sensed wrench of the object on the environment at x, if measured: closes the
+    /// force loop (−k_f Ω̄ (F_s − F_d)).
+    pub sensed_force: Option<Vector6<f64>>,
 }
 
 impl MultiArmReference {
@@ -81,6 +106,8 @@ impl MultiArmReference {
         Self {
             pose,
             internal_forces: DVector::zeros((6 * arms).saturating_sub(6)),
+            force: Vector6::zeros(),
+            sensed_force: None,
         }
     }
 }
@@ -90,6 +117,7 @@ impl MultiArmReference {
 pub struct MultiArmTracking {
     augmented: AugmentedObject,
     estimate: Option<EstimateRig>,
+    force_control: Option<(SelectionMatrices, ForceGains)>,
     linkage: Option<VirtualLinkage>,
     effort: MinimumEffort,
     distribution: WrenchDistribution,
@@ -124,6 +152,7 @@ impl MultiArmTracking {
         Ok(Self {
             augmented: AugmentedObject::new(rig)?,
             estimate: None,
+            force_control: None,
             linkage,
             effort: MinimumEffort::new(n),
             distribution,
@@ -161,6 +190,13 @@ impl MultiArmTracking {
     pub fn with_estimate_rig(mut self, rig: &MultiArmRig, estimate: MultiArmRig) -> Result<Self> {
         self.estimate = Some(EstimateRig::new(rig, estimate)?);
         Ok(self)
+    }
+
+    /// Motion/force control of the object (module docs): `selection` (Ω, Ω̄ in world axes, e.g.
+    /// [`SelectionMatrices::from_frames`]) and the force-loop gains k_f, k_vf.
+    pub fn with_force_control(mut self, selection: SelectionMatrices, gains: ForceGains) -> Self {
+        self.force_control = Some((selection, gains));
+        self
     }
 
     /// The estimate rig, if one is held.
@@ -255,10 +291,23 @@ impl Controller for MultiArmTracking {
             self.orientation_error,
         )?;
         self.errors = self.command.errors();
-        let f_star = self.command.acceleration;
+        let mut f_star = self.command.acceleration;
+        let mut contact = Vector6::zeros();
+        if let Some((selection, gains)) = &self.force_control {
+            check_vector("force", reference.force.as_slice(), 6)?;
+            let mut force_error = Vector6::zeros();
+            if let Some(sensed) = &reference.sensed_force {
+                check_vector("sensed_force", sensed.as_slice(), 6)?;
+                force_error = sensed - reference.force;
+            }
+            let f_star_force = -gains.kf() * force_error - gains.kvf() * twist;
+            f_star = selection.motion_part(&f_star) + selection.force_part(&f_star_force);
+            contact = selection.force_part(&reference.force);
+        }
         let need = aug.load_inertia() * f_star
             + aug.load_coriolis_centrifugal_force()
-            + aug.load_gravity_force();
+            + aug.load_gravity_force()
+            + contact;
         let x = pose.translation;
         match self.distribution {
             WrenchDistribution::VirtualLinkage => {

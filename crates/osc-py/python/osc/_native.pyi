@@ -849,6 +849,11 @@ class MultiArmTracking:
         distribution: Optional[Literal["virtual_linkage", "minimum_effort"]] = None,
         orientation_error: Optional[str] = None,
         estimate: Optional[MultiArmRig] = None,
+        force_axes: Optional[Sequence[bool]] = None,
+        moment_axes: Optional[Sequence[bool]] = None,
+        force_frame: Optional[ArrayLike] = None,
+        kf: float = 0.0,
+        kvf: float = 0.0,
     ) -> None: ...
     def torque(
         self,
@@ -862,6 +867,8 @@ class MultiArmTracking:
         angular_acceleration: Optional[ArrayLike] = None,
         *,
         internal_forces: Optional[ArrayLike] = None,
+        force: Optional[ArrayLike] = None,
+        sensed_force: Optional[ArrayLike] = None,
         out: Optional[Array] = None,
     ) -> Array:
         """The stacked Γ (Σ nᵢ) for the rig state and the object reference (world);
