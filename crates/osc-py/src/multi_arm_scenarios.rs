@@ -57,17 +57,23 @@ fn run_dict<'py>(py: Python<'py>, run: &RigRun) -> PyResult<Bound<'py, PyDict>> 
     Ok(d)
 }
 
-/// `metrics` plus `csv` (the runs' CSV with a leading `run` key column) and `runs` (key →
-/// series, [`run_dict`], with the run's description as `label`).
+/// `metrics` plus `summary` (`name: metric value unit, …`, the one-line metric of every
+/// scenario), `csv` (the runs' CSV with a leading `run` key column) and `runs` (key → series,
+/// [`run_dict`], with the run's description as `label`).
 fn report<'py>(
     py: Python<'py>,
-    metrics: &[(&str, f64)],
+    name: &str,
+    metrics: &[(&str, f64, &str)],
     runs: &[(&str, &RigRun)],
 ) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
-    for (k, v) in metrics {
+    let mut summary = format!("{name}:");
+    for (i, (k, v, unit)) in metrics.iter().enumerate() {
         d.set_item(*k, *v)?;
+        let sep = if i == 0 { " " } else { ", " };
+        summary.push_str(&format!("{sep}{} {v:.3e} {unit}", k.replace('_', " ")));
     }
+    d.set_item("summary", summary)?;
     let mut csv = String::new();
     let series = PyDict::new(py);
     for (key, run) in runs {
@@ -110,7 +116,7 @@ fn servo_step(dt: Option<f64>) -> PyResult<f64> {
 ///     per_stage: evaluate the control law at every RK4 stage (continuous-time control)
 ///         instead of holding the torques over the period (default False).
 ///
-/// Returns a dict: circle_error (max |x − x_d| after 1 s, m), tension_error (max
+/// Returns a dict: summary, circle_error (max |x − x_d| after 1 s, m), tension_error (max
 /// |t_measured − t_commanded|, N, measured from the simulator's grasp wrenches), path_change
 /// (max distance between the two runs' object paths, m), closure_error (m), csv, runs
 /// ("tension_step", "constant_tension": t, position, reference, orientation_error,
@@ -129,14 +135,16 @@ fn scenario_multi_arm_box_circle<'py>(
     let run = &a.with_tension_step;
     report(
         py,
+        "multi_arm_box_circle",
         &[
-            ("circle_error", run.max_position_error_after(1.0)),
-            ("tension_error", run.max_internal_force_error()),
+            ("circle_error", run.max_position_error_after(1.0), "m"),
+            ("tension_error", run.max_internal_force_error(), "N"),
             (
                 "path_change",
                 run.max_path_difference(&a.with_constant_tension),
+                "m",
             ),
-            ("closure_error", run.max_closure_error),
+            ("closure_error", run.max_closure_error, "m"),
         ],
         &[
             ("tension_step", run),
@@ -149,7 +157,8 @@ fn scenario_multi_arm_box_circle<'py>(
 /// along x and turn it 0.2 rad in 2 s, internal forces 0, then 5 N on the three members from
 /// 1 s (RigSimulator, RK4, 1 ms).
 ///
-/// Returns a dict: position_error (max |x − x_d|, m), orientation_error (max |δΦ|, rad),
+/// Returns a dict: summary, position_error (max |x − x_d|, m), orientation_error (max |δΦ|,
+/// rad),
 /// internal_force_error (N), closure_error (m), csv, runs ("plate", as for
 /// `multi_arm_box_circle`).
 #[pyfunction]
@@ -158,11 +167,12 @@ fn scenario_multi_arm_plate_line(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> 
     let orientation = run.orientation_error.iter().copied().fold(0.0, f64::max);
     report(
         py,
+        "multi_arm_plate_line",
         &[
-            ("position_error", run.max_position_error_after(0.0)),
-            ("orientation_error", orientation),
-            ("internal_force_error", run.max_internal_force_error()),
-            ("closure_error", run.max_closure_error),
+            ("position_error", run.max_position_error_after(0.0), "m"),
+            ("orientation_error", orientation, "rad"),
+            ("internal_force_error", run.max_internal_force_error(), "N"),
+            ("closure_error", run.max_closure_error, "m"),
         ],
         &[("plate", &run)],
     )
@@ -177,7 +187,7 @@ fn scenario_multi_arm_plate_line(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> 
 ///     per_stage: the control law at every RK4 stage in both runs (default False: torques
 ///         held over the period, which leaves a first-order effect of the posture motion).
 ///
-/// Returns a dict: joint_swing (max |q_1(t) − q_1(0)| of arm 1, rad), path_change (max
+/// Returns a dict: summary, joint_swing (max |q_1(t) − q_1(0)| of arm 1, rad), path_change (max
 /// distance between the two object paths, m), closure_error (m), csv, runs
 /// ("postures_swinging", "postures_fixed").
 #[pyfunction]
@@ -194,14 +204,20 @@ fn scenario_multi_arm_pandas_posture<'py>(
     let moving = &c.moving_postures;
     report(
         py,
+        "multi_arm_pandas_posture",
         &[
-            ("joint_swing", moving.joint_excursion(0)),
-            ("path_change", moving.max_path_difference(&c.fixed_postures)),
+            ("joint_swing", moving.joint_excursion(0), "rad"),
+            (
+                "path_change",
+                moving.max_path_difference(&c.fixed_postures),
+                "m",
+            ),
             (
                 "closure_error",
                 moving
                     .max_closure_error
                     .max(c.fixed_postures.max_closure_error),
+                "m",
             ),
         ],
         &[

@@ -228,3 +228,15 @@ def test_motion_force_control_of_the_object(box):
     # The same entries in a run's reference.
     rec = sim.run(0.01, ctrl, dict(position=pose[:3, 3], orientation=pose[:3, :3], force=f_d))
     assert np.all(np.isfinite(rec["q"]))
+
+
+def test_multi_arm_scenarios_return_what_every_scenario_returns():
+    # The contract of osc.scenarios (module docs, scripts/check_wheel.sh): metrics, a one-line
+    # `summary`, the `csv` text and the `runs`.
+    r = osc.scenarios.multi_arm_plate_line()
+    assert r["summary"].startswith("multi_arm_plate_line: position error ")
+    assert r["csv"].splitlines()[0].startswith("run,t,")
+    assert set(r["runs"]) == {"plate"} and r["runs"]["plate"]["q"].shape[1] == 18
+    assert r["position_error"] < 1e-3 and r["internal_force_error"] < 1e-3
+    for name in osc.scenarios.__all__:
+        assert callable(getattr(osc.scenarios, name))
