@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 import osc
+from interrupts import seconds_until_interrupted
 from conftest import MODELS, fd_jacobian, random_state, vee
 
 
@@ -168,9 +169,6 @@ def test_inverse_kinematics_round_trip():
 
 
 def test_inverse_kinematics_counts_every_chunk_and_stops_on_ctrl_c():
-    import signal
-    import time
-
     m = osc.models.puma560()
     q_true = np.array([0.3, -0.8, 1.1, 0.4, 0.9, -0.5])
     far = m.frame_pose(q_true, "flange")
@@ -179,19 +177,8 @@ def test_inverse_kinematics_counts_every_chunk_and_stops_on_ctrl_c():
     with pytest.raises(osc.OscError, match="25000"):
         m.inverse_kinematics("flange", far, q_true, max_iterations=25_000)
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    previous = signal.signal(signal.SIGALRM, interrupt)
-    try:
-        signal.setitimer(signal.ITIMER_REAL, 0.3)
-        t0 = time.perf_counter()
-        with pytest.raises(KeyboardInterrupt):
-            m.inverse_kinematics("flange", far, q_true, max_iterations=10**9)
-        elapsed = time.perf_counter() - t0
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    elapsed = seconds_until_interrupted(
+        lambda: m.inverse_kinematics("flange", far, q_true, max_iterations=10**9))
     assert elapsed < 5.0, elapsed
 
 

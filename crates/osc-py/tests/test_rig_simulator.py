@@ -3,6 +3,7 @@ import numpy as np
 import pytest
 
 import osc
+from interrupts import seconds_until_interrupted
 
 
 @pytest.fixture(scope="module")
@@ -173,28 +174,14 @@ def test_run_reference_function_errors(box):
 
 
 def test_run_stops_on_ctrl_c(box):
-    import signal
-    import time
-
     rig, q, pose = box
     sim = osc.RigSimulator(rig)
     sim.assemble(q, object_pose=pose)
     ctrl = osc.MultiArmTracking(rig, 400.0, 40.0)
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    # SIGALRM (see test_simulator.py's Ctrl-C test): the run checks between chunks of steps.
-    previous = signal.signal(signal.SIGALRM, interrupt)
-    try:
-        signal.setitimer(signal.ITIMER_REAL, 0.3)
-        t0 = time.perf_counter()
-        with pytest.raises(KeyboardInterrupt):
-            sim.run(1000.0, ctrl, dict(position=pose[:3, 3], orientation=pose[:3, :3]))
-        elapsed = time.perf_counter() - t0
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    # The run checks for signals every 256 steps.
+    reference = dict(position=pose[:3, 3], orientation=pose[:3, :3])
+    elapsed = seconds_until_interrupted(lambda: sim.run(1000.0, ctrl, reference))
     assert elapsed < 5.0, elapsed
     steps = sim.t / 1e-3
     assert abs(steps - round(steps)) < 1e-6 and 0 < steps < 1_000_000

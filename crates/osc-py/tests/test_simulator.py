@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 
 import osc
+from interrupts import seconds_until_interrupted
 
 PUMA_Q = np.array([0.3, -0.8, 0.5, 0.4, -0.6, 0.2])
 PUMA_QD = np.array([0.5, -0.4, 0.8, -0.6, 0.7, -0.9])
@@ -337,29 +338,10 @@ def test_python_controller_errors_stop_the_run():
     lambda m: osc.RapierSimulator(m, dt=1e-3),
 ], ids=["Simulator", "RapierSimulator"])
 def test_ctrl_c_interrupts_a_long_step_with_a_consistent_state(make):
-    import signal
-    import time
-
     sim = make(osc.models.panda())
-
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    # SIGALRM from the OS, with our handler: the C-level handler trips Python's signal flag
-    # while the step runs without the GIL, and the step's check between chunks raises.
-    # (`_thread.interrupt_main` simulates SIGINT, which does nothing in a process started in
-    # the background with SIGINT ignored — as `nohup … &` does.) A bounded step count keeps a
-    # failure finite.
-    previous = signal.signal(signal.SIGALRM, interrupt)
-    try:
-        signal.setitimer(signal.ITIMER_REAL, 0.3)
-        t0 = time.perf_counter()
-        with pytest.raises(KeyboardInterrupt):
-            sim.step(None, 5_000_000)
-        elapsed = time.perf_counter() - t0
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    # The step's check between GIL-free chunks raises; a bounded step count keeps a failure
+    # finite.
+    elapsed = seconds_until_interrupted(lambda: sim.step(None, 5_000_000))
     assert elapsed < 5.0, elapsed
     # The state is that of a completed step: t is a whole number of steps, q finite.
     steps = sim.t / 1e-3
@@ -370,9 +352,6 @@ def test_ctrl_c_interrupts_a_long_step_with_a_consistent_state(make):
 
 @pytest.mark.parametrize("controller", ["none", "decoupling", "pid"])
 def test_ctrl_c_interrupts_a_long_run_with_a_built_in_controller(controller):
-    import signal
-    import time
-
     model = osc.models.panda()
     sim = osc.Simulator(model, dt=1e-3)
     q0 = sim.q.copy()
@@ -383,20 +362,8 @@ def test_ctrl_c_interrupts_a_long_run_with_a_built_in_controller(controller):
     else:
         args = (osc.JointPid(np.full(7, 50.0), np.zeros(7), np.full(7, 5.0)), dict(q_des=q0))
 
-    def interrupt(signum, frame):
-        raise KeyboardInterrupt
-
-    # SIGALRM as in the test above: the GIL-free run checks for signals every 256 servo ticks.
-    previous = signal.signal(signal.SIGALRM, interrupt)
-    try:
-        signal.setitimer(signal.ITIMER_REAL, 0.3)
-        t0 = time.perf_counter()
-        with pytest.raises(KeyboardInterrupt):
-            sim.run(1e5, *args, record_every=1000)
-        elapsed = time.perf_counter() - t0
-    finally:
-        signal.setitimer(signal.ITIMER_REAL, 0)
-        signal.signal(signal.SIGALRM, previous)
+    # The GIL-free run checks for signals every 256 servo ticks.
+    elapsed = seconds_until_interrupted(lambda: sim.run(1e5, *args, record_every=1000))
     assert elapsed < 5.0, elapsed
     steps = sim.t / 1e-3
     assert abs(steps - round(steps)) < 1e-6 and 0 < steps < 1e8
