@@ -20,7 +20,7 @@ use osc_core::multi_arm::{
 use osc_core::operational::controllers::ServoGains;
 use osc_core::operational::reference::PoseReference;
 use osc_core::spatial::SpatialInertia;
-use osc_sim::rig::{RigSimulator, RigSimulatorConfig};
+use osc_sim::rig::{RigSimulator, RigSimulatorConfig, RigState};
 
 fn rig_file(name: &str, gravity: Option<Vector3<f64>>) -> RigFile {
     let mut file = osc_sim::models::rig(name).unwrap();
@@ -47,6 +47,26 @@ fn assembled(file: &RigFile, velocity: bool) -> RigSimulator {
     )
     .unwrap();
     sim
+}
+
+/// A reference at the state's pose and velocity with a feed-forward acceleration, and 7 N of
+/// tension: the servo errors vanish and F* is that acceleration (returned as well).
+fn feed_forward_reference(s: &RigState, arms: usize) -> (MultiArmReference, Vector6<f64>) {
+    let (a_d, alpha_d) = (Vector3::new(0.4, -0.2, 0.3), Vector3::new(0.1, 0.5, -0.2));
+    let v = s.object_velocity;
+    let pose = PoseReference::new(
+        s.object_pose.translation,
+        Vector3::new(v[0], v[1], v[2]),
+        a_d,
+        s.object_pose.rotation,
+        Vector3::new(v[3], v[4], v[5]),
+        alpha_d,
+    )
+    .unwrap();
+    let mut reference = MultiArmReference::new(pose, arms);
+    reference.internal_forces[0] = 7.0;
+    let f_star = Vector6::new(a_d.x, a_d.y, a_d.z, alpha_d.x, alpha_d.y, alpha_d.z);
+    (reference, f_star)
 }
 
 fn relative(a: &Vector6<f64>, b: &Vector6<f64>) -> f64 {
@@ -91,21 +111,7 @@ fn eq_8_13_the_decoupling_torques_give_the_commanded_acceleration() {
                     .unwrap();
             let mut data = rig.create_data();
             let s = sim.state().clone();
-            // A reference at the current pose and velocity: the servo errors vanish and
-            // F* is the feed-forward acceleration.
-            let (a_d, alpha_d) = (Vector3::new(0.4, -0.2, 0.3), Vector3::new(0.1, 0.5, -0.2));
-            let v = s.object_velocity;
-            let pose = PoseReference::new(
-                s.object_pose.translation,
-                Vector3::new(v[0], v[1], v[2]),
-                a_d,
-                s.object_pose.rotation,
-                Vector3::new(v[3], v[4], v[5]),
-                alpha_d,
-            )
-            .unwrap();
-            let mut reference = MultiArmReference::new(pose, rig.arm_count());
-            reference.internal_forces[0] = 7.0;
+            let (reference, f_star) = feed_forward_reference(&s, rig.arm_count());
             let mut tau = vec![0.0; rig.dof()];
             ctl.torque(
                 &rig,
@@ -116,7 +122,6 @@ fn eq_8_13_the_decoupling_torques_give_the_commanded_acceleration() {
             )
             .unwrap();
             sim.set_command(&tau).unwrap();
-            let f_star = Vector6::new(a_d.x, a_d.y, a_d.z, alpha_d.x, alpha_d.y, alpha_d.z);
             let e = relative(&sim.object_acceleration(), &f_star);
             println!("{name} (moving: {moving}): |ẍ − F*| / |F*| = {e:.2e}");
             assert!(e < 1e-8, "{name} {moving}: {e}");
@@ -226,25 +231,12 @@ fn eq_8_13_with_estimates_the_object_obeys_the_augmented_dynamics_with_hats() {
             .unwrap();
         let s = sim.state().clone();
         let input = ControlInput::new(s.q.as_slice(), s.qd.as_slice());
-        let (a_d, alpha_d) = (Vector3::new(0.4, -0.2, 0.3), Vector3::new(0.1, 0.5, -0.2));
-        let v = s.object_velocity;
-        let pose = PoseReference::new(
-            s.object_pose.translation,
-            Vector3::new(v[0], v[1], v[2]),
-            a_d,
-            s.object_pose.rotation,
-            Vector3::new(v[3], v[4], v[5]),
-            alpha_d,
-        )
-        .unwrap();
-        let mut reference = MultiArmReference::new(pose, rig.arm_count());
-        reference.internal_forces[0] = 7.0;
+        let (reference, f_star) = feed_forward_reference(&s, rig.arm_count());
         let mut data = rig.create_data();
         let mut tau = vec![0.0; rig.dof()];
         ctl.torque(&rig, &mut data, &input, &reference, &mut tau)
             .unwrap();
         sim.set_command(&tau).unwrap();
-        let f_star = Vector6::new(a_d.x, a_d.y, a_d.z, alpha_d.x, alpha_d.y, alpha_d.z);
         let mut aug = AugmentedObject::new(&rig).unwrap();
         aug.update(&rig, &mut data, s.q.as_slice(), s.qd.as_slice())
             .unwrap();
