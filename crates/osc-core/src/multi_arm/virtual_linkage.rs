@@ -92,8 +92,8 @@ pub struct VirtualLinkage {
     factored: bool,
     /// r_i = p_i − x of the last update.
     offsets: Vec<Vector3<f64>>,
-    /// |p_j − p_i| per member.
-    lengths: Vec<f64>,
+    /// N = 2: the grasp separation L = |p_2 − p_1|.
+    separation: f64,
     /// N = 2: the bending axes (u, w) ⟂ e.
     bending_axes: (Vector3<f64>, Vector3<f64>),
     /// N ≥ 3: the Cholesky factor of W_f W_fᵀ (module docs).
@@ -132,7 +132,7 @@ impl VirtualLinkage {
             grasp_matrix: DMatrix::zeros(n, n),
             factored: false,
             offsets: vec![Vector3::zeros(); grasps],
-            lengths: vec![0.0; k],
+            separation: 0.0,
             bending_axes: (Vector3::zeros(), Vector3::zeros()),
             resultant_metric: None,
             gram: DMatrix::zeros(k, k),
@@ -201,7 +201,9 @@ impl VirtualLinkage {
                 });
             }
             self.directions[k] = d / len;
-            self.lengths[k] = len;
+            if k == 0 {
+                self.separation = len;
+            }
         }
         for (r, p) in self.offsets.iter_mut().zip(points) {
             *r = p - x;
@@ -396,7 +398,7 @@ impl VirtualLinkage {
             let nu = 0.5 * (e.dot(&(n_r - n1 - n2)) - e.dot(&r2.cross(&f_r)));
             let (n1, n2) = (n1 + e * nu, n2 + e * nu);
             let z = n_r - n1 - n2 - (0.5 * (r1 + r2)).cross(&f_r);
-            let g = z.cross(&e) / self.lengths[0];
+            let g = z.cross(&e) / self.separation;
             put(0, &(0.5 * f_r - e * t - g), &n1);
             put(1, &(0.5 * f_r + e * t + g), &n2);
         } else {
